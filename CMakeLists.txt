@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.18)
+project(mesolith VERSION 0.1.0 LANGUAGES CXX)
+
+# Release with -O3 by default; OpenMP for the column loops.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+option(MESOLITH_TESTS "Build the C++ tests" ON)
+
+# The Python module is built for, and imported by, Debian's /usr/bin/python3.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the module is built for")
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+find_package(OpenMP REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+set(_py "python${Python3_VERSION_MAJOR}${Python3_VERSION_MINOR}")
+set(_np "numpy${Python3_VERSION_MAJOR}${Python3_VERSION_MINOR}")
+find_package(Boost REQUIRED COMPONENTS ${_py} ${_np})
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+
+# Core and engines: one object library, linked whole into the module and the tests, so that
+# every engine's one-line registration (a static object) is kept.
+file(GLOB MESOLITH_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
+file(GLOB_RECURSE MESOLITH_ENGINE_SOURCES CONFIGURE_DEPENDS engines/*.cpp)
+add_library(mesolith_core OBJECT ${MESOLITH_CORE_SOURCES} ${MESOLITH_ENGINE_SOURCES})
+target_include_directories(mesolith_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(mesolith_core PRIVATE -Wall -Wextra)
+target_link_libraries(mesolith_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen ${VTK_LIBRARIES})
+
+# The Boost.Python module, placed in <build>/python/mesolith/ (the package py/mesolith adds
+# that folder to its search path).
+Python3_add_library(_mesolith MODULE py/module.cpp $<TARGET_OBJECTS:mesolith_core>)
+target_include_directories(_mesolith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(_mesolith PRIVATE mesolith_core Boost::${_py} Boost::${_np} Python3::NumPy)
+set_target_properties(_mesolith PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mesolith)
+vtk_module_autoinit(TARGETS _mesolith MODULES ${VTK_LIBRARIES})
+
+if(MESOLITH_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

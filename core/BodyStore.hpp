@@ -1,0 +1,37 @@
+// Bodies as columns: one contiguous array per attribute, so that engines are loops over
+// arrays and Python sees each column as a NumPy view without a copy. Vectors (position,
+// velocity, force) are stored interleaved, x0 y0 x1 y1 ..., i.e. as an (N, 2) C array.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mesolith {
+
+// Degrees of freedom a body may have blocked. A blocked degree of freedom keeps its velocity
+// (zero for a fixed body, or a prescribed value) whatever the forces; its position still
+// advances with that velocity.
+enum BodyFlag : uint32_t { BlockX = 1u, BlockY = 2u, BlockRotation = 4u, BlockAll = 7u };
+
+class BodyStore {
+  public:
+    std::vector<double> pos, vel, force;          // 2 per body
+    std::vector<double> theta, omega, torque;     // spin θ, ω = θ', moment M
+    std::vector<double> mass, inertia, radius;
+    std::vector<uint32_t> flags;                  // BodyFlag bits
+    std::vector<uint32_t> group;                  // free bit mask for scripts
+
+    std::size_t size() const { return mass.size(); }
+    // Adds one body; inertia < 0 selects the uniform disc I = m R^2 / 2 (= m r0^2 / 8 for a
+    // lattice of spacing r0 = 2R). Throws ParameterError for a non-positive or NaN mass or
+    // radius, or a non-finite position.
+    std::size_t add(double x, double y, double mass, double radius, double inertia = -1.0, double theta = 0.0);
+    void reserve(std::size_t n);
+    void clear();
+    // Throws ParameterError "<what>: body id N is out of range 0..size-1".
+    void checkId(long id, const std::string& what) const;
+    // Kinetic energy sum m v^2/2 + I w^2/2 over all bodies (fixed summation order).
+    double kineticEnergy() const;
+};
+
+}  // namespace mesolith

@@ -1,0 +1,110 @@
+// The engine base class and the registry. An engine is a kernel over whole columns of the
+// scene; it declares itself once (what it models, its role, its parameters) and registers
+// with one line in its own source file:
+//
+//     MESOLITH_REGISTER_ENGINE(LinearBond)
+//
+// where LinearBond has `static constexpr const char* kName = "bond.Linear";` and
+// `static void declare(Declaration<LinearBond>&);`.
+#pragma once
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "Params.hpp"
+
+namespace mesolith {
+
+class Scene;
+
+class Engine {
+  public:
+    virtual ~Engine() = default;
+
+    // The declaration shared by every instance of the concrete type.
+    virtual const EngineInfo& info() const = 0;
+
+    // Called once before the first step that the engine sees in a scene, and again whenever
+    // the scene's bodies or interactions were replaced from outside (new sample, new bonds).
+    virtual void prepare(Scene&) {}
+    // The work of one step, called on the steps where the engine is due.
+    virtual void action(Scene&) = 0;
+
+    // Generic parameter access through the declaration (used by Python and the docs).
+    Value get(const std::string& name) const;
+    void set(const std::string& name, const Value& v);
+
+    // Schedule: the engine runs on steps where step % every == 0 (step counted from 1 for
+    // the first step of a scene). Declared for every engine, see Engine::declareCommon.
+    long every = 1;
+    // A free name, used in published quantities and timing reports; defaults to the type name.
+    std::string label;
+
+    bool due(long step) const { return every <= 1 || step % every == 0; }
+
+    // Wall time spent in action() and the number of calls (Scene::timing()).
+    double wallSeconds = 0.0;
+    long calls = 0;
+    // Set by the scene when prepare() must run before the next action().
+    bool needsPrepare = true;
+};
+
+// Parameters every engine has (every, label), appended to each declaration.
+template <class E>
+void declareCommon(Declaration<E>& d) {
+    d.param("every", &Engine::every, 1L, "steps", "run on the steps where step % every == 0")
+        .range(1, 1e15);
+    d.param("label", &Engine::label, std::string(), "",
+            "free name used in published quantities and timing reports (default: the type name)");
+}
+
+// CRTP helper giving a concrete engine its static declaration.
+template <class E>
+class EngineT : public Engine {
+  public:
+    static const EngineInfo& staticInfo() {
+        static const EngineInfo info = [] {
+            EngineInfo i;
+            i.name = E::kName;
+            Declaration<E> d(i);
+            E::declare(d);
+            declareCommon(d);
+            return i;
+        }();
+        return info;
+    }
+    const EngineInfo& info() const override { return staticInfo(); }
+};
+
+class EngineRegistry {
+  public:
+    using Factory = std::function<std::shared_ptr<Engine>()>;
+    static EngineRegistry& instance();
+    void add(const EngineInfo& info, Factory f);
+    // Throws ParameterError listing the known names when `name` is unknown.
+    std::shared_ptr<Engine> create(const std::string& name) const;
+    const EngineInfo& info(const std::string& name) const;
+    std::vector<std::string> names() const;
+
+  private:
+    std::map<std::string, std::pair<const EngineInfo*, Factory>> entries_;
+};
+
+template <class E>
+struct EngineRegistrar {
+    EngineRegistrar() {
+        EngineRegistry::instance().add(E::staticInfo(), [] {
+            auto e = std::make_shared<E>();
+            // Defaults come from the declaration, so that the table is the only source.
+            for (auto& p : E::staticInfo().params) p.set(*e, p.defaultValue);
+            return std::static_pointer_cast<Engine>(e);
+        });
+    }
+};
+
+#define MESOLITH_REGISTER_ENGINE(E) \
+    static const ::mesolith::EngineRegistrar<E> mesolith_registrar_##E {}
+
+}  // namespace mesolith

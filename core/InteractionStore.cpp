@@ -1,0 +1,95 @@
+#include "InteractionStore.hpp"
+
+#include <cmath>
+
+#include "BodyStore.hpp"
+#include "Errors.hpp"
+
+namespace mesolith {
+
+static void checkStiffness(const char* name, double k) {
+    if (!(k >= 0) || !std::isfinite(k))
+        throw ParameterError(std::string(name) + " = " + std::to_string(k) +
+                             " is out of range: allowed 0 <= " + name + " < inf");
+}
+static void checkStrength(const char* name, double s) {
+    if (!(s > 0)) throw ParameterError(std::string(name) + " = " + std::to_string(s) +
+                                       " is out of range: allowed 0 < " + name + " <= inf");
+}
+
+std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const BondParams& p, double len) {
+    b.checkId(a, "bond i");
+    b.checkId(c, "bond j");
+    if (a == c) throw ParameterError("bond: i and j must be different bodies (got " + std::to_string(a) + " twice)");
+    checkStiffness("Kr", p.Kr);
+    checkStiffness("Ks", p.Ks);
+    checkStiffness("Km", p.Km);
+    checkStrength("Fr0", p.Fr0);
+    checkStrength("Fs0", p.Fs0);
+    checkStrength("M0", p.M0);
+    const double dx = b.pos[2 * c] - b.pos[2 * a], dy = b.pos[2 * c + 1] - b.pos[2 * a + 1];
+    const double r = std::hypot(dx, dy);
+    if (!(r > 0)) throw ParameterError("bond: bodies " + std::to_string(a) + " and " + std::to_string(c) + " coincide");
+    if (len <= 0) len = r;
+    if (!std::isfinite(len)) throw ParameterError("bond: L0 must be finite");
+    // Contact-point arms in proportion to the radii (equal halves for equal particles).
+    const double ra = b.radius[a], rc = b.radius[c];
+    const double ai = len * ra / (ra + rc), aj = len - ai;
+    const double alpha = std::atan2(dy, dx);
+    i.push_back(int32_t(a));
+    j.push_back(int32_t(c));
+    state.push_back(uint8_t(LinkState::Intact));
+    L0.push_back(len);
+    armI.push_back(ai);
+    armJ.push_back(aj);
+    const double phiI = alpha - b.theta[a], phiJ = alpha - b.theta[c];
+    refI.push_back(std::cos(phiI));
+    refI.push_back(std::sin(phiI));
+    refJ.push_back(std::cos(phiJ));
+    refJ.push_back(std::sin(phiJ));
+    Kr.push_back(p.Kr);
+    Ks.push_back(p.Ks);
+    Km.push_back(p.Km);
+    Fr0.push_back(p.Fr0);
+    Fs0.push_back(p.Fs0);
+    M0.push_back(p.M0);
+    for (int k = 0; k < 3; ++k) {
+        force.push_back(0.0);
+        geom.push_back(0.0);
+    }
+    ++topologyVersion;
+    return size() - 1;
+}
+
+void InteractionStore::clear() {
+    i.clear();
+    j.clear();
+    state.clear();
+    for (auto* v : {&L0, &armI, &armJ, &refI, &refJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &force, &geom}) v->clear();
+    ++topologyVersion;
+}
+
+void Adjacency::build(std::size_t nb, const InteractionStore& s) {
+    start.assign(nb + 1, 0);
+    for (std::size_t k = 0; k < s.size(); ++k) {
+        ++start[s.i[k] + 1];
+        ++start[s.j[k] + 1];
+    }
+    for (std::size_t b = 0; b < nb; ++b) start[b + 1] += start[b];
+    link.assign(start[nb], 0);
+    side.assign(start[nb], 0);
+    std::vector<int64_t> fill(start.begin(), start.end() - 1);
+    // Links in increasing index order for every body: the gather order is fixed.
+    for (std::size_t k = 0; k < s.size(); ++k) {
+        int64_t p = fill[s.i[k]]++;
+        link[p] = int32_t(k);
+        side[p] = 0;
+        p = fill[s.j[k]]++;
+        link[p] = int32_t(k);
+        side[p] = 1;
+    }
+    version = s.topologyVersion;
+    nBodies = nb;
+}
+
+}  // namespace mesolith

@@ -1,0 +1,71 @@
+// Interactions as columns. Lattice bonds and (later) contacts found by a collider live in the
+// same store with the same link-state machine (Wang et al. 2000, states A-D).
+//
+// Geometry of a link (see doc/theory.md, "Bond kinematics"): d = x_j - x_i, r = |d|. Each end
+// keeps a reference direction fixed in its body: the bond direction at creation minus the
+// body's rotation then, stored as (cos, sin). The angle psi_i between d and that reference
+// direction rotated by theta_i measures how far the bond has turned against body i. Then
+//     dr      = r - L0                        radial displacement
+//     ds      = a_i psi_i + a_j psi_j         shear displacement at the contact point
+//     dtheta  = psi_i - psi_j = (theta_j - theta_i) - (theta_j0 - theta_i0)
+// with a_i, a_j the contact-point arms (a_i + a_j = L0 for a lattice bond). A rigid rotation
+// of the pair leaves all three zero.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mesolith {
+
+class BodyStore;
+
+// The four link states of the paper (Table 1).
+enum class LinkState : uint8_t { Intact = 0, Sliding = 1, Locked = 2, Departing = 3 };
+
+struct BondParams {
+    double Kr = 0.0, Ks = 0.0, Km = 0.0;  // stiffnesses: force/length, force/length, moment/rad
+    // Strengths (criterion 7); infinite = unbreakable.
+    double Fr0 = HUGE_VAL, Fs0 = HUGE_VAL, M0 = HUGE_VAL;
+};
+
+class InteractionStore {
+  public:
+    std::vector<int32_t> i, j;         // the two bodies
+    std::vector<uint8_t> state;        // LinkState
+    std::vector<double> L0;            // equilibrium length
+    std::vector<double> armI, armJ;    // contact-point arms a_i, a_j
+    std::vector<double> refI, refJ;    // reference directions in the bodies' frames: (cos, sin) per link
+    std::vector<double> Kr, Ks, Km;    // stiffnesses
+    std::vector<double> Fr0, Fs0, M0;  // strengths
+    std::vector<double> force;         // last (Fr, Fs, M) per link: Fr > 0 in tension
+    std::vector<double> geom;          // last (dr, ds, dtheta) per link
+
+    std::size_t size() const { return i.size(); }
+    // Bonds bodies a and b in their current configuration (equilibrium length = current
+    // distance unless L0 > 0 is given). Throws ParameterError on bad ids, a != b violated,
+    // negative or NaN stiffness, non-positive strength.
+    std::size_t bond(const BodyStore& bodies, long a, long b, const BondParams& p, double L0 = -1.0);
+    void clear();
+
+    // Incremented on every change of the set of links (add, remove, compaction), so that
+    // engines can rebuild what they derive from it (adjacency lists).
+    uint64_t topologyVersion = 0;
+};
+
+// Body -> links adjacency in CSR form, with the sign of the link force for that body
+// (+1: the body is j, -1: the body is i). Built in a fixed order so that the per-body
+// gather of link forces is deterministic whatever the thread count.
+struct Adjacency {
+    std::vector<int64_t> start;  // size nBodies + 1
+    std::vector<int32_t> link;   // link index
+    std::vector<int8_t> side;    // 0: body is i, 1: body is j
+    uint64_t version = ~uint64_t(0);
+    std::size_t nBodies = 0;
+    void build(std::size_t nBodies, const InteractionStore& s);
+    bool current(std::size_t nb, const InteractionStore& s) const {
+        return version == s.topologyVersion && nBodies == nb;
+    }
+};
+
+}  // namespace mesolith

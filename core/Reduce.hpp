@@ -1,0 +1,34 @@
+// Sums whose result does not depend on the number of threads: the range is cut into fixed
+// chunks, each chunk is summed in order (chunks in parallel), then the chunk sums are added
+// in order. Same bits with 1 or N threads.
+#pragma once
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace mesolith {
+
+constexpr std::size_t kReduceChunk = 2048;
+
+template <class F>
+double deterministicSum(std::size_t n, F&& term) {
+    const std::size_t nChunks = (n + kReduceChunk - 1) / kReduceChunk;
+    if (nChunks <= 1) {
+        double s = 0.0;
+        for (std::size_t i = 0; i < n; ++i) s += term(i);
+        return s;
+    }
+    std::vector<double> partial(nChunks, 0.0);
+#pragma omp parallel for schedule(static)
+    for (long c = 0; c < long(nChunks); ++c) {
+        double s = 0.0;
+        const std::size_t end = std::min(n, (std::size_t(c) + 1) * kReduceChunk);
+        for (std::size_t i = std::size_t(c) * kReduceChunk; i < end; ++i) s += term(i);
+        partial[c] = s;
+    }
+    double s = 0.0;
+    for (double p : partial) s += p;
+    return s;
+}
+
+}  // namespace mesolith

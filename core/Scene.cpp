@@ -1,0 +1,135 @@
+#include "Scene.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "Errors.hpp"
+
+namespace mesolith {
+
+void Scene::setDt(double dt) {
+    if (!(dt > 0) || !std::isfinite(dt))
+        throw ParameterError("dt = " + std::to_string(dt) + " is out of range: allowed 0 < dt < inf [time]");
+    dt_ = dt;
+}
+
+std::string Scene::labelOf(const Engine& e) { return e.label.empty() ? e.info().name : e.label; }
+
+void Scene::invalidate() { forcesValid_ = false; }
+
+const Adjacency& Scene::adjacency() {
+    if (!adjacency_.current(bodies.size(), interactions)) adjacency_.build(bodies.size(), interactions);
+    return adjacency_;
+}
+
+void Scene::runEngine(Engine& e) {
+    // Exclusive time: what nested force evaluations took is booked on the force engines.
+    const double nested0 = nestedSeconds_;
+    auto t0 = std::chrono::steady_clock::now();
+    e.action(*this);
+    const double dtWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    e.wallSeconds += dtWall - (nestedSeconds_ - nested0);
+    nestedSeconds_ = nested0 + dtWall;
+    ++e.calls;
+}
+
+void Scene::prepareEngines() {
+    for (auto& e : engines)
+        if (e->needsPrepare) {
+            e->prepare(*this);
+            e->needsPrepare = false;
+        }
+}
+
+void Scene::checkEngineList() const {
+    int nIntegrators = 0, nForce = 0;
+    for (auto& e : engines) {
+        if (!e) throw ParameterError("scene.engines contains None");
+        if (e->info().role == Role::Integrator) ++nIntegrators;
+        if (e->info().role == Role::Force) ++nForce;
+    }
+    if (nIntegrators > 1) throw ParameterError("scene.engines has more than one integrator");
+    if (nForce > 0 && nIntegrators == 0)
+        throw ParameterError("scene.engines has force engines but no integrator: add ml.integrate.Verlet()");
+}
+
+void Scene::computeForces() {
+    prepareEngines();
+    std::fill(bodies.force.begin(), bodies.force.end(), 0.0);
+    std::fill(bodies.torque.begin(), bodies.torque.end(), 0.0);
+    for (auto& kv : energy.strain) kv.second = 0.0;
+    for (auto& e : engines)
+        if (e->info().role == Role::Force) runEngine(*e);
+    forcesValid_ = true;
+}
+
+void Scene::advance(long steps) {
+    if (steps < 0) throw ParameterError("steps = " + std::to_string(steps) + " is out of range: allowed steps >= 0");
+    checkEngineList();
+    prepareEngines();
+    for (long n = 0; n < steps; ++n) {
+        if (!forcesValid_) computeForces();
+        ++step;
+        time += dt_;
+        bool pending = false;
+        for (auto& ep : engines) {
+            Engine& e = *ep;
+            const Role role = e.info().role;
+            if (role == Role::Force) continue;
+            if (pending && role != Role::State) {
+                computeForces();
+                pending = false;
+            }
+            if (!e.due(step)) continue;
+            linksChanged_ = false;
+            if (e.needsPrepare) {
+                e.prepare(*this);
+                e.needsPrepare = false;
+            }
+            runEngine(e);
+            if (role == Role::State && linksChanged_ && reevaluateForces) pending = true;
+        }
+        if (pending) computeForces();
+    }
+}
+
+std::map<std::string, double> Scene::energySummary() const {
+    std::map<std::string, double> out;
+    const double kin = kineticEnergy();
+    double strain = 0.0, work = 0.0, diss = 0.0;
+    for (auto& [k, v] : energy.strain) {
+        out["strain_" + k] = v;
+        strain += v;
+    }
+    for (auto& [k, v] : energy.work) {
+        out["boundary_work_" + k] = v;
+        work += v;
+    }
+    for (auto& [k, v] : energy.dissipated) {
+        out["dissipated_" + k] = v;
+        diss += v;
+    }
+    out["kinetic"] = kin;
+    out["strain"] = strain;
+    out["boundary_work"] = work;
+    out["dissipated"] = diss;
+    out["released"] = energy.released;
+    out["total"] = kin + strain;
+    out["balance"] = kin + strain + diss + energy.released - work;
+    return out;
+}
+
+std::vector<TimingEntry> Scene::timing() const {
+    std::vector<TimingEntry> out;
+    for (auto& e : engines) out.push_back({labelOf(*e), e->info().name, e->wallSeconds, e->calls});
+    return out;
+}
+
+void Scene::resetTiming() {
+    for (auto& e : engines) {
+        e->wallSeconds = 0.0;
+        e->calls = 0;
+    }
+}
+
+}  // namespace mesolith

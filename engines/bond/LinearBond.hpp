@@ -1,0 +1,67 @@
+// The linear lattice bond of Wang et al. (2000), eq. 1: radial force Fr = Kr dr, shear force
+// Fs = Ks ds (rotations of both particles included), bending moment M = Km dtheta.
+#pragma once
+#include <cmath>
+#include <vector>
+
+#include "core/Engine.hpp"
+
+namespace mesolith {
+
+// Result of one bond evaluation: the scalar forces of eq. 1, the deformation, the force on
+// body j (the force on i is its opposite), the moments on i and j and the strain energy.
+struct BondResult {
+    double Fr, Fs, M;           // Fr > 0 in tension
+    double dr, ds, dtheta;
+    double fjx, fjy;            // force on j
+    double ti, tj;              // moments on i and j
+    double energy_r, energy_s, energy_m;
+};
+
+// The bond evaluator, called per link by LinearBond and directly by the unit tests.
+//   d = (dx, dy) = x_j - x_i;  (uix, uiy), (ujx, ujy): the bodies' reference directions of this
+//   link rotated by theta_i and theta_j (unit vectors); L0 the equilibrium length; ai, aj the
+//   contact-point arms (ai + aj = L0).
+// The forces are the exact negative gradient of
+//   U = Kr dr^2/2 + Ks ds^2/2 + Km dtheta^2/2,   dr = r - L0,  ds = ai psi_i + aj psi_j,
+//   dtheta = psi_i - psi_j,  psi_k = angle from u_k to d,
+// so that the scheme conserves energy, and linear and angular momentum balance exactly:
+//   f_j = -Fr n - Fs (ai + aj)/r t,  f_i = -f_j,  M_i = Fs ai + M,  M_j = Fs aj - M,
+// with n = d/r and t = n rotated by +90 degrees (doc/theory.md, "Bond forces").
+inline BondResult linearBond(double dx, double dy, double uix, double uiy, double ujx, double ujy, double L0,
+                             double ai, double aj, double Kr, double Ks, double Km) {
+    BondResult o;
+    const double r = std::sqrt(dx * dx + dy * dy);
+    const double psiI = std::atan2(uix * dy - uiy * dx, uix * dx + uiy * dy);
+    const double psiJ = std::atan2(ujx * dy - ujy * dx, ujx * dx + ujy * dy);
+    o.dr = r - L0;
+    o.ds = ai * psiI + aj * psiJ;
+    o.dtheta = psiI - psiJ;
+    o.Fr = Kr * o.dr;
+    o.Fs = Ks * o.ds;
+    o.M = Km * o.dtheta;
+    const double inv = 1.0 / r;
+    const double nx = dx * inv, ny = dy * inv;
+    const double ft = o.Fs * (ai + aj) * inv;  // magnitude of the transverse force
+    o.fjx = -o.Fr * nx + ft * ny;             // t = (-ny, nx)
+    o.fjy = -o.Fr * ny - ft * nx;
+    o.ti = o.Fs * ai + o.M;
+    o.tj = o.Fs * aj - o.M;
+    o.energy_r = 0.5 * Kr * o.dr * o.dr;
+    o.energy_s = 0.5 * Ks * o.ds * o.ds;
+    o.energy_m = 0.5 * Km * o.dtheta * o.dtheta;
+    return o;
+}
+
+class LinearBond : public EngineT<LinearBond> {
+  public:
+    static constexpr const char* kName = "bond.Linear";
+    static void declare(Declaration<LinearBond>& d);
+    void action(Scene& s) override;
+
+  private:
+    std::vector<double> rot_;   // per body (cos theta, sin theta)
+    std::vector<double> link_;  // per link (fjx, fjy, ti, tj, e_r, e_s, e_m)
+};
+
+}  // namespace mesolith

@@ -1,0 +1,14 @@
+// Velocity-Verlet integration of translation and rotation (Wang et al. 2000, eqs. 8-10).
+#pragma once
+#include "core/Engine.hpp"
+
+namespace mesolith {
+
+class Verlet : public EngineT<Verlet> {
+  public:
+    static constexpr const char* kName = "integrate.Verlet";
+    static void declare(Declaration<Verlet>& d);
+    void action(Scene& s) override;
+};
+
+}  // namespace mesolith

@@ -1,0 +1,311 @@
+"""The Python scene: bodies and interactions as NumPy views, the engine list, run()."""
+import enum
+import math
+import sys
+
+import numpy as np
+
+from . import _mesolith
+
+
+class LinkState(enum.IntEnum):
+    """The link states of Wang et al. (2000), Table 1."""
+    INTACT = 0      # A: transmits Fr, Fs and M
+    SLIDING = 1     # B: Fr only when r < r0, sliding friction
+    LOCKED = 2      # C: Fr only when r < r0, static friction
+    DEPARTING = 3   # D: nothing
+
+
+def _float(name, x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        raise _mesolith.ParameterError("%s must be a float (got %r)" % (name, x)) from None
+
+
+class Bodies:
+    """The body columns of a scene, as NumPy views (no copies) of the C++ arrays.
+
+    pos, vel, force: (N, 2) float64; theta, omega, torque, mass, inertia, radius: (N,) float64;
+    flags: (N,) uint32 (blocked degrees of freedom: 1 x, 2 y, 4 rotation); group: (N,) uint32.
+    A view is valid until bodies are added; fetch it again after that.
+    """
+
+    _columns = ("pos", "vel", "force", "theta", "omega", "torque", "mass", "inertia", "radius", "flags", "group")
+
+    def __init__(self, scene):
+        self._scene = scene
+
+    def __len__(self):
+        return self._scene._s.body_count()
+
+    def __getattr__(self, name):
+        if name in Bodies._columns:
+            return self._scene._s.body_column(name)
+        raise AttributeError("bodies have no column '%s'; columns: %s" % (name, ", ".join(Bodies._columns)))
+
+    def add(self, pos, mass=1.0, radius=1.0, inertia=None, theta=0.0):
+        """Adds one body; returns its id. inertia=None: uniform disc, I = m radius^2 / 2."""
+        try:
+            x, y = (float(c) for c in pos)
+        except (TypeError, ValueError):
+            raise _mesolith.ParameterError("pos must be a pair of floats (got %r)" % (pos,)) from None
+        I = -1.0 if inertia is None else _float("inertia", inertia)
+        if inertia is not None and not (I > 0 and math.isfinite(I)):
+            raise _mesolith.ParameterError("inertia = %r is out of range: allowed 0 < inertia < inf" % (inertia,))
+        return self._scene._s.add_body(x, y, _float("mass", mass), _float("radius", radius), I,
+                                       _float("theta", theta))
+
+    def add_many(self, pos, mass, radius, inertia=None):
+        """Adds bodies from arrays: pos (N, 2), mass and radius scalars or (N,); returns their ids."""
+        pos = np.ascontiguousarray(pos, dtype=np.float64)
+        if pos.ndim != 2 or pos.shape[1] != 2:
+            raise _mesolith.ParameterError("pos must have shape (N, 2) (got %s)" % (pos.shape,))
+        n = pos.shape[0]
+
+        def col(name, v, default=None):
+            a = np.ascontiguousarray(np.broadcast_to(np.asarray(default if v is None else v, dtype=np.float64),
+                                                     (n,)))
+            return a
+
+        m = col("mass", mass)
+        r = col("radius", radius)
+        I = col("inertia", inertia, default=-1.0)
+        if inertia is not None and not np.all((I > 0) & np.isfinite(I)):
+            raise _mesolith.ParameterError("inertia is out of range: allowed 0 < inertia < inf")
+        first = len(self)
+        self._scene._s.add_bodies(pos, m, r, I)
+        return np.arange(first, first + n)
+
+    def check_ids(self, ids, what="ids"):
+        ids = np.asarray(ids)
+        n = len(self)
+        if ids.size and (ids.dtype.kind not in "iu" or ids.min() < 0 or ids.max() >= n):
+            raise _mesolith.ParameterError("%s: body ids must be integers in 0..%d" % (what, n - 1))
+        return ids
+
+    def block(self, ids, dofs="xyt", velocity=None, omega=None):
+        """Blocks degrees of freedom ('x', 'y', 't') of bodies; optionally sets their velocity."""
+        ids = self.check_ids(ids, "block")
+        mask = 0
+        for c in dofs:
+            if c not in "xyt":
+                raise _mesolith.ParameterError("dofs = %r is out of range: allowed a combination of x, y, t" % dofs)
+            mask |= {"x": 1, "y": 2, "t": 4}[c]
+        flags = self.flags
+        flags[ids] |= np.uint32(mask)
+        if velocity is not None:
+            v = self.vel
+            v[ids] = np.asarray(velocity, dtype=float)
+        if omega is not None:
+            self.omega[ids] = float(omega)
+        self._scene._s.invalidate()
+
+    def fix(self, ids):
+        """Fixes bodies: all degrees of freedom blocked at zero velocity."""
+        self.block(ids, "xyt", velocity=(0.0, 0.0), omega=0.0)
+
+
+class Interactions:
+    """The interaction (link) columns of a scene, as NumPy views.
+
+    i, j: (M,) int32 body ids; state: (M,) uint8 (LinkState); force: (M, 3) last (Fr, Fs, M)
+    with Fr > 0 in tension; geom: (M, 3) last (dr, ds, dtheta); L0, Kr, Ks, Km, Fr0, Fs0, M0,
+    arm_i, arm_j: (M,) float64. `ids` is an (M, 2) copy of (i, j).
+    """
+
+    _columns = ("i", "j", "state", "force", "geom", "L0", "Kr", "Ks", "Km", "Fr0", "Fs0", "M0", "arm_i", "arm_j")
+
+    def __init__(self, scene):
+        self._scene = scene
+
+    def __len__(self):
+        return self._scene._s.link_count()
+
+    def __getattr__(self, name):
+        if name in Interactions._columns:
+            return self._scene._s.link_column(name)
+        raise AttributeError("interactions have no column '%s'; columns: %s"
+                             % (name, ", ".join(Interactions._columns + ("ids",))))
+
+    @property
+    def ids(self):
+        s = self._scene._s
+        return np.stack([s.link_column("i"), s.link_column("j")], axis=1)
+
+    def bond(self, i, j, Kr, Ks=0.0, Km=0.0, Fr0=math.inf, Fs0=math.inf, M0=math.inf, L0=None):
+        """Bonds bodies i and j (equilibrium length: their current distance unless L0 is given)."""
+        for name, v in (("i", i), ("j", j)):
+            if isinstance(v, (bool, float)) or not isinstance(v, (int, np.integer)):
+                raise _mesolith.ParameterError("bond %s must be an int body id (got %r)" % (name, v))
+        L = -1.0 if L0 is None else _float("L0", L0)
+        if L0 is not None and not (L > 0 and math.isfinite(L)):
+            raise _mesolith.ParameterError("L0 = %r is out of range: allowed 0 < L0 < inf" % (L0,))
+        return self._scene._s.add_bond(int(i), int(j), _float("Kr", Kr), _float("Ks", Ks), _float("Km", Km),
+                                       _float("Fr0", Fr0), _float("Fs0", Fs0), _float("M0", M0), L)
+
+    def bond_many(self, ij, Kr, Ks, Km, Fr0=math.inf, Fs0=math.inf, M0=math.inf):
+        """Bonds many pairs: ij (M, 2) body ids; stiffnesses and strengths scalars or (M,)."""
+        ij = np.ascontiguousarray(ij, dtype=np.int64)
+        if ij.ndim != 2 or ij.shape[1] != 2:
+            raise _mesolith.ParameterError("ij must have shape (M, 2) (got %s)" % (ij.shape,))
+        m = ij.shape[0]
+        cols = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (m,)))
+                for v in (Kr, Ks, Km, Fr0, Fs0, M0)]
+        first = len(self)
+        self._scene._s.add_bonds(ij, *cols)
+        return np.arange(first, first + m)
+
+    def set_state(self, k, state):
+        """Sets the link state of interaction k (LinkState or 0..3)."""
+        self._scene._s.set_link_state(int(k), int(state))
+
+
+class Scene:
+    """A scene: bodies, interactions, time and the ordered engine list.
+
+    scene = ml.Scene(dt=0.01); scene.engines = [...]; scene.run(steps=1000)
+    """
+
+    def __init__(self, dt=0.01):
+        self._s = _mesolith.Scene()
+        self.dt = dt
+        self._engines = []
+        self.bodies = Bodies(self)
+        self.interactions = Interactions(self)
+
+    # -- time -------------------------------------------------------------------------
+    @property
+    def dt(self):
+        return self._s.dt
+
+    @dt.setter
+    def dt(self, value):
+        self._s.dt = _float("dt", value)
+
+    @property
+    def time(self):
+        return self._s.time
+
+    @time.setter
+    def time(self, t):
+        self._s.time = _float("time", t)
+
+    @property
+    def step(self):
+        return self._s.step
+
+    @property
+    def reevaluate_forces(self):
+        """Re-evaluate forces after link state changes within a step (the paper's t- -> t+)."""
+        return self._s.reevaluate_forces
+
+    @reevaluate_forces.setter
+    def reevaluate_forces(self, v):
+        self._s.reevaluate_forces = bool(v)
+
+    # -- engines ----------------------------------------------------------------------
+    @property
+    def engines(self):
+        return list(self._engines)
+
+    @engines.setter
+    def engines(self, engines):
+        engines = list(engines)
+        self._s.set_engines(engines)
+        for e in engines:
+            if hasattr(e, "_attach"):
+                e._attach(self)
+        self._engines = engines
+
+    def engine(self, label_or_type):
+        """The first engine whose label or registry name is `label_or_type`."""
+        for e in self._engines:
+            if e._get("label") == label_or_type or e._type == label_or_type:
+                return e
+        raise KeyError(label_or_type)
+
+    # -- running ----------------------------------------------------------------------
+    def compute_forces(self):
+        """Forces, moments and strain energies at the current state, without advancing time."""
+        self._s.invalidate()
+        self._s.compute_forces()
+
+    def run(self, steps=None, until=None, check_every=1, max_steps=None, progress=None):
+        """Advances the scene.
+
+        run(steps=N): N steps. run(until=f): steps until f(scene) is true, checked every
+        `check_every` steps (at most max_steps steps, if given). progress: show a progress bar
+        (default: only when stderr is a terminal and the run is long).
+        """
+        if (steps is None) == (until is None):
+            raise _mesolith.ParameterError("run: give exactly one of steps=N or until=callable")
+        self._s.invalidate()
+        if steps is not None:
+            if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+                raise _mesolith.ParameterError("steps = %r is out of range: allowed an int >= 0" % (steps,))
+            steps = int(steps)
+            bar = self._bar(progress, steps)
+            chunk = max(1, steps // 200) if bar is not None else steps
+            done = 0
+            try:
+                while done < steps:
+                    n = min(chunk, steps - done)
+                    self._s.advance(n)
+                    done += n
+                    if bar is not None:
+                        bar.update(n)
+            finally:
+                if bar is not None:
+                    bar.close()
+            return self
+        if not callable(until):
+            raise _mesolith.ParameterError("run: until must be a callable taking the scene")
+        if isinstance(check_every, bool) or not isinstance(check_every, (int, np.integer)) or check_every < 1:
+            raise _mesolith.ParameterError("check_every = %r is out of range: allowed an int >= 1" % (check_every,))
+        done = 0
+        bar = self._bar(progress, max_steps)
+        try:
+            while not until(self):
+                if max_steps is not None and done >= max_steps:
+                    break
+                n = check_every if max_steps is None else min(check_every, max_steps - done)
+                self._s.advance(n)
+                done += n
+                if bar is not None:
+                    bar.update(n)
+        finally:
+            if bar is not None:
+                bar.close()
+        return self
+
+    @staticmethod
+    def _bar(progress, total):
+        if progress is None:
+            progress = sys.stderr.isatty() and (total is None or total >= 2000)
+        if not progress:
+            return None
+        try:
+            from tqdm import tqdm
+        except ImportError:  # pragma: no cover
+            return None
+        return tqdm(total=total, unit="step", leave=False)
+
+    # -- results ----------------------------------------------------------------------
+    def energy(self):
+        """The energy ledger: kinetic, strain, strain_<kind>, boundary_work, boundary_work_<source>,
+        dissipated, dissipated_<mechanism>, released, total (kinetic + strain) and balance
+        (total + dissipated + released - boundary_work: constant when the books close)."""
+        return dict(self._s.energy())
+
+    def published(self):
+        """Quantities the engines published at their last call ("axial.stress", "strain.axial", ...)."""
+        return dict(self._s.published())
+
+    def timing(self):
+        """Wall seconds and calls per engine (exclusive: force engines are not counted in the
+        integrator that calls them)."""
+        return list(self._s.timing())
+
+    def reset_timing(self):
+        self._s.reset_timing()

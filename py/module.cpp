@@ -1,0 +1,403 @@
+// The Boost.Python module _mesolith: the C++ scene, its columns as zero-copy NumPy views, the
+// engine registry with the declared parameters, Python-written engines, and the exception
+// classes. The friendly surface (ml.Scene, ml.bond.Linear, ...) is built on this in
+// py/mesolith/.
+#include <boost/python.hpp>
+#include <boost/python/numpy.hpp>
+
+#include <cmath>
+#include <memory>
+
+#include "core/Errors.hpp"
+#include "core/Scene.hpp"
+
+namespace bp = boost::python;
+namespace np = boost::python::numpy;
+using namespace mesolith;
+
+namespace {
+
+PyObject* gParameterError = nullptr;
+PyObject* gInstabilityError = nullptr;
+PyObject* gStateError = nullptr;
+
+PyObject* newException(const char* name, PyObject* base) {
+    std::string qual = std::string("mesolith._mesolith.") + name;
+    PyObject* e = PyErr_NewException(const_cast<char*>(qual.c_str()), base, nullptr);
+    bp::scope().attr(name) = bp::handle<>(bp::borrowed(e));
+    return e;
+}
+
+template <class E>
+void translate(PyObject* type, const E& e) {
+    PyErr_SetString(type, e.what());
+}
+
+// ---- values -------------------------------------------------------------------------
+
+Value toValue(const ParamInfo& p, const std::string& owner, bp::object o) {
+    const std::string where = owner + "." + p.name;
+    auto fail = [&](const char* want) -> Value {
+        std::string got = bp::extract<std::string>(bp::str(o.attr("__class__").attr("__name__")));
+        throw ParameterError(where + " must be " + want + " (got " + got + ")");
+    };
+    PyObject* ptr = o.ptr();
+    switch (p.type) {
+        case ParamType::Real:
+            if (PyBool_Check(ptr) || !PyNumber_Check(ptr)) return fail("a float");
+            return bp::extract<double>(o)();
+        case ParamType::Integer: {
+            if (PyBool_Check(ptr)) return fail("an int");
+            if (PyFloat_Check(ptr)) {
+                double x = bp::extract<double>(o);
+                if (std::floor(x) != x || !std::isfinite(x)) return fail("an int");
+                return long(x);
+            }
+            bp::extract<long> x(o);
+            if (!x.check()) return fail("an int");
+            return x();
+        }
+        case ParamType::Boolean: {
+            if (!PyBool_Check(ptr)) return fail("a bool");
+            return bool(bp::extract<bool>(o));
+        }
+        case ParamType::String: {
+            bp::extract<std::string> x(o);
+            if (!x.check()) return fail("a str");
+            return x();
+        }
+        case ParamType::Vector2: {
+            if (!PySequence_Check(ptr) || PyObject_Length(ptr) != 2) return fail("a pair of floats");
+            Vec2 v;
+            for (int k = 0; k < 2; ++k) {
+                bp::extract<double> x(o[k]);
+                if (!x.check()) return fail("a pair of floats");
+                v[k] = x();
+            }
+            return v;
+        }
+        case ParamType::Ids: {
+            bp::object seq = o;
+            if (!PySequence_Check(ptr)) {
+                if (PyObject_HasAttrString(ptr, "tolist")) seq = o.attr("tolist")();
+                else return fail("a list of body ids");
+            } else if (PyObject_HasAttrString(ptr, "tolist")) {
+                seq = o.attr("tolist")();
+            }
+            IdList ids;
+            const long n = bp::len(seq);
+            ids.reserve(n);
+            for (long k = 0; k < n; ++k) {
+                bp::object item = seq[k];
+                if (PyBool_Check(item.ptr())) return fail("a list of int body ids");
+                bp::extract<long> x(item);
+                if (!x.check() || PyFloat_Check(item.ptr())) return fail("a list of int body ids");
+                ids.push_back(x());
+            }
+            return ids;
+        }
+        case ParamType::Strings: {
+            if (PyUnicode_Check(ptr) || !PySequence_Check(ptr)) return fail("a list of str");
+            StringList out;
+            for (long k = 0; k < bp::len(o); ++k) {
+                bp::extract<std::string> x(o[k]);
+                if (!x.check()) return fail("a list of str");
+                out.push_back(x());
+            }
+            return out;
+        }
+    }
+    return fail("a value");
+}
+
+bp::object fromValue(const Value& v) {
+    return std::visit(
+        [](auto&& x) -> bp::object {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, Vec2>) return bp::make_tuple(x[0], x[1]);
+            else if constexpr (std::is_same_v<T, IdList> || std::is_same_v<T, StringList>) {
+                bp::list l;
+                for (auto& e : x) l.append(e);
+                return l;
+            } else
+                return bp::object(x);
+        },
+        v);
+}
+
+bp::dict paramDict(const ParamInfo& p) {
+    bp::dict d;
+    d["name"] = p.name;
+    d["type"] = paramTypeName(p.type);
+    d["default"] = fromValue(p.defaultValue);
+    d["default_text"] = valueToString(p.defaultValue);
+    d["unit"] = p.unit;
+    d["doc"] = p.doc;
+    d["range"] = p.rangeText();
+    return d;
+}
+
+bp::dict engineInfo(const std::string& name) {
+    const EngineInfo& info = EngineRegistry::instance().info(name);
+    bp::dict d;
+    d["name"] = info.name;
+    d["role"] = roleName(info.role);
+    d["doc"] = info.doc;
+    bp::list params;
+    for (auto& p : info.params) params.append(paramDict(p));
+    d["params"] = params;
+    return d;
+}
+
+bp::list registeredEngines() {
+    bp::list l;
+    for (auto& n : EngineRegistry::instance().names()) l.append(n);
+    return l;
+}
+
+// ---- engines ------------------------------------------------------------------------
+
+std::shared_ptr<Engine> createEngine(const std::string& name) { return EngineRegistry::instance().create(name); }
+
+bp::object engineGet(const Engine& e, const std::string& name) { return fromValue(e.get(name)); }
+
+void engineSet(Engine& e, const std::string& name, bp::object value) {
+    const ParamInfo* p = e.info().find(name);
+    if (!p) e.set(name, Value(0.0));  // throws the "no parameter" error with the list of names
+    e.set(name, toValue(*p, e.info().name, value));
+}
+
+std::string engineName(const Engine& e) { return e.info().name; }
+double engineSeconds(const Engine& e) { return e.wallSeconds; }
+long engineCalls(const Engine& e) { return e.calls; }
+
+// An engine written in Python: subclasses of mesolith.PyEngine override action(scene). The
+// role (generic, force, state, output) is chosen at construction.
+class PyEngine : public Engine {
+  public:
+    explicit PyEngine(const std::string& role) {
+        info_.name = "python";
+        info_.doc = "An engine written in Python (subclass of mesolith.PyEngine).";
+        if (role == "generic") info_.role = Role::Generic;
+        else if (role == "force") info_.role = Role::Force;
+        else if (role == "state") info_.role = Role::State;
+        else if (role == "output") info_.role = Role::Output;
+        else
+            throw ParameterError("PyEngine.role = '" + role +
+                                 "' is out of range: allowed 'generic', 'force', 'state', 'output'");
+        Declaration<PyEngine> d(info_);
+        declareCommon(d);
+        for (auto& p : info_.params) p.set(*this, p.defaultValue);
+    }
+    const EngineInfo& info() const override { return info_; }
+    void action(Scene&) override {}
+
+  private:
+    EngineInfo info_;
+};
+
+class PyEngineWrap : public PyEngine, public bp::wrapper<PyEngine> {
+  public:
+    explicit PyEngineWrap(const std::string& role) : PyEngine(role) {}
+    void action(Scene&) override {
+        bp::override f = this->get_override("_dispatch");
+        if (!f) throw StateError("PyEngine subclass has no _dispatch method");
+        f();
+    }
+};
+
+// ---- scene ---------------------------------------------------------------------------
+
+template <class T>
+np::dtype dtypeOf() {
+    return np::dtype::get_builtin<T>();
+}
+
+template <class T>
+np::ndarray view(bp::object owner, std::vector<T>& col, long rows, long width) {
+    // An empty column still gets a valid (zero-length) view.
+    static T dummy{};
+    T* data = col.empty() ? &dummy : col.data();
+    if (width == 1)
+        return np::from_data(data, dtypeOf<T>(), bp::make_tuple(rows), bp::make_tuple(sizeof(T)), owner);
+    return np::from_data(data, dtypeOf<T>(), bp::make_tuple(rows, width), bp::make_tuple(width * sizeof(T), sizeof(T)),
+                         owner);
+}
+
+np::ndarray bodyColumn(bp::object self, const std::string& name) {
+    Scene& s = bp::extract<Scene&>(self);
+    auto& b = s.bodies;
+    const long n = long(b.size());
+    if (name == "pos") return view(self, b.pos, n, 2);
+    if (name == "vel") return view(self, b.vel, n, 2);
+    if (name == "force") return view(self, b.force, n, 2);
+    if (name == "theta") return view(self, b.theta, n, 1);
+    if (name == "omega") return view(self, b.omega, n, 1);
+    if (name == "torque") return view(self, b.torque, n, 1);
+    if (name == "mass") return view(self, b.mass, n, 1);
+    if (name == "inertia") return view(self, b.inertia, n, 1);
+    if (name == "radius") return view(self, b.radius, n, 1);
+    if (name == "flags") return view(self, b.flags, n, 1);
+    if (name == "group") return view(self, b.group, n, 1);
+    throw ParameterError("unknown body column '" + name + "'");
+}
+
+np::ndarray linkColumn(bp::object self, const std::string& name) {
+    Scene& s = bp::extract<Scene&>(self);
+    auto& L = s.interactions;
+    const long n = long(L.size());
+    if (name == "i") return view(self, L.i, n, 1);
+    if (name == "j") return view(self, L.j, n, 1);
+    if (name == "state") return view(self, L.state, n, 1);
+    if (name == "force") return view(self, L.force, n, 3);
+    if (name == "geom") return view(self, L.geom, n, 3);
+    if (name == "L0") return view(self, L.L0, n, 1);
+    if (name == "Kr") return view(self, L.Kr, n, 1);
+    if (name == "Ks") return view(self, L.Ks, n, 1);
+    if (name == "Km") return view(self, L.Km, n, 1);
+    if (name == "Fr0") return view(self, L.Fr0, n, 1);
+    if (name == "Fs0") return view(self, L.Fs0, n, 1);
+    if (name == "M0") return view(self, L.M0, n, 1);
+    if (name == "arm_i") return view(self, L.armI, n, 1);
+    if (name == "arm_j") return view(self, L.armJ, n, 1);
+    throw ParameterError("unknown interaction column '" + name + "'");
+}
+
+long addBody(Scene& s, double x, double y, double mass, double radius, double inertia, double theta) {
+    long id = long(s.bodies.add(x, y, mass, radius, inertia, theta));
+    s.invalidate();
+    return id;
+}
+
+void addBodies(Scene& s, np::ndarray pos, np::ndarray mass, np::ndarray radius, np::ndarray inertia) {
+    // Bulk add from float64 arrays (already validated for shape by the Python layer).
+    const long n = long(bp::len(mass));
+    const double* p = reinterpret_cast<const double*>(pos.get_data());
+    const double* m = reinterpret_cast<const double*>(mass.get_data());
+    const double* r = reinterpret_cast<const double*>(radius.get_data());
+    const double* I = reinterpret_cast<const double*>(inertia.get_data());
+    s.bodies.reserve(s.bodies.size() + n);
+    for (long k = 0; k < n; ++k) s.bodies.add(p[2 * k], p[2 * k + 1], m[k], r[k], I[k], 0.0);
+    s.invalidate();
+}
+
+long addBond(Scene& s, long i, long j, double Kr, double Ks, double Km, double Fr0, double Fs0, double M0, double L0) {
+    BondParams p{Kr, Ks, Km, Fr0, Fs0, M0};
+    long k = long(s.interactions.bond(s.bodies, i, j, p, L0));
+    s.invalidate();
+    return k;
+}
+
+void addBonds(Scene& s, np::ndarray ij, np::ndarray Kr, np::ndarray Ks, np::ndarray Km, np::ndarray Fr0,
+              np::ndarray Fs0, np::ndarray M0) {
+    const long n = long(bp::len(Kr));
+    const long* idx = reinterpret_cast<const long*>(ij.get_data());
+    auto d = [](np::ndarray& a) { return reinterpret_cast<const double*>(a.get_data()); };
+    const double *kr = d(Kr), *ks = d(Ks), *km = d(Km), *fr = d(Fr0), *fs = d(Fs0), *m0 = d(M0);
+    for (long k = 0; k < n; ++k)
+        s.interactions.bond(s.bodies, idx[2 * k], idx[2 * k + 1], BondParams{kr[k], ks[k], km[k], fr[k], fs[k], m0[k]});
+    s.invalidate();
+}
+
+void setEngines(Scene& s, bp::list engines) {
+    std::vector<std::shared_ptr<Engine>> v;
+    for (long k = 0; k < bp::len(engines); ++k) {
+        bp::extract<std::shared_ptr<Engine>> e(engines[k]);
+        if (!e.check()) {
+            std::string got = bp::extract<std::string>(bp::str(engines[k].attr("__class__").attr("__name__")));
+            throw ParameterError("scene.engines[" + std::to_string(k) + "] is a " + got + ", not an engine");
+        }
+        v.push_back(e());
+        if (!v.back()) throw ParameterError("scene.engines[" + std::to_string(k) + "] is None");
+    }
+    for (auto& e : v) e->needsPrepare = true;
+    s.engines = std::move(v);
+    s.invalidate();
+}
+
+bp::list timing(const Scene& s) {
+    bp::list l;
+    for (auto& t : s.timing()) {
+        bp::dict d;
+        d["label"] = t.label;
+        d["engine"] = t.name;
+        d["seconds"] = t.seconds;
+        d["calls"] = t.calls;
+        l.append(d);
+    }
+    return l;
+}
+
+bp::dict energy(const Scene& s) {
+    bp::dict d;
+    for (auto& [k, v] : s.energySummary()) d[k] = v;
+    return d;
+}
+
+bp::dict published(const Scene& s) {
+    bp::dict d;
+    for (auto& [k, v] : s.published) d[k] = v;
+    return d;
+}
+
+double getDt(const Scene& s) { return s.dt(); }
+void setDt(Scene& s, double dt) { s.setDt(dt); }
+long bodyCount(const Scene& s) { return long(s.bodies.size()); }
+long linkCount(const Scene& s) { return long(s.interactions.size()); }
+void setState(Scene& s, long k, int state) {
+    if (k < 0 || k >= long(s.interactions.size()))
+        throw ParameterError("interaction id " + std::to_string(k) + " is out of range 0.." +
+                             std::to_string(long(s.interactions.size()) - 1));
+    if (state < 0 || state > 3) throw ParameterError("state = " + std::to_string(state) + " is out of range: allowed 0..3");
+    s.interactions.state[k] = uint8_t(state);
+    s.invalidate();
+}
+
+}  // namespace
+
+BOOST_PYTHON_MODULE(_mesolith) {
+    np::initialize();
+    gParameterError = newException("ParameterError", PyExc_ValueError);
+    gInstabilityError = newException("InstabilityError", PyExc_RuntimeError);
+    gStateError = newException("StateError", PyExc_RuntimeError);
+    bp::register_exception_translator<ParameterError>([](const ParameterError& e) { translate(gParameterError, e); });
+    bp::register_exception_translator<InstabilityError>(
+        [](const InstabilityError& e) { translate(gInstabilityError, e); });
+    bp::register_exception_translator<StateError>([](const StateError& e) { translate(gStateError, e); });
+
+    bp::def("registered_engines", registeredEngines);
+    bp::def("engine_info", engineInfo);
+
+    bp::class_<Engine, std::shared_ptr<Engine>, boost::noncopyable>("Engine", bp::no_init)
+        .def("__init__", bp::make_constructor(&createEngine))
+        .def("_get", engineGet)
+        .def("_set", engineSet)
+        .add_property("_type", engineName)
+        .add_property("_seconds", engineSeconds)
+        .add_property("_calls", engineCalls);
+
+    bp::class_<PyEngineWrap, bp::bases<Engine>, boost::noncopyable>("PyEngineBase", bp::init<std::string>());
+
+    bp::class_<Scene, std::shared_ptr<Scene>, boost::noncopyable>("Scene")
+        .add_property("dt", getDt, setDt)
+        .def_readwrite("time", &Scene::time)
+        .def_readwrite("step", &Scene::step)
+        .def_readwrite("reevaluate_forces", &Scene::reevaluateForces)
+        .def("body_column", bodyColumn)
+        .def("link_column", linkColumn)
+        .def("add_body", addBody)
+        .def("add_bodies", addBodies)
+        .def("add_bond", addBond)
+        .def("add_bonds", addBonds)
+        .def("body_count", bodyCount)
+        .def("link_count", linkCount)
+        .def("set_link_state", setState)
+        .def("set_engines", setEngines)
+        .def("compute_forces", &Scene::computeForces)
+        .def("advance", &Scene::advance)
+        .def("invalidate", &Scene::invalidate)
+        .def("timing", timing)
+        .def("reset_timing", &Scene::resetTiming)
+        .def("energy", energy)
+        .def("published", published);
+}

@@ -1,0 +1,7 @@
+find_package(GTest REQUIRED)
+file(GLOB MESOLITH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(mesolith_tests ${MESOLITH_TEST_SOURCES} $<TARGET_OBJECTS:mesolith_core>)
+target_link_libraries(mesolith_tests PRIVATE mesolith_core GTest::gtest_main)
+vtk_module_autoinit(TARGETS mesolith_tests MODULES ${VTK_LIBRARIES})
+include(GoogleTest)
+gtest_discover_tests(mesolith_tests DISCOVERY_TIMEOUT 60)
