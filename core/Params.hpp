@@ -108,7 +108,8 @@ const char* roleName(Role r);
 struct EngineInfo {
     std::string name;  // registry name, "bond.Linear"
     Role role = Role::Generic;
-    std::string doc;   // what it models, with the paper's equation numbers
+    std::string summary;  // one line: what it models
+    std::string doc;      // what it models, with the paper's equation numbers
     std::vector<ParamInfo> params;
     const ParamInfo* find(const std::string& n) const {
         for (auto& p : params)
@@ -124,6 +125,10 @@ class Declaration {
     explicit Declaration(EngineInfo& info) : info_(info) {}
     Declaration& doc(const std::string& d) {
         info_.doc = d;
+        return *this;
+    }
+    Declaration& summary(const std::string& d) {
+        info_.summary = d;
         return *this;
     }
     Declaration& role(Role r) {

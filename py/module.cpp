@@ -143,6 +143,7 @@ bp::dict engineInfo(const std::string& name) {
     d["name"] = info.name;
     d["role"] = roleName(info.role);
     d["doc"] = info.doc;
+    d["summary"] = info.summary;
     bp::list params;
     for (auto& p : info.params) params.append(paramDict(p));
     d["params"] = params;
@@ -178,6 +179,7 @@ class PyEngine : public Engine {
     explicit PyEngine(const std::string& role) {
         info_.name = "python";
         info_.doc = "An engine written in Python (subclass of mesolith.PyEngine).";
+        info_.summary = "an engine written in Python";
         if (role == "generic") info_.role = Role::Generic;
         else if (role == "force") info_.role = Role::Force;
         else if (role == "state") info_.role = Role::State;

@@ -6,7 +6,8 @@
 namespace mesolith {
 
 void LinearBond::declare(Declaration<LinearBond>& d) {
-    d.role(Role::Force)
+    d.summary("linear elastic lattice bond: radial force, shear force and bending moment (eq. 1)")
+        .role(Role::Force)
         .doc("Linear elastic lattice bond (Wang et al. 2000, eq. 1) on every intact link (state A): radial "
              "force Fr = Kr dr (positive in tension), shear force Fs = Ks ds and bending moment M = Km dtheta, "
              "with the per-link stiffnesses of the interaction store (calibrated from E and nu by eqs. 2-6, "

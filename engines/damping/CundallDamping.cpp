@@ -8,7 +8,8 @@
 namespace mesolith {
 
 void CundallDamping::declare(Declaration<CundallDamping>& d) {
-    d.role(Role::Force)
+    d.summary("local non-viscous damping for quasi-static relaxation (numerical)")
+        .role(Role::Force)
         .doc("Local non-viscous damping for quasi-static relaxation: every free degree of freedom gets "
              "F -= alpha |F| sign(v) (and the same for the moment with omega), with the velocity at the "
              "half step. It must stand after the other force engines in the list, since it acts on their "

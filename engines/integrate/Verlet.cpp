@@ -9,7 +9,8 @@
 namespace mesolith {
 
 void Verlet::declare(Declaration<Verlet>& d) {
-    d.role(Role::Integrator)
+    d.summary("velocity-Verlet integration of x, y and spin (eqs. 8-10)")
+        .role(Role::Integrator)
         .doc("Velocity-Verlet integrator for x, y and the spin theta of every body (Wang et al. 2000, "
              "eqs. 8-10):\n"
              "x(t+dt) = x + dt v + dt^2/2 a(t+),  a(t-+dt) = F(t-+dt)/m,  v(t+dt) = v + dt/2 [a(t+) + a(t-+dt)],\n"

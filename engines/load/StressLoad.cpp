@@ -9,7 +9,8 @@
 namespace mesolith {
 
 void StressLoad::declare(Declaration<StressLoad>& d) {
-    d.role(Role::Force)
+    d.summary("prescribed boundary stress: ramps, holds and sinusoidal perturbations")
+        .role(Role::Force)
         .doc("Prescribed boundary stress (a traction, force per unit length in 2-D) on a group of bodies: "
              "sigma(t) = sigma0 + rate min(t, hold_after) + amplitude sin(2 pi t / period). The total force "
              "sigma(t) times `length` acts along `direction` and is shared equally by the bodies. The paper's "

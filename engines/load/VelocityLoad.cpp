@@ -6,7 +6,8 @@
 namespace mesolith {
 
 void VelocityLoad::declare(Declaration<VelocityLoad>& d) {
-    d.role(Role::Generic)
+    d.summary("prescribed velocity or fixed bodies (blocked degrees of freedom)")
+        .role(Role::Generic)
         .doc("Prescribed velocity on a group of bodies: the chosen degrees of freedom (`dofs`, any of "
              "'x', 'y', 't' for the spin) are blocked and keep the given velocity, whatever the forces; "
              "velocity (0, 0) with dofs 'xyt' fixes the bodies. The integrator books the work the "

@@ -9,7 +9,8 @@
 namespace mesolith {
 
 void CsvRecorder::declare(Declaration<CsvRecorder>& d) {
-    d.role(Role::Output)
+    d.summary("time series of published quantities and energies to CSV")
+        .role(Role::Output)
         .doc("Writes a row of named quantities every `every` steps to a CSV file with a header line. "
              "Columns are 'time', 'step', 'dt', any quantity an engine publishes (for example "
              "'axial.stress' from a load.Stress labelled 'axial', 'strain.axial' from "

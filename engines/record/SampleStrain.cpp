@@ -6,7 +6,8 @@
 namespace mesolith {
 
 void SampleStrain::declare(Declaration<SampleStrain>& d) {
-    d.role(Role::Output)
+    d.summary("axial and lateral strain of a sample from its boundary groups")
+        .role(Role::Output)
         .doc("Average strains of a sample from its boundary groups: axial strain (h - h0)/h0 with h the "
              "distance between the mean y of `top` and of `bottom`, lateral strain (w - w0)/w0 from the mean "
              "x of `right` and `left`; h0 and w0 are taken when the engine is prepared. Negative in "

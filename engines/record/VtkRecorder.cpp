@@ -24,7 +24,8 @@ namespace fs = std::filesystem;
 namespace mesolith {
 
 void VtkRecorder::declare(Declaration<VtkRecorder>& d) {
-    d.role(Role::Output)
+    d.summary("VTK XML frames (particles, links) and a .pvd collection for ParaView")
+        .role(Role::Output)
         .doc("Writes VTK XML PolyData frames through the VTK library, for ParaView: "
              "<directory>/<name>_particles_<n>.vtp (points with id, radius, mass, velocity, theta, omega, "
              "force, torque) and <directory>/<name>_links_<n>.vtp (the same points; one line per link whose "
