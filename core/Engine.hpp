@@ -31,6 +31,8 @@ class Engine {
     virtual void prepare(Scene&) {}
     // The work of one step, called on the steps where the engine is due.
     virtual void action(Scene&) = 0;
+    // Pushes buffered output to disk (recorders); called at the end of every Scene.run().
+    virtual void flush() {}
 
     // Generic parameter access through the declaration (used by Python and the docs).
     Value get(const std::string& name) const;

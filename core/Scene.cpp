@@ -11,6 +11,14 @@ void Scene::setDt(double dt) {
     if (!(dt > 0) || !std::isfinite(dt))
         throw ParameterError("dt = " + std::to_string(dt) + " is out of range: allowed 0 < dt < inf [time]");
     dt_ = dt;
+    timeBase_ = time;
+    stepBase_ = step;
+}
+
+void Scene::setTime(double t) {
+    if (!std::isfinite(t)) throw ParameterError("time must be finite");
+    time = timeBase_ = t;
+    stepBase_ = step;
 }
 
 std::string Scene::labelOf(const Engine& e) { return e.label.empty() ? e.info().name : e.label; }
@@ -70,7 +78,7 @@ void Scene::advance(long steps) {
     for (long n = 0; n < steps; ++n) {
         if (!forcesValid_) computeForces();
         ++step;
-        time += dt_;
+        time = timeBase_ + double(step - stepBase_) * dt_;
         bool pending = false;
         for (auto& ep : engines) {
             Engine& e = *ep;

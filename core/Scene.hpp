@@ -49,6 +49,8 @@ class Scene {
     long step = 0;
     double dt() const { return dt_; }
     void setDt(double dt);  // ParameterError unless 0 < dt < inf
+    // Sets the clock; time then advances as t = t_set + (steps since) dt, without round-off drift.
+    void setTime(double t);
 
     // Re-evaluate forces after state changes within a step (paper's t- -> t+ scheme).
     bool reevaluateForces = true;
@@ -59,6 +61,10 @@ class Scene {
     void computeForces();
     // Advances `steps` steps. Throws InstabilityError from the integrator on NaN or blow-up.
     void advance(long steps);
+    // Flushes every engine's buffered output (recorders) to disk.
+    void flush() {
+        for (auto& e : engines) e->flush();
+    }
     // Marks forces stale (after a script changed columns in place, or engines changed).
     void invalidate();
     // Called by state engines when they changed any link state.
@@ -82,6 +88,8 @@ class Scene {
     void checkEngineList() const;
     void runEngine(Engine& e);
     double dt_ = 0.01;
+    double timeBase_ = 0.0;  // time and step when the clock or dt was last set
+    long stepBase_ = 0;
     bool forcesValid_ = false;
     bool linksChanged_ = false;
     Adjacency adjacency_;

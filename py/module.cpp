@@ -374,6 +374,7 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("__init__", bp::make_constructor(&createEngine))
         .def("_get", engineGet)
         .def("_set", engineSet)
+        .def("flush", &Engine::flush)
         .add_property("_type", engineName)
         .add_property("_seconds", engineSeconds)
         .add_property("_calls", engineCalls);
@@ -382,7 +383,7 @@ BOOST_PYTHON_MODULE(_mesolith) {
 
     bp::class_<Scene, std::shared_ptr<Scene>, boost::noncopyable>("Scene")
         .add_property("dt", getDt, setDt)
-        .def_readwrite("time", &Scene::time)
+        .add_property("time", +[](const Scene& s) { return s.time; }, &Scene::setTime)
         .def_readwrite("step", &Scene::step)
         .def_readwrite("reevaluate_forces", &Scene::reevaluateForces)
         .def("body_column", bodyColumn)
@@ -396,6 +397,7 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("set_link_state", setState)
         .def("set_engines", setEngines)
         .def("compute_forces", &Scene::computeForces)
+        .def("flush", &Scene::flush)
         .def("advance", &Scene::advance)
         .def("invalidate", &Scene::invalidate)
         .def("timing", timing)

@@ -16,7 +16,7 @@ class CsvRecorder : public EngineT<CsvRecorder> {
     void prepare(Scene& s) override;
     void action(Scene& s) override;
     // Writes pending rows to disk (also called when the engine is destroyed).
-    void flush();
+    void flush() override;
     // Available column names at the current state of the scene.
     static std::vector<std::string> available(const Scene& s);
 

@@ -258,6 +258,7 @@ class Scene:
             finally:
                 if bar is not None:
                     bar.close()
+                self._s.flush()
             return self
         if not callable(until):
             raise _mesolith.ParameterError("run: until must be a callable taking the scene")
@@ -277,6 +278,7 @@ class Scene:
         finally:
             if bar is not None:
                 bar.close()
+            self._s.flush()
         return self
 
     @staticmethod
