@@ -51,14 +51,19 @@ void Verlet::action(Scene& s) {
     };
     double work = supportWork();
 
-    // Half kick with a(t+), then drift (eq. 8).
-#pragma omp parallel for schedule(static)
-    for (long i = 0; i < n; ++i) {
+    // v += dt/2 a on the free degrees of freedom.
+    auto halfKick = [&](long i) {
         const uint32_t fi = fl[i];
         const double im = 1.0 / m[i];
         if (!(fi & BlockX)) vel[2 * i] += h * f[2 * i] * im;
         if (!(fi & BlockY)) vel[2 * i + 1] += h * f[2 * i + 1] * im;
         if (!(fi & BlockRotation)) om[i] += h * tq[i] / I[i];
+    };
+
+    // Half kick with a(t+), then drift (eq. 8).
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) {
+        halfKick(i);
         pos[2 * i] += dt * vel[2 * i];
         pos[2 * i + 1] += dt * vel[2 * i + 1];
         th[i] += dt * om[i];
@@ -70,11 +75,7 @@ void Verlet::action(Scene& s) {
     long bad = n;
 #pragma omp parallel for schedule(static) reduction(min : bad)
     for (long i = 0; i < n; ++i) {
-        const uint32_t fi = fl[i];
-        const double im = 1.0 / m[i];
-        if (!(fi & BlockX)) vel[2 * i] += h * f[2 * i] * im;
-        if (!(fi & BlockY)) vel[2 * i + 1] += h * f[2 * i + 1] * im;
-        if (!(fi & BlockRotation)) om[i] += h * tq[i] / I[i];
+        halfKick(i);
         if (!std::isfinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1]) && i < bad) bad = i;
     }
     if (bad < n) {

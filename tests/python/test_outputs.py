@@ -1,0 +1,92 @@
+"""Outputs: the uniaxial script's VTK frames read back with VTK's own reader, its CSV and
+summary; the engine reference in doc/ is the one generated from the declarations."""
+import json
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import mesolith as ml
+from mesolith.docgen import engine_reference
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+@pytest.fixture(scope="module")
+def uniaxial_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("uniaxial")
+    env = dict(os.environ)
+    r = subprocess.run([sys.executable, "-m", "mesolith", "run", os.path.join(ROOT, "scripts", "uniaxial.py"),
+                        "--out", str(out), "--t-end", "10", "--vtk-every", "250"],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_uniaxial_vtk_frames_read_back(uniaxial_run):
+    vtk = pytest.importorskip("vtkmodules.vtkIOXML")
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    d = uniaxial_run / "vtk"
+    pvd = ET.parse(d / "uniaxial.pvd").getroot()
+    sets = pvd.find("Collection").findall("DataSet")
+    assert len(sets) == 2 * 4  # steps 250, 500, 750, 1000; two parts each
+    times = sorted({float(s.get("timestep")) for s in sets})
+    assert times == pytest.approx([2.5, 5.0, 7.5, 10.0], rel=1e-12)
+    for s in sets:
+        reader = vtk.vtkXMLPolyDataReader()
+        reader.SetFileName(str(d / s.get("file")))
+        reader.Update()
+        poly = reader.GetOutput()
+        assert poly.GetNumberOfPoints() == 25 * 51
+        if s.get("part") == "0":
+            pd = poly.GetPointData()
+            for name, comps in (("id", 1), ("radius", 1), ("velocity", 3), ("theta", 1), ("omega", 1),
+                                ("force", 3), ("mass", 1), ("torque", 1)):
+                arr = pd.GetArray(name)
+                assert arr is not None, name
+                assert arr.GetNumberOfComponents() == comps
+                assert arr.GetNumberOfTuples() == 25 * 51
+            assert np.allclose(vtk_to_numpy(pd.GetArray("radius")), 2.0)
+            assert np.array_equal(vtk_to_numpy(pd.GetArray("id")), np.arange(25 * 51))
+        else:
+            assert poly.GetNumberOfLines() == 24 * 51 + 2 * 25 * 50 - 50  # all bonds intact
+            cd = poly.GetCellData()
+            for name in ("id", "state", "Fr", "Fs", "M", "dr", "ds", "dtheta"):
+                assert cd.GetArray(name) is not None, name
+                assert cd.GetArray(name).GetNumberOfTuples() == poly.GetNumberOfLines()
+            assert np.all(vtk_to_numpy(cd.GetArray("state")) == 0)
+            # Compression: the vertical-ish bonds are compressed on average.
+            assert vtk_to_numpy(cd.GetArray("Fr")).mean() < 0
+
+
+def test_uniaxial_csv_png_and_summary(uniaxial_run):
+    from mesolith.plot import read_csv
+    data = read_csv(str(uniaxial_run / "stress_strain.csv"))
+    assert len(data["time"]) == 100  # every 10 steps up to step 1000
+    assert data["axial.stress"][-1] == pytest.approx(0.2 * 10.0, rel=1e-12)
+    assert np.all(np.diff(data["time"]) > 0)
+    assert data["strain.axial"][-1] < 0 < data["strain.lateral"][-1]  # shortens, widens
+    for png in ("stress_strain.png", "lattice.png"):
+        with open(uniaxial_run / png, "rb") as f:
+            assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    summary = json.loads((uniaxial_run / "summary.json").read_text())
+    run = summary["runs"][0]
+    for key in ("peak_axial_stress", "axial_strain_at_peak", "bonds_broken_tension", "bonds_broken_shear", "steps",
+                "wall_seconds"):
+        assert key in run
+    # The apparent (boundary) modulus of this narrow free-sided sample lies a few per cent below
+    # the calibrated E (free-side deficit, doc/calibration.md); it must not exceed it.
+    assert 0.0 < summary["E_boundary_deficit"] < 0.1
+    # The energy books close: (kinetic + strain - work) / work at round-off level.
+    assert abs(summary["energy_balance_error"]) < 1e-6
+
+
+def test_engine_reference_is_generated_from_declarations():
+    with open(os.path.join(ROOT, "doc", "engines.md")) as f:
+        on_disk = f.read()
+    assert on_disk == engine_reference(), "doc/engines.md is stale: run ./dev doc"
+    for name in ml.engine_names():
+        assert "## " + name in on_disk
