@@ -34,6 +34,13 @@ class Engine {
     // Pushes buffered output to disk (recorders); called at the end of every Scene.run().
     virtual void flush() {}
 
+    // Viscous engines only (Role::Viscous): the implicit velocity update of the integrator,
+    // v = v_half + h/m (F + F_visc(v)) on the free degrees of freedom, adding F_visc(v) to the
+    // body forces and torques; and the explicit viscous force at the current velocities (used
+    // when forces are re-evaluated after state changes).
+    virtual void implicitKick(Scene&, double /*h*/) {}
+    virtual void addForces(Scene&) {}
+
     // Generic parameter access through the declaration (used by Python and the docs).
     Value get(const std::string& name) const;
     void set(const std::string& name, const Value& v);
@@ -62,9 +69,10 @@ void declareCommon(Declaration<E>& d) {
             "free name used in published quantities and timing reports (default: the type name)");
 }
 
-// CRTP helper giving a concrete engine its static declaration.
-template <class E>
-class EngineT : public Engine {
+// CRTP helper giving a concrete engine its static declaration (Base: Engine, or an
+// intermediate class derived from it that holds shared machinery).
+template <class E, class Base = Engine>
+class EngineT : public Base {
   public:
     static const EngineInfo& staticInfo() {
         static const EngineInfo info = [] {

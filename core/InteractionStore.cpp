@@ -17,16 +17,26 @@ static void checkStrength(const char* name, double s) {
                                        " is out of range: allowed 0 < " + name + " <= inf");
 }
 
-std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const BondParams& p, double len) {
-    b.checkId(a, "bond i");
-    b.checkId(c, "bond j");
-    if (a == c) throw ParameterError("bond: i and j must be different bodies (got " + std::to_string(a) + " twice)");
+namespace {
+void checkParams(const BondParams& p) {
     checkStiffness("Kr", p.Kr);
     checkStiffness("Ks", p.Ks);
     checkStiffness("Km", p.Km);
     checkStrength("Fr0", p.Fr0);
     checkStrength("Fs0", p.Fs0);
     checkStrength("M0", p.M0);
+    checkStiffness("mu_s", p.mu_s);
+    checkStiffness("mu_d", p.mu_d);
+    if (p.Kt >= 0) checkStiffness("Kt", p.Kt);
+    if (std::isnan(p.Kt)) throw ParameterError("Kt must not be NaN");
+}
+}  // namespace
+
+std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const BondParams& p, double len) {
+    b.checkId(a, "bond i");
+    b.checkId(c, "bond j");
+    if (a == c) throw ParameterError("bond: i and j must be different bodies (got " + std::to_string(a) + " twice)");
+    checkParams(p);
     const double dx = b.pos[2 * c] - b.pos[2 * a], dy = b.pos[2 * c + 1] - b.pos[2 * a + 1];
     const double r = std::hypot(dx, dy);
     if (!(r > 0)) throw ParameterError("bond: bodies " + std::to_string(a) + " and " + std::to_string(c) + " coincide");
@@ -35,37 +45,87 @@ std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const Bon
     // Contact-point arms in proportion to the radii (equal halves for equal particles).
     const double ra = b.radius[a], rc = b.radius[c];
     const double ai = len * ra / (ra + rc), aj = len - ai;
-    const double alpha = std::atan2(dy, dx);
     i.push_back(int32_t(a));
     j.push_back(int32_t(c));
     state.push_back(uint8_t(LinkState::Intact));
+    kind.push_back(uint8_t(LinkKind::Bond));
     L0.push_back(len);
     armI.push_back(ai);
     armJ.push_back(aj);
-    const double phiI = alpha - b.theta[a], phiJ = alpha - b.theta[c];
-    refI.push_back(std::cos(phiI));
-    refI.push_back(std::sin(phiI));
-    refJ.push_back(std::cos(phiJ));
-    refJ.push_back(std::sin(phiJ));
+    for (int k = 0; k < 2; ++k) {
+        refI.push_back(0.0);
+        refJ.push_back(0.0);
+    }
     Kr.push_back(p.Kr);
     Ks.push_back(p.Ks);
     Km.push_back(p.Km);
     Fr0.push_back(p.Fr0);
     Fs0.push_back(p.Fs0);
     M0.push_back(p.M0);
+    mu_s.push_back(p.mu_s);
+    Kt.push_back(p.Kt >= 0 ? p.Kt : (p.Ks > 0 ? p.Ks : p.Kr));
+    mu_d.push_back(p.mu_d);
+    us0.push_back(0.0);
+    vt.push_back(0.0);
     for (int k = 0; k < 3; ++k) {
         force.push_back(0.0);
         geom.push_back(0.0);
     }
+    anchor(b, size() - 1, 0.0);
     ++topologyVersion;
     return size() - 1;
+}
+
+std::size_t InteractionStore::contact(const BodyStore& b, long a, long c, const BondParams& p) {
+    b.checkId(a, "contact i");
+    b.checkId(c, "contact j");
+    const std::size_t k = bond(b, a, c, p, b.radius[a] + b.radius[c]);
+    kind[k] = uint8_t(LinkKind::Contact);
+    state[k] = uint8_t(LinkState::Departing);
+    return k;
+}
+
+void InteractionStore::anchor(const BodyStore& b, std::size_t k, double us) {
+    const long a = i[k], c = j[k];
+    const double alpha = std::atan2(b.pos[2 * c + 1] - b.pos[2 * a + 1], b.pos[2 * c] - b.pos[2 * a]);
+    const double phiI = alpha - b.theta[a], phiJ = alpha - b.theta[c];
+    refI[2 * k] = std::cos(phiI);
+    refI[2 * k + 1] = std::sin(phiI);
+    refJ[2 * k] = std::cos(phiJ);
+    refJ[2 * k + 1] = std::sin(phiJ);
+    us0[k] = us;
+}
+
+template <class T>
+static void compact(std::vector<T>& v, const std::vector<uint8_t>& drop, int width) {
+    std::size_t w = 0;
+    for (std::size_t k = 0; k < drop.size(); ++k) {
+        if (drop[k]) continue;
+        for (int c = 0; c < width; ++c) v[width * w + c] = v[width * k + c];
+        ++w;
+    }
+    v.resize(width * w);
+}
+
+void InteractionStore::remove(const std::vector<uint8_t>& drop) {
+    if (drop.size() != size()) throw ParameterError("remove: flag array size does not match the links");
+    compact(i, drop, 1);
+    compact(j, drop, 1);
+    compact(state, drop, 1);
+    compact(kind, drop, 1);
+    for (auto* v : {&L0, &armI, &armJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt}) compact(*v, drop, 1);
+    for (auto* v : {&refI, &refJ}) compact(*v, drop, 2);
+    for (auto* v : {&force, &geom}) compact(*v, drop, 3);
+    ++topologyVersion;
 }
 
 void InteractionStore::clear() {
     i.clear();
     j.clear();
     state.clear();
-    for (auto* v : {&L0, &armI, &armJ, &refI, &refJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &force, &geom}) v->clear();
+    kind.clear();
+    for (auto* v : {&L0, &armI, &armJ, &refI, &refJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &force, &geom})
+        v->clear();
     ++topologyVersion;
 }
 

@@ -22,11 +22,16 @@ class BodyStore;
 
 // The four link states of the paper (Table 1).
 enum class LinkState : uint8_t { Intact = 0, Sliding = 1, Locked = 2, Departing = 3 };
+// A bond is born intact (lattice); a contact is found by a collider between bodies that were
+// never bonded and is never intact.
+enum class LinkKind : uint8_t { Bond = 0, Contact = 1 };
 
 struct BondParams {
     double Kr = 0.0, Ks = 0.0, Km = 0.0;  // stiffnesses: force/length, force/length, moment/rad
     // Strengths (criterion 7); infinite = unbreakable.
     double Fr0 = HUGE_VAL, Fs0 = HUGE_VAL, M0 = HUGE_VAL;
+    double mu_s = 0.0, mu_d = 0.0;        // static and sliding friction coefficients (states B, C)
+    double Kt = -1.0;                     // friction spring stiffness; < 0: Ks, or Kr where Ks = 0
 };
 
 class InteractionStore {
@@ -40,12 +45,28 @@ class InteractionStore {
     std::vector<double> Fr0, Fs0, M0;  // strengths
     std::vector<double> force;         // last (Fr, Fs, M) per link: Fr > 0 in tension
     std::vector<double> geom;          // last (dr, ds, dtheta) per link
+    std::vector<uint8_t> kind;         // LinkKind
+    std::vector<double> mu_s, mu_d;    // friction coefficients
+    std::vector<double> Kt;            // tangential stiffness of the static friction spring (state C)
+    // Static friction (state C): the shear spring is anchored when the link locks: the
+    // reference directions are reset to the current bond direction and us0 holds the shear
+    // displacement carried over, so ds = us0 + a_i psi_i + a_j psi_j (doc/model.md).
+    std::vector<double> us0;
+    std::vector<double> vt;            // relative tangential velocity at the contact point, last state check
 
     std::size_t size() const { return i.size(); }
     // Bonds bodies a and b in their current configuration (equilibrium length = current
     // distance unless L0 > 0 is given). Throws ParameterError on bad ids, a != b violated,
     // negative or NaN stiffness, non-positive strength.
     std::size_t bond(const BodyStore& bodies, long a, long b, const BondParams& p, double L0 = -1.0);
+    // A frictional contact between bodies that were never bonded (state Departing until the
+    // friction states see them touch; L0 = r_a + r_b).
+    std::size_t contact(const BodyStore& bodies, long a, long b, const BondParams& p);
+    // Re-anchors the link's reference directions to the current bond direction, with shear
+    // offset us (static friction spring; see us0).
+    void anchor(const BodyStore& bodies, std::size_t k, double us);
+    // Removes the links whose flag is set (keeps the order of the others).
+    void remove(const std::vector<uint8_t>& drop);
     void clear();
 
     // Incremented on every change of the set of links (add, remove, compaction), so that

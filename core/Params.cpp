@@ -24,6 +24,7 @@ const char* roleName(Role r) {
         case Role::State: return "state";
         case Role::Output: return "output";
         case Role::Generic: return "generic";
+        case Role::Viscous: return "viscous";
     }
     return "?";
 }

@@ -101,8 +101,9 @@ struct ParamTraits<StringList> {
 // Role of an engine in the step (see Scene::advance): the integrator moves bodies and calls
 // the force engines; force engines add forces and moments; state engines change link states
 // after the velocity update (fracture, friction), which triggers a force re-evaluation;
-// output engines record; generic engines run where they stand in the list.
-enum class Role { Integrator, Force, State, Output, Generic };
+// output engines record; generic engines run where they stand in the list; a viscous engine
+// (at most one) is solved implicitly by the integrator in the velocity update.
+enum class Role { Integrator, Force, State, Output, Generic, Viscous };
 const char* roleName(Role r);
 
 struct EngineInfo {

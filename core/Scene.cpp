@@ -32,13 +32,7 @@ const Adjacency& Scene::adjacency() {
 
 void Scene::runEngine(Engine& e) {
     // Exclusive time: what nested force evaluations took is booked on the force engines.
-    const double nested0 = nestedSeconds_;
-    auto t0 = std::chrono::steady_clock::now();
-    e.action(*this);
-    const double dtWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    e.wallSeconds += dtWall - (nestedSeconds_ - nested0);
-    nestedSeconds_ = nested0 + dtWall;
-    ++e.calls;
+    timed(e, [&] { e.action(*this); });
 }
 
 void Scene::prepareEngines() {
@@ -50,24 +44,30 @@ void Scene::prepareEngines() {
 }
 
 void Scene::checkEngineList() const {
-    int nIntegrators = 0, nForce = 0;
+    int nIntegrators = 0, nForce = 0, nViscous = 0;
     for (auto& e : engines) {
         if (!e) throw ParameterError("scene.engines contains None");
         if (e->info().role == Role::Integrator) ++nIntegrators;
         if (e->info().role == Role::Force) ++nForce;
+        if (e->info().role == Role::Viscous) ++nViscous;
     }
     if (nIntegrators > 1) throw ParameterError("scene.engines has more than one integrator");
+    if (nViscous > 1) throw ParameterError("scene.engines has more than one viscous engine");
+    if (nViscous > 0 && nIntegrators == 0)
+        throw ParameterError("scene.engines has a viscous engine but no integrator: add ml.integrate.Verlet()");
     if (nForce > 0 && nIntegrators == 0)
         throw ParameterError("scene.engines has force engines but no integrator: add ml.integrate.Verlet()");
 }
 
-void Scene::computeForces() {
+void Scene::computeForces(bool withViscous) {
     prepareEngines();
     std::fill(bodies.force.begin(), bodies.force.end(), 0.0);
     std::fill(bodies.torque.begin(), bodies.torque.end(), 0.0);
     for (auto& kv : energy.strain) kv.second = 0.0;
     for (auto& e : engines)
         if (e->info().role == Role::Force) runEngine(*e);
+    if (withViscous)
+        if (Engine* v = viscous()) timed(*v, [&] { v->addForces(*this); });
     forcesValid_ = true;
 }
 
@@ -83,7 +83,7 @@ void Scene::advance(long steps) {
         for (auto& ep : engines) {
             Engine& e = *ep;
             const Role role = e.info().role;
-            if (role == Role::Force) continue;
+            if (role == Role::Force || role == Role::Viscous) continue;
             if (pending && role != Role::State) {
                 computeForces();
                 pending = false;
@@ -99,6 +99,13 @@ void Scene::advance(long steps) {
         }
         if (pending) computeForces();
     }
+}
+
+void Scene::addEvent(std::size_t k, EventKind kind, uint8_t from, uint8_t to, double energy) {
+    const long a = interactions.i[k], b = interactions.j[k];
+    events.push_back(LinkEvent{step, time, int32_t(k), int32_t(a), int32_t(b), uint8_t(kind), from, to, energy,
+                               0.5 * (bodies.pos[2 * a] + bodies.pos[2 * b]),
+                               0.5 * (bodies.pos[2 * a + 1] + bodies.pos[2 * b + 1])});
 }
 
 std::map<std::string, double> Scene::energySummary() const {

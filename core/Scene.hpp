@@ -9,6 +9,7 @@
 //   3. after a run of state engines that changed any link, forces are re-evaluated before the
 //      next non-state engine (the paper's t- -> t+ update), unless reevaluateForces is off.
 #pragma once
+#include <chrono>
 #include <map>
 #include <memory>
 #include <string>
@@ -30,6 +31,19 @@ struct EnergyLedger {
     double released = 0.0;                     // strain energy released by breaking links
 };
 
+// A change of one link: a break (criterion 7), a slip onset, or another state transition.
+// Engines append them; the seismicity analysis (event catalogs) reads them.
+enum class EventKind : uint8_t { TensileBreak = 0, ShearBreak = 1, SlipOnset = 2, Lock = 3, Depart = 4, Touch = 5 };
+struct LinkEvent {
+    long step;
+    double time;
+    int32_t link, i, j;
+    uint8_t kind;        // EventKind
+    uint8_t from, to;    // LinkState before and after
+    double energy;       // strain energy released (breaks) or stored in the released spring (slip)
+    double x, y;         // midpoint of the link
+};
+
 struct TimingEntry {
     std::string label, name;
     double seconds;
@@ -44,6 +58,9 @@ class Scene {
     EnergyLedger energy;
     // Named scalars engines publish for recorders ("axial.stress", "strain.axial", ...).
     std::map<std::string, double> published;
+    // Link events since the last clear (breaks, slip onsets, ...), in the order they happened.
+    std::vector<LinkEvent> events;
+    void addEvent(std::size_t link, EventKind kind, uint8_t from, uint8_t to, double energy);
 
     double time = 0.0;
     long step = 0;
@@ -58,7 +75,18 @@ class Scene {
     // Resets forces and torques and runs all force engines (list order), at the current
     // state, without advancing time. Called by the integrator, and by scripts for a static
     // evaluation (forces, moments, strain energy).
-    void computeForces();
+    void computeForces() { computeForces(true); }
+    // withViscous = false: leave the viscous force out (the integrator solves it implicitly).
+    void computeForces(bool withViscous);
+    // The viscous engine of the list, or null.
+    Engine* viscous() const {
+        for (auto& e : engines)
+            if (e->info().role == Role::Viscous) return e.get();
+        return nullptr;
+    }
+    // Runs fn() and books its wall time on engine e (exclusive of nested engine calls).
+    template <class F>
+    void timed(Engine& e, F&& fn);
     // Advances `steps` steps. Throws InstabilityError from the integrator on NaN or blow-up.
     void advance(long steps);
     // Flushes every engine's buffered output (recorders) to disk.
@@ -95,5 +123,16 @@ class Scene {
     Adjacency adjacency_;
     double nestedSeconds_ = 0.0;  // wall time of engine calls so far, for exclusive timing
 };
+
+template <class F>
+void Scene::timed(Engine& e, F&& fn) {
+    const double nested0 = nestedSeconds_;
+    auto t0 = std::chrono::steady_clock::now();
+    fn();
+    const double dtWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    e.wallSeconds += dtWall - (nestedSeconds_ - nested0);
+    nestedSeconds_ = nested0 + dtWall;
+    ++e.calls;
+}
 
 }  // namespace mesolith

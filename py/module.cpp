@@ -262,6 +262,12 @@ np::ndarray linkColumn(bp::object self, const std::string& name) {
     if (name == "M0") return view(self, L.M0, n, 1);
     if (name == "arm_i") return view(self, L.armI, n, 1);
     if (name == "arm_j") return view(self, L.armJ, n, 1);
+    if (name == "kind") return view(self, L.kind, n, 1);
+    if (name == "mu_s") return view(self, L.mu_s, n, 1);
+    if (name == "mu_d") return view(self, L.mu_d, n, 1);
+    if (name == "Kt") return view(self, L.Kt, n, 1);
+    if (name == "us0") return view(self, L.us0, n, 1);
+    if (name == "vt") return view(self, L.vt, n, 1);
     throw ParameterError("unknown interaction column '" + name + "'");
 }
 
@@ -283,21 +289,31 @@ void addBodies(Scene& s, np::ndarray pos, np::ndarray mass, np::ndarray radius, 
     s.invalidate();
 }
 
-long addBond(Scene& s, long i, long j, double Kr, double Ks, double Km, double Fr0, double Fs0, double M0, double L0) {
-    BondParams p{Kr, Ks, Km, Fr0, Fs0, M0};
+long addBond(Scene& s, long i, long j, double Kr, double Ks, double Km, double Fr0, double Fs0, double M0, double L0,
+             double mu_s, double mu_d, double Kt) {
+    BondParams p{Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d, Kt};
     long k = long(s.interactions.bond(s.bodies, i, j, p, L0));
     s.invalidate();
     return k;
 }
 
+long addContact(Scene& s, long i, long j, double Kr, double Ks, double mu_s, double mu_d, double Kt) {
+    BondParams p{Kr, Ks, 0.0, HUGE_VAL, HUGE_VAL, HUGE_VAL, mu_s, mu_d, Kt};
+    long k = long(s.interactions.contact(s.bodies, i, j, p));
+    s.invalidate();
+    return k;
+}
+
 void addBonds(Scene& s, np::ndarray ij, np::ndarray Kr, np::ndarray Ks, np::ndarray Km, np::ndarray Fr0,
-              np::ndarray Fs0, np::ndarray M0) {
+              np::ndarray Fs0, np::ndarray M0, np::ndarray mu_s, np::ndarray mu_d) {
     const long n = long(bp::len(Kr));
     const long* idx = reinterpret_cast<const long*>(ij.get_data());
     auto d = [](np::ndarray& a) { return reinterpret_cast<const double*>(a.get_data()); };
-    const double *kr = d(Kr), *ks = d(Ks), *km = d(Km), *fr = d(Fr0), *fs = d(Fs0), *m0 = d(M0);
+    const double *kr = d(Kr), *ks = d(Ks), *km = d(Km), *fr = d(Fr0), *fs = d(Fs0), *m0 = d(M0), *us = d(mu_s),
+                 *ud = d(mu_d);
     for (long k = 0; k < n; ++k)
-        s.interactions.bond(s.bodies, idx[2 * k], idx[2 * k + 1], BondParams{kr[k], ks[k], km[k], fr[k], fs[k], m0[k]});
+        s.interactions.bond(s.bodies, idx[2 * k], idx[2 * k + 1],
+                            BondParams{kr[k], ks[k], km[k], fr[k], fs[k], m0[k], us[k], ud[k], -1.0});
     s.invalidate();
 }
 
@@ -335,6 +351,47 @@ bp::dict energy(const Scene& s) {
     for (auto& [k, v] : s.energySummary()) d[k] = v;
     return d;
 }
+
+// The link events as a dict of NumPy arrays (copies), in the order they happened.
+bp::dict events(const Scene& s) {
+    const long n = long(s.events.size());
+    auto make = [n](auto tag) {
+        using T = decltype(tag);
+        return np::zeros(bp::make_tuple(n), np::dtype::get_builtin<T>());
+    };
+    np::ndarray step = make(int64_t()), time = make(double()), link = make(int32_t()), bi = make(int32_t()),
+                bj = make(int32_t()), kind = make(uint8_t()), from = make(uint8_t()), to = make(uint8_t()),
+                energy = make(double()), x = make(double()), y = make(double());
+    for (long k = 0; k < n; ++k) {
+        const LinkEvent& e = s.events[k];
+        reinterpret_cast<int64_t*>(step.get_data())[k] = e.step;
+        reinterpret_cast<double*>(time.get_data())[k] = e.time;
+        reinterpret_cast<int32_t*>(link.get_data())[k] = e.link;
+        reinterpret_cast<int32_t*>(bi.get_data())[k] = e.i;
+        reinterpret_cast<int32_t*>(bj.get_data())[k] = e.j;
+        reinterpret_cast<uint8_t*>(kind.get_data())[k] = e.kind;
+        reinterpret_cast<uint8_t*>(from.get_data())[k] = e.from;
+        reinterpret_cast<uint8_t*>(to.get_data())[k] = e.to;
+        reinterpret_cast<double*>(energy.get_data())[k] = e.energy;
+        reinterpret_cast<double*>(x.get_data())[k] = e.x;
+        reinterpret_cast<double*>(y.get_data())[k] = e.y;
+    }
+    bp::dict d;
+    d["step"] = step;
+    d["time"] = time;
+    d["link"] = link;
+    d["i"] = bi;
+    d["j"] = bj;
+    d["kind"] = kind;
+    d["from_state"] = from;
+    d["to_state"] = to;
+    d["energy"] = energy;
+    d["x"] = x;
+    d["y"] = y;
+    return d;
+}
+
+void clearEvents(Scene& s) { s.events.clear(); }
 
 bp::dict published(const Scene& s) {
     bp::dict d;
@@ -392,11 +449,14 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("add_bodies", addBodies)
         .def("add_bond", addBond)
         .def("add_bonds", addBonds)
+        .def("add_contact", addContact)
+        .def("events", events)
+        .def("clear_events", clearEvents)
         .def("body_count", bodyCount)
         .def("link_count", linkCount)
         .def("set_link_state", setState)
         .def("set_engines", setEngines)
-        .def("compute_forces", &Scene::computeForces)
+        .def("compute_forces", +[](Scene& s) { s.computeForces(); })
         .def("flush", &Scene::flush)
         .def("advance", &Scene::advance)
         .def("invalidate", &Scene::invalidate)

@@ -69,13 +69,15 @@ void Verlet::action(Scene& s) {
         th[i] += dt * om[i];
     }
 
-    s.computeForces();  // F(t- + dt), eq. 9
+    Engine* visc = s.viscous();
+    s.computeForces(visc == nullptr);  // F(t- + dt), eq. 9
 
-    // Second half kick (eq. 10) and the check for non-finite values.
+    // Second half kick (eq. 10): explicit, or with the implicit viscous force (eq. 11).
+    if (visc) s.timed(*visc, [&] { visc->implicitKick(s, h); });
     long bad = n;
 #pragma omp parallel for schedule(static) reduction(min : bad)
     for (long i = 0; i < n; ++i) {
-        halfKick(i);
+        if (!visc) halfKick(i);
         if (!std::isfinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1]) && i < bad) bad = i;
     }
     if (bad < n) {

@@ -40,12 +40,15 @@ bond = _engines.namespace("bond")
 load = _engines.namespace("load")
 damping = _engines.namespace("damping")
 record = _engines.namespace("record")
+fracture = _engines.namespace("fracture")
+friction = _engines.namespace("friction")
+contact = _engines.namespace("contact")
 
 from . import lattice, analysis  # noqa: E402
 from .output import output_dir  # noqa: E402
 
 __all__ = [
     "Scene", "LinkState", "PyEngine", "calibrate", "moduli", "lattice", "analysis", "integrate", "bond",
-    "load", "damping", "record", "ParameterError", "InstabilityError", "StateError", "output_dir",
+    "load", "damping", "record", "fracture", "friction", "contact", "ParameterError", "InstabilityError", "StateError", "output_dir",
     "engine_names", "engine_class",
 ]

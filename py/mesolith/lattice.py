@@ -123,7 +123,7 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     pts = pts + np.asarray(origin, dtype=float)
     I = mass * r0 * r0 / 8.0 if inertia is None else _check_pos("inertia", inertia)
     ids = scene.bodies.add_many(pts, mass=mass, radius=0.5 * r0, inertia=I)
-    bonds = scene.interactions.bond_many(pairs + ids[0], Kr, Ks, Km, Fr0, Fs0, M0)
+    bonds = scene.interactions.bond_many(pairs + ids[0], Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)
 
     # Boundary groups.
     rel = pts - np.asarray(origin, dtype=float)

@@ -114,7 +114,8 @@ class Interactions:
     arm_i, arm_j: (M,) float64. `ids` is an (M, 2) copy of (i, j).
     """
 
-    _columns = ("i", "j", "state", "force", "geom", "L0", "Kr", "Ks", "Km", "Fr0", "Fs0", "M0", "arm_i", "arm_j")
+    _columns = ("i", "j", "state", "force", "geom", "L0", "Kr", "Ks", "Km", "Fr0", "Fs0", "M0", "arm_i", "arm_j",
+                "kind", "mu_s", "mu_d", "Kt", "us0", "vt")
 
     def __init__(self, scene):
         self._scene = scene
@@ -133,8 +134,12 @@ class Interactions:
         s = self._scene._s
         return np.stack([s.link_column("i"), s.link_column("j")], axis=1)
 
-    def bond(self, i, j, Kr, Ks=0.0, Km=0.0, Fr0=math.inf, Fs0=math.inf, M0=math.inf, L0=None):
-        """Bonds bodies i and j (equilibrium length: their current distance unless L0 is given)."""
+    def bond(self, i, j, Kr, Ks=0.0, Km=0.0, Fr0=math.inf, Fs0=math.inf, M0=math.inf, L0=None, mu_s=0.0,
+             mu_d=0.0, Kt=None):
+        """Bonds bodies i and j (equilibrium length: their current distance unless L0 is given).
+
+        Fr0, Fs0, M0: strengths of criterion (7); mu_s, mu_d: friction coefficients once broken;
+        Kt: stiffness of the static friction spring (default Ks, or Kr where Ks = 0)."""
         for name, v in (("i", i), ("j", j)):
             if isinstance(v, (bool, float)) or not isinstance(v, (int, np.integer)):
                 raise _mesolith.ParameterError("bond %s must be an int body id (got %r)" % (name, v))
@@ -142,16 +147,27 @@ class Interactions:
         if L0 is not None and not (L > 0 and math.isfinite(L)):
             raise _mesolith.ParameterError("L0 = %r is out of range: allowed 0 < L0 < inf" % (L0,))
         return self._scene._s.add_bond(int(i), int(j), _float("Kr", Kr), _float("Ks", Ks), _float("Km", Km),
-                                       _float("Fr0", Fr0), _float("Fs0", Fs0), _float("M0", M0), L)
+                                       _float("Fr0", Fr0), _float("Fs0", Fs0), _float("M0", M0), L,
+                                       _float("mu_s", mu_s), _float("mu_d", mu_d),
+                                       -1.0 if Kt is None else _float("Kt", Kt))
 
-    def bond_many(self, ij, Kr, Ks, Km, Fr0=math.inf, Fs0=math.inf, M0=math.inf):
+    def contact(self, i, j, Kr, Ks=0.0, mu_s=0.0, mu_d=0.0, Kt=None):
+        """A frictional contact between bodies that were never bonded (state DEPARTING until they
+        touch; contact distance = the sum of the radii)."""
+        for name, v in (("i", i), ("j", j)):
+            if isinstance(v, (bool, float)) or not isinstance(v, (int, np.integer)):
+                raise _mesolith.ParameterError("contact %s must be an int body id (got %r)" % (name, v))
+        return self._scene._s.add_contact(int(i), int(j), _float("Kr", Kr), _float("Ks", Ks), _float("mu_s", mu_s),
+                                          _float("mu_d", mu_d), -1.0 if Kt is None else _float("Kt", Kt))
+
+    def bond_many(self, ij, Kr, Ks, Km, Fr0=math.inf, Fs0=math.inf, M0=math.inf, mu_s=0.0, mu_d=0.0):
         """Bonds many pairs: ij (M, 2) body ids; stiffnesses and strengths scalars or (M,)."""
         ij = np.ascontiguousarray(ij, dtype=np.int64)
         if ij.ndim != 2 or ij.shape[1] != 2:
             raise _mesolith.ParameterError("ij must have shape (M, 2) (got %s)" % (ij.shape,))
         m = ij.shape[0]
         cols = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (m,)))
-                for v in (Kr, Ks, Km, Fr0, Fs0, M0)]
+                for v in (Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)]
         first = len(self)
         self._scene._s.add_bonds(ij, *cols)
         return np.arange(first, first + m)
@@ -299,6 +315,16 @@ class Scene:
         dissipated, dissipated_<mechanism>, released, total (kinetic + strain) and balance
         (total + dissipated + released - boundary_work: constant when the books close)."""
         return dict(self._s.energy())
+
+    EVENT_KINDS = ("tensile_break", "shear_break", "slip_onset", "lock", "depart", "touch")
+
+    def events(self):
+        """Link events since the last clear_events(), in order: a dict of arrays step, time, link,
+        i, j, kind (index into Scene.EVENT_KINDS), from_state, to_state, energy, x, y."""
+        return dict(self._s.events())
+
+    def clear_events(self):
+        self._s.clear_events()
 
     def published(self):
         """Quantities the engines published at their last call ("axial.stress", "strain.axial", ...)."""

@@ -1,0 +1,174 @@
+#include "GridCollider.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/Errors.hpp"
+#include "core/Scene.hpp"
+
+namespace mesolith {
+
+void GridCollider::declare(Declaration<GridCollider>& d) {
+    d.summary("cell-grid collider: frictional contacts between unlinked bodies that touch (fragments)")
+        .role(Role::Generic)
+        .doc("Finds pairs of bodies that are not linked and whose gap is below margin times the sum of their "
+             "radii, and adds them as frictional contacts (state D, departing, until friction.States sees them "
+             "touch; then the same states B, C, D as broken bonds). Only bodies with a broken link or with no "
+             "link at all are searched around, and nothing runs while every link of the scene is intact and "
+             "every body is linked (unless always = True): an intact elastic scene does not pay for it. The "
+             "grid (cell = the largest diameter times (1 + margin)) is rebuilt at each call over the bounding "
+             "box of the bodies, so it grows with particles that fly far. Contacts (never bonds) that have "
+             "separated beyond the margin are removed. Stiffness and friction of new contacts: Kr, Ks, mu_s, "
+             "mu_d; the defaults (0 / -1) take those of the first link of either body (the lattice "
+             "material). Run it every few steps (`every`) when the margin covers the motion in between. "
+             "Publishes 'contact.found', 'contact.removed' (counts so far).");
+    d.param("margin", &GridCollider::margin, 0.1, "1",
+            "detection distance beyond contact, as a fraction of the sum of the radii")
+        .range(0.0, 10.0);
+    d.param("Kr", &GridCollider::Kr, 0.0, "force/length", "normal stiffness of new contacts; 0 = from the lattice")
+        .nonNegative();
+    d.param("Ks", &GridCollider::Ks, -1.0, "force/length", "shear (friction spring) stiffness; -1 = from the lattice")
+        .range(-1.0, 1e300);
+    d.param("mu_s", &GridCollider::mu_s, -1.0, "1", "static friction coefficient; -1 = from the lattice")
+        .range(-1.0, 1e300);
+    d.param("mu_d", &GridCollider::mu_d, -1.0, "1", "sliding friction coefficient; -1 = from the lattice")
+        .range(-1.0, 1e300);
+    d.param("always", &GridCollider::always, false, "", "search even while every link is intact");
+}
+
+static inline uint64_t pairKey(uint32_t a, uint32_t b) {
+    if (a > b) std::swap(a, b);
+    return (uint64_t(a) << 32) | b;
+}
+
+void GridCollider::action(Scene& s) {
+    BodyStore& b = s.bodies;
+    InteractionStore& L = s.interactions;
+    const std::size_t nb = b.size();
+    if (nb < 2) return;
+    // Candidates: bodies with a non-intact link or with no link at all.
+    std::vector<uint8_t> cand(nb, 0), linked(nb, 0);
+    bool any = false;
+    for (std::size_t k = 0; k < L.size(); ++k) {
+        linked[L.i[k]] = linked[L.j[k]] = 1;
+        if (L.state[k] != uint8_t(LinkState::Intact)) {
+            cand[L.i[k]] = cand[L.j[k]] = 1;
+            any = true;
+        }
+    }
+    for (std::size_t i = 0; i < nb; ++i)
+        if (!linked[i]) {
+            cand[i] = 1;
+            any = true;
+        }
+    if (always) {
+        std::fill(cand.begin(), cand.end(), 1);
+        any = true;
+    }
+
+    // Remove separated contacts first (never bonds: a broken bond keeps its history).
+    std::vector<uint8_t> drop(L.size(), 0);
+    bool anyDrop = false;
+    for (std::size_t k = 0; k < L.size(); ++k) {
+        if (L.kind[k] != uint8_t(LinkKind::Contact) || L.state[k] != uint8_t(LinkState::Departing)) continue;
+        const long i = L.i[k], j = L.j[k];
+        const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
+        const double reach = (b.radius[i] + b.radius[j]) * (1.0 + margin);
+        if (dx * dx + dy * dy > reach * reach) {
+            drop[k] = 1;
+            anyDrop = true;
+        }
+    }
+    if (anyDrop) {
+        L.remove(drop);
+        for (uint8_t d : drop) removed += d;
+        s.markLinksChanged();
+    }
+    if (!any) {
+        s.published["contact.found"] = double(found);
+        s.published["contact.removed"] = double(removed);
+        return;
+    }
+
+    if (pairsVersion_ != L.topologyVersion) {
+        pairs_.clear();
+        pairs_.reserve(2 * L.size());
+        for (std::size_t k = 0; k < L.size(); ++k) pairs_.insert(pairKey(L.i[k], L.j[k]));
+        pairsVersion_ = L.topologyVersion;
+    }
+
+    // Grid over the bounding box.
+    double xmin = HUGE_VAL, ymin = HUGE_VAL, xmax = -HUGE_VAL, ymax = -HUGE_VAL, rmax = 0.0;
+    for (std::size_t i = 0; i < nb; ++i) {
+        xmin = std::min(xmin, b.pos[2 * i]);
+        xmax = std::max(xmax, b.pos[2 * i]);
+        ymin = std::min(ymin, b.pos[2 * i + 1]);
+        ymax = std::max(ymax, b.pos[2 * i + 1]);
+        rmax = std::max(rmax, b.radius[i]);
+    }
+    const double cell = 2.0 * rmax * (1.0 + margin);
+    // Bound the number of cells: a body flown very far enlarges the box, not the memory.
+    const double area = (xmax - xmin + cell) * (ymax - ymin + cell);
+    double cellSize = cell;
+    if (area / (cell * cell) > 4.0 * double(nb) + 1024.0) cellSize = std::sqrt(area / (4.0 * double(nb) + 1024.0));
+    const long nx = long((xmax - xmin) / cellSize) + 1, ny = long((ymax - ymin) / cellSize) + 1;
+    gridCells = nx * ny;
+    std::vector<int64_t> start(std::size_t(nx * ny) + 1, 0);
+    std::vector<int32_t> items(nb);
+    auto cellOf = [&](std::size_t i) {
+        const long cx = std::min(nx - 1, long((b.pos[2 * i] - xmin) / cellSize));
+        const long cy = std::min(ny - 1, long((b.pos[2 * i + 1] - ymin) / cellSize));
+        return cy * nx + cx;
+    };
+    for (std::size_t i = 0; i < nb; ++i) ++start[cellOf(i) + 1];
+    for (long c = 0; c < nx * ny; ++c) start[c + 1] += start[c];
+    {
+        std::vector<int64_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t i = 0; i < nb; ++i) items[fill[cellOf(i)]++] = int32_t(i);
+    }
+
+    // Material of a new contact from the first link of either body.
+    std::vector<int64_t> firstLink(nb, -1);
+    for (std::size_t k = L.size(); k-- > 0;) firstLink[L.i[k]] = firstLink[L.j[k]] = int64_t(k);
+    bool added = false;
+    for (std::size_t i = 0; i < nb; ++i) {
+        if (!cand[i]) continue;
+        const long cx = std::min(nx - 1, long((b.pos[2 * i] - xmin) / cellSize));
+        const long cy = std::min(ny - 1, long((b.pos[2 * i + 1] - ymin) / cellSize));
+        for (long gy = std::max(0L, cy - 1); gy <= std::min(ny - 1, cy + 1); ++gy)
+            for (long gx = std::max(0L, cx - 1); gx <= std::min(nx - 1, cx + 1); ++gx) {
+                const long c = gy * nx + gx;
+                for (int64_t p = start[c]; p < start[c + 1]; ++p) {
+                    const std::size_t j = std::size_t(items[p]);
+                    if (j == i || (cand[j] && j < i)) continue;  // each candidate pair once
+                    const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
+                    const double reach = (b.radius[i] + b.radius[j]) * (1.0 + margin);
+                    if (dx * dx + dy * dy > reach * reach) continue;
+                    if (!pairs_.insert(pairKey(uint32_t(i), uint32_t(j))).second) continue;  // already linked
+                    BondParams pr;
+                    const int64_t m = firstLink[i] >= 0 ? firstLink[i] : firstLink[j];
+                    if (m < 0 && Kr <= 0)
+                        throw ParameterError(Scene::labelOf(*this) +
+                                             ".Kr: bodies without links meet; give the contact stiffness Kr > 0");
+                    pr.Kr = Kr > 0 ? Kr : L.Kr[m];
+                    pr.Ks = Ks >= 0 ? Ks : (m >= 0 ? L.Kt[m] : 0.0);
+                    pr.mu_s = mu_s >= 0 ? mu_s : (m >= 0 ? L.mu_s[m] : 0.0);
+                    pr.mu_d = mu_d >= 0 ? mu_d : (m >= 0 ? L.mu_d[m] : 0.0);
+                    pr.Kt = pr.Ks > 0 ? pr.Ks : pr.Kr;
+                    L.contact(b, long(std::min(i, j)), long(std::max(i, j)), pr);
+                    ++found;
+                    added = true;
+                }
+            }
+    }
+    if (added) {
+        pairsVersion_ = L.topologyVersion;  // pairs_ already holds the new ones
+        s.markLinksChanged();
+    }
+    s.published["contact.found"] = double(found);
+    s.published["contact.removed"] = double(removed);
+}
+
+MESOLITH_REGISTER_ENGINE(GridCollider);
+
+}  // namespace mesolith

@@ -1,0 +1,28 @@
+// Finds contacts between bodies that are not linked (fragments meeting after failure) with a
+// cell grid, and removes contacts that have separated.
+#pragma once
+#include <unordered_set>
+#include <vector>
+
+#include "core/Engine.hpp"
+
+namespace mesolith {
+
+class GridCollider : public EngineT<GridCollider> {
+  public:
+    static constexpr const char* kName = "contact.Grid";
+    static void declare(Declaration<GridCollider>& d);
+    void action(Scene& s) override;
+
+    double margin = 0.1;
+    double Kr = 0.0, Ks = -1.0, mu_s = -1.0, mu_d = -1.0;
+    bool always = false;
+    long found = 0, removed = 0;
+    long gridCells = 0;  // cells of the last grid
+
+  private:
+    std::unordered_set<uint64_t> pairs_;
+    uint64_t pairsVersion_ = ~uint64_t(0);
+};
+
+}  // namespace mesolith

@@ -1,0 +1,64 @@
+// Shared machinery of the viscous engines: the implicit velocity update of eqs. 10-11,
+//   (M + h C) v = M v_half + h F,   h = dt/2,
+// where C is the (symmetric, positive semi-definite) damping matrix of the engine, solved by
+// the paper's fixed-point iteration where it converges and by conjugate gradients where it
+// would not (doc/model.md, "Viscosity").
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/Engine.hpp"
+
+namespace mesolith {
+
+class ViscousBase : public Engine {
+  public:
+    double tolerance = 1e-6;
+    long max_iter = 100;
+    std::string solver = "auto";  // auto, fixed_point, cg
+
+    void implicitKick(Scene& s, double h) override;
+    void addForces(Scene& s) override;
+    void action(Scene&) override {}
+
+    // Last solve: iterations, solver used (0 fixed point, 1 conjugate gradients), Gershgorin
+    // bound of the fixed-point iteration's contraction factor.
+    long lastIterations = 0;
+    int lastSolver = 0;
+    double lastBound = 0.0;
+
+  protected:
+    // Selects the links the engine acts on at the current positions (called once per solve
+    // and per explicit evaluation).
+    virtual void collect(const Scene& s) = 0;
+    // out = C v for generalized velocities v = (vx, vy, omega) per body.
+    virtual void apply(const Scene& s, const std::vector<double>& v, std::vector<double>& out) const = 0;
+    // An upper bound of max_i (h / m_i) sum_j |C_ij| over the free degrees of freedom.
+    virtual double gershgorin(const Scene& s, double h) const = 0;
+
+    template <class E>
+    static void declareSolver(Declaration<E>& d);
+
+  private:
+    bool solveFixedPoint(const Scene& s, double h, const std::vector<double>& mass, const std::vector<uint8_t>& freeDof,
+                         const std::vector<double>& vh, const std::vector<double>& F, std::vector<double>& x);
+    bool solveCG(const Scene& s, double h, const std::vector<double>& mass, const std::vector<uint8_t>& freeDof,
+                 const std::vector<double>& vh, const std::vector<double>& F, std::vector<double>& x);
+    void fail(const Scene& s, double residual) const;
+    double lastPower_ = 0.0;
+    bool havePower_ = false;
+    std::vector<double> tmp_, tmp2_;
+};
+
+template <class E>
+void ViscousBase::declareSolver(Declaration<E>& d) {
+    d.param("tolerance", &E::tolerance, 1e-6, "1",
+            "relative tolerance: fixed point max|dv| <= tolerance max|v|; CG |r| <= tolerance |b|")
+        .range(0.0, 1.0, false, false);
+    d.param("max_iter", &E::max_iter, 100L, "iterations", "iteration limit of each solve").range(1, 1e9);
+    d.param("solver", &E::solver, std::string("auto"), "",
+            "'auto' (fixed point where its contraction bound is below 1, else conjugate gradients; CG also "
+            "takes over when the fixed point fails), 'fixed_point' (the paper's iteration only) or 'cg'");
+}
+
+}  // namespace mesolith

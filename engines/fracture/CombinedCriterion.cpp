@@ -1,0 +1,82 @@
+#include "CombinedCriterion.hpp"
+
+#include <cmath>
+
+#include "core/LinkGeometry.hpp"
+#include "core/Scene.hpp"
+
+namespace mesolith {
+
+void CombinedCriterion::declare(Declaration<CombinedCriterion>& d) {
+    d.summary("combined fracture criterion Fr/Fr0 + |Fs|/Fs0 + |M|/M0 >= 1 (eq. 7), rules (a), (b)")
+        .role(Role::State)
+        .doc("Checks every intact link (state A) after the velocity update with the forces of the step "
+             "(t- + dt): it breaks when Fr/Fr0 + |Fs|/Fs0 + |M|/M0 >= 1 (eq. 7), Fr positive in tension, so "
+             "compression raises the shear and bending force needed. Strengths per link (Fr0 = Kr r0 eps_m, "
+             "Fs0 = C Fr0, M0 = D r0 Fr0 from ml.lattice.triangular). A broken link with r >= r0 departs "
+             "(rule b, A -> D: a tensile break); with r < r0 it stays in contact (a shear break): sliding "
+             "(rule a, A -> B) when the relative tangential velocity |Vt| > vt_tol, else locked by static "
+             "friction (A -> C), the friction spring carrying the bond's shear force capped at mu_s |Fr|. "
+             "The strain energy the link held minus what the contact keeps is booked as released energy "
+             "and in the link's event (scene.events()). Publishes 'fracture.broken_tension' and "
+             "'fracture.broken_shear' (counts so far). A change triggers the force re-evaluation of the "
+             "step (scene.reevaluate_forces).");
+    d.param("vt_tol", &CombinedCriterion::vt_tol, 1e-9, "length/time",
+            "relative tangential velocity at or below which a shear break locks (C) instead of sliding (B)")
+        .nonNegative();
+}
+
+void CombinedCriterion::action(Scene& s) {
+    InteractionStore& L = s.interactions;
+    const BodyStore& b = s.bodies;
+    const std::size_t n = L.size();
+    bool changed = false;
+    // Serial scan: breaks are rare, and the order of events must not depend on threads.
+    for (std::size_t k = 0; k < n; ++k) {
+        if (L.state[k] != uint8_t(LinkState::Intact)) continue;
+        const double Fr = L.force[3 * k], Fs = L.force[3 * k + 1], M = L.force[3 * k + 2];
+        if (criterion(Fr, Fs, M, L.Fr0[k], L.Fs0[k], L.M0[k]) < 1.0) continue;
+        const double dr = L.geom[3 * k], ds = L.geom[3 * k + 1], dth = L.geom[3 * k + 2];
+        const double stored = 0.5 * (L.Kr[k] * dr * dr + L.Ks[k] * ds * ds + L.Km[k] * dth * dth);
+        const LinkFrame f = linkFrame(b, L, k);
+        double kept = 0.0;
+        uint8_t to;
+        EventKind ev;
+        if (f.r >= L.L0[k]) {  // rule (b)
+            to = uint8_t(LinkState::Departing);
+            ev = EventKind::TensileBreak;
+            L.anchor(b, k, 0.0);
+            ++broken_tension;
+        } else {  // rule (a), or locked when Vt has vanished
+            ev = EventKind::ShearBreak;
+            ++broken_shear;
+            const double Vt = tangentialVelocity(b, L, k, f);
+            kept = 0.5 * L.Kr[k] * dr * dr;
+            if (std::fabs(Vt) > vt_tol) {
+                to = uint8_t(LinkState::Sliding);
+                L.anchor(b, k, 0.0);
+            } else {
+                to = uint8_t(LinkState::Locked);
+                const double Kt = L.Kt[k];
+                const double cap = L.mu_s[k] * std::fabs(L.Kr[k] * dr);
+                const double Fc = std::fmax(-cap, std::fmin(cap, Fs));
+                const double us = Kt > 0 ? Fc / Kt : 0.0;
+                L.anchor(b, k, us);
+                kept += 0.5 * Kt * us * us;
+            }
+            L.vt[k] = Vt;
+        }
+        L.state[k] = to;
+        const double released = stored - kept;
+        s.energy.released += released;
+        s.addEvent(k, ev, uint8_t(LinkState::Intact), to, released);
+        changed = true;
+    }
+    s.published["fracture.broken_tension"] = double(broken_tension);
+    s.published["fracture.broken_shear"] = double(broken_shear);
+    if (changed) s.markLinksChanged();
+}
+
+MESOLITH_REGISTER_ENGINE(CombinedCriterion);
+
+}  // namespace mesolith

@@ -1,0 +1,24 @@
+// The combined fracture criterion of Wang et al. (2000), eq. 7, and the transitions of an
+// intact link on breaking, rules (a) and (b).
+#pragma once
+#include "core/Engine.hpp"
+
+namespace mesolith {
+
+class CombinedCriterion : public EngineT<CombinedCriterion> {
+  public:
+    static constexpr const char* kName = "fracture.Combined";
+    static void declare(Declaration<CombinedCriterion>& d);
+    void action(Scene& s) override;
+
+    // |Vt| at or below this counts as a vanished tangential velocity (rule a: A -> C instead of B).
+    double vt_tol = 1e-9;
+    long broken_tension = 0, broken_shear = 0;  // counts so far
+};
+
+// The criterion value Fr/Fr0 + |Fs|/Fs0 + |M|/M0 (Fr > 0 in tension); the link breaks at >= 1.
+inline double criterion(double Fr, double Fs, double M, double Fr0, double Fs0, double M0) {
+    return Fr / Fr0 + std::fabs(Fs) / Fs0 + std::fabs(M) / M0;
+}
+
+}  // namespace mesolith

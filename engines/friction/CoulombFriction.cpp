@@ -1,0 +1,79 @@
+#include "CoulombFriction.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "core/LinkGeometry.hpp"
+#include "core/Scene.hpp"
+
+namespace mesolith {
+
+void CoulombFriction::declare(Declaration<CoulombFriction>& d) {
+    d.summary("contact forces of broken links: compression only, static (C) and sliding (B) friction (Table 1)")
+        .role(Role::Force)
+        .doc("Forces of the links in contact after breaking (and of collider contacts), Table 1 of Wang et al. "
+             "(2000): in states B (sliding) and C (locked) the radial force Fr = Kr (r - L0) acts only while "
+             "r < L0 (compression); no moment is transmitted. C: static friction from a finite tangential "
+             "spring (the DEM shear spring of Figs. 2-3), Fs = Kt ds (Kt per link: the bond's Ks by default, Kr where Ks = 0) with ds = us0 + a_i psi_i + a_j psi_j "
+             "measured from the anchor set when the link locked (so it turns with the contact, and a rigid "
+             "rotation of the pair gives no force); the state engine friction.States releases it (C -> B) when "
+             "|Fs| reaches mu_s |Fr|. B: sliding friction of magnitude mu_d |Fr| against the relative "
+             "tangential velocity of the contact point, Vt. The shear force acts on the bodies as in "
+             "bond.Linear (f_j = -Fr n - Fs (a_i + a_j)/r t, moments a_i Fs and a_j Fs). Departed links (D) "
+             "carry nothing. Strain energies go to the ledger as strain['contact'] (radial compression) and "
+             "strain['friction_spring'].");
+}
+
+void CoulombFriction::action(Scene& s) {
+    BodyStore& b = s.bodies;
+    InteractionStore& L = s.interactions;
+    const std::size_t n = L.size();
+    double eContact = 0.0, eSpring = 0.0;
+    // Serial: only the broken links in contact are visited; the order is fixed.
+    for (std::size_t k = 0; k < n; ++k) {
+        const uint8_t st = L.state[k];
+        if (st != uint8_t(LinkState::Sliding) && st != uint8_t(LinkState::Locked)) {
+            if (st == uint8_t(LinkState::Departing)) L.force[3 * k] = L.force[3 * k + 1] = L.force[3 * k + 2] = 0.0;
+            continue;
+        }
+        const LinkFrame f = linkFrame(b, L, k);
+        const double dr = f.r - L.L0[k];
+        double Fr = 0.0, Fs = 0.0, ds = 0.0;
+        if (dr < 0.0) {
+            Fr = L.Kr[k] * dr;  // negative: compression
+            const double N = -Fr;
+            if (st == uint8_t(LinkState::Locked)) {
+                const double Kt = L.Kt[k];
+                ds = L.us0[k] + L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+                Fs = Kt * ds;
+                eSpring += 0.5 * Kt * ds * ds;
+            } else {
+                const double Vt = tangentialVelocity(b, L, k, f);
+                Fs = L.mu_d[k] * N * double((Vt > 0) - (Vt < 0));
+            }
+            eContact += 0.5 * L.Kr[k] * dr * dr;
+        }
+        L.force[3 * k] = Fr;
+        L.force[3 * k + 1] = Fs;
+        L.force[3 * k + 2] = 0.0;
+        L.geom[3 * k] = dr;
+        L.geom[3 * k + 1] = ds;
+        L.geom[3 * k + 2] = 0.0;
+        if (Fr == 0.0 && Fs == 0.0) continue;
+        const double ft = Fs * (L.armI[k] + L.armJ[k]) / f.r;
+        const double fjx = -Fr * f.nx + ft * f.ny, fjy = -Fr * f.ny - ft * f.nx;
+        const long i = L.i[k], j = L.j[k];
+        b.force[2 * j] += fjx;
+        b.force[2 * j + 1] += fjy;
+        b.force[2 * i] -= fjx;
+        b.force[2 * i + 1] -= fjy;
+        b.torque[i] += Fs * L.armI[k];
+        b.torque[j] += Fs * L.armJ[k];
+    }
+    s.energy.strain["contact"] += eContact;
+    s.energy.strain["friction_spring"] += eSpring;
+}
+
+MESOLITH_REGISTER_ENGINE(CoulombFriction);
+
+}  // namespace mesolith

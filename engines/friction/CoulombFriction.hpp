@@ -1,0 +1,16 @@
+// Forces of broken links in contact (states B and C of Wang et al. 2000, Table 1): radial
+// force only in compression, static friction through a finite shear spring (C), sliding
+// friction mu_d |Fr| against the slip (B); no moment.
+#pragma once
+#include "core/Engine.hpp"
+
+namespace mesolith {
+
+class CoulombFriction : public EngineT<CoulombFriction> {
+  public:
+    static constexpr const char* kName = "friction.Coulomb";
+    static void declare(Declaration<CoulombFriction>& d);
+    void action(Scene& s) override;
+};
+
+}  // namespace mesolith

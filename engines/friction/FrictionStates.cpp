@@ -1,0 +1,112 @@
+#include "FrictionStates.hpp"
+
+#include <cmath>
+
+#include "core/LinkGeometry.hpp"
+#include "core/Scene.hpp"
+
+namespace mesolith {
+
+void FrictionStates::declare(Declaration<FrictionStates>& d) {
+    d.summary("state transitions of broken links: sliding, locked, departing, rules (c)-(h)")
+        .role(Role::State)
+        .doc("After the velocity update, for every broken link (and collider contact), with r its length, "
+             "L0 = r0 the contact distance and Vt the relative tangential velocity of the contact point: "
+             "(c) B -> C when Vt vanishes: it changed sign since the last check, or |Vt| <= vt_tol; the "
+             "static spring is anchored at the stick point (zero force; it stores only what the contact does after sticking, so the energy books close); "
+             "(d) C -> B when the static friction force reaches mu_s |Fr| (a slip onset, logged as an event "
+             "with the spring energy it releases); (e) B -> D and (f) C -> D when r >= L0; (g) D -> B when "
+             "r < L0 and |Vt| > vt_tol; (h) D -> C when r < L0 and |Vt| <= vt_tol (spring anchored at zero). "
+             "The friction work is booked as dissipated['friction'] (mu_d |Fr| |Vt| dt on sliding links). "
+             "Publishes counts 'friction.slips', 'friction.locks', 'friction.departs', 'friction.touches'. "
+             "A change triggers the force re-evaluation of the step.");
+    d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
+            "|Vt| at or below which the tangential velocity counts as vanished")
+        .nonNegative();
+    d.param("log_all", &FrictionStates::log_all, false, "",
+            "log every transition in scene.events() (default: slip onsets only; breaks come from fracture)");
+}
+
+void FrictionStates::action(Scene& s) {
+    InteractionStore& L = s.interactions;
+    const BodyStore& b = s.bodies;
+    const std::size_t n = L.size();
+    const double dt = s.dt();
+    bool changed = false;
+    double friction = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        const uint8_t st = L.state[k];
+        if (st == uint8_t(LinkState::Intact)) continue;
+        const LinkFrame f = linkFrame(b, L, k);
+        const double Vt = tangentialVelocity(b, L, k, f);
+        const double vPrev = L.vt[k];
+        L.vt[k] = Vt;
+        const bool touching = f.r < L.L0[k];
+        const double N = touching ? -L.Kr[k] * (f.r - L.L0[k]) : 0.0;
+        const double Kt = L.Kt[k];
+        const bool vanished = std::fabs(Vt) <= vt_tol || (vPrev != 0.0 && Vt * vPrev < 0.0);
+        uint8_t to = st;
+        EventKind ev = EventKind::Touch;
+        double energy = 0.0;
+        if (st == uint8_t(LinkState::Sliding)) {
+            if (!touching) {  // (e)
+                to = uint8_t(LinkState::Departing);
+                ev = EventKind::Depart;
+            } else {
+                friction += L.mu_d[k] * N * std::fabs(Vt) * dt;
+                if (vanished) {  // (c): lock; the static spring starts from zero at the stick point
+                    to = uint8_t(LinkState::Locked);
+                    ev = EventKind::Lock;
+                    L.anchor(b, k, 0.0);
+                }
+            }
+        } else if (st == uint8_t(LinkState::Locked)) {
+            if (!touching) {  // (f)
+                to = uint8_t(LinkState::Departing);
+                ev = EventKind::Depart;
+                const double ds = L.us0[k] + L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+                energy = 0.5 * Kt * ds * ds;
+            } else {
+                const double ds = L.us0[k] + L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+                if (std::fabs(Kt * ds) >= L.mu_s[k] * N) {  // (d)
+                    to = uint8_t(LinkState::Sliding);
+                    ev = EventKind::SlipOnset;
+                    energy = 0.5 * Kt * ds * ds;
+                }
+            }
+        } else {  // Departing
+            if (touching) {  // (g), (h)
+                ev = EventKind::Touch;
+                if (std::fabs(Vt) <= vt_tol) {
+                    to = uint8_t(LinkState::Locked);
+                    L.anchor(b, k, 0.0);
+                } else {
+                    to = uint8_t(LinkState::Sliding);
+                }
+            }
+        }
+        if (to == st) continue;
+        L.state[k] = to;
+        changed = true;
+        switch (ev) {
+            case EventKind::SlipOnset: ++slips; break;
+            case EventKind::Lock: ++locks; break;
+            case EventKind::Depart: ++departs; break;
+            default: ++touches; break;
+        }
+        // The spring energy of a released static spring is dissipated by the slip (or lost on
+        // separation); it leaves the stored strain energy here.
+        if (energy > 0.0) s.energy.dissipated["friction"] += energy;
+        if (ev == EventKind::SlipOnset || log_all) s.addEvent(k, ev, st, to, energy);
+    }
+    s.energy.dissipated["friction"] += friction;
+    s.published["friction.slips"] = double(slips);
+    s.published["friction.locks"] = double(locks);
+    s.published["friction.departs"] = double(departs);
+    s.published["friction.touches"] = double(touches);
+    if (changed) s.markLinksChanged();
+}
+
+MESOLITH_REGISTER_ENGINE(FrictionStates);
+
+}  // namespace mesolith

@@ -1,0 +1,18 @@
+// The state transitions of broken links, rules (c)-(h) of Wang et al. (2000).
+#pragma once
+#include "core/Engine.hpp"
+
+namespace mesolith {
+
+class FrictionStates : public EngineT<FrictionStates> {
+  public:
+    static constexpr const char* kName = "friction.States";
+    static void declare(Declaration<FrictionStates>& d);
+    void action(Scene& s) override;
+
+    double vt_tol = 1e-9;
+    bool log_all = false;
+    long slips = 0, locks = 0, departs = 0, touches = 0;
+};
+
+}  // namespace mesolith
