@@ -9,6 +9,9 @@
 namespace mesolith {
 
 constexpr std::size_t kReduceChunk = 2048;
+// Loops over fewer items than this run on one thread: below it, starting the threads costs
+// more than the loop (and much more on a loaded machine). Results are the same either way.
+constexpr long kParallelMin = 8192;
 
 template <class F>
 double deterministicSum(std::size_t n, F&& term) {
@@ -19,7 +22,7 @@ double deterministicSum(std::size_t n, F&& term) {
         return s;
     }
     std::vector<double> partial(nChunks, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (long(n) >= kParallelMin)
     for (long c = 0; c < long(nChunks); ++c) {
         double s = 0.0;
         const std::size_t end = std::min(n, (std::size_t(c) + 1) * kReduceChunk);

@@ -26,13 +26,13 @@ void LinearBond::action(Scene& s) {
     const long nb = long(b.size()), nl = long(L.size());
     rot_.resize(2 * nb);
     link_.assign(7 * nl, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
     for (long k = 0; k < nb; ++k) {
         rot_[2 * k] = std::cos(b.theta[k]);
         rot_[2 * k + 1] = std::sin(b.theta[k]);
     }
     const double* pos = b.pos.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nl >= kParallelMin)
     for (long k = 0; k < nl; ++k) {
         double* out = &link_[7 * k];
         if (L.state[k] != uint8_t(LinkState::Intact)) {
@@ -63,7 +63,7 @@ void LinearBond::action(Scene& s) {
     // Gather per body, links in fixed order.
     const Adjacency& adj = s.adjacency();
     BodyStore& bw = s.bodies;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
     for (long i = 0; i < nb; ++i) {
         double fx = 0.0, fy = 0.0, t = 0.0;
         for (int64_t p = adj.start[i]; p < adj.start[i + 1]; ++p) {

@@ -30,7 +30,7 @@ void CundallDamping::action(Scene& s) {
     const double* om = b.omega.data();
     const uint32_t* fl = b.flags.data();
     std::vector<double> removed(n, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (long i = 0; i < n; ++i) {
         double w = 0.0;
         if (!(fl[i] & BlockX)) {

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/Errors.hpp"
+#include "core/Reduce.hpp"
 #include "core/Scene.hpp"
 
 namespace mesolith {
@@ -61,7 +62,7 @@ void Verlet::action(Scene& s) {
     };
 
     // Half kick with a(t+), then drift (eq. 8).
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (long i = 0; i < n; ++i) {
         halfKick(i);
         pos[2 * i] += dt * vel[2 * i];
@@ -75,7 +76,7 @@ void Verlet::action(Scene& s) {
     // Second half kick (eq. 10): explicit, or with the implicit viscous force (eq. 11).
     if (visc) s.timed(*visc, [&] { visc->implicitKick(s, h); });
     long bad = n;
-#pragma omp parallel for schedule(static) reduction(min : bad)
+#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= kParallelMin)
     for (long i = 0; i < n; ++i) {
         if (!visc) halfKick(i);
         if (!std::isfinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1]) && i < bad) bad = i;

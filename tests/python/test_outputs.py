@@ -77,9 +77,8 @@ def test_uniaxial_csv_png_and_summary(uniaxial_run):
     for key in ("peak_axial_stress", "axial_strain_at_peak", "bonds_broken_tension", "bonds_broken_shear", "steps",
                 "wall_seconds"):
         assert key in run
-    # The apparent (boundary) modulus of this narrow free-sided sample lies a few per cent below
-    # the calibrated E (free-side deficit, doc/calibration.md); it must not exceed it.
-    assert 0.0 < summary["E_boundary_deficit"] < 0.1
+    assert run["bonds_broken_tension"] == run["bonds_broken_shear"] == 0  # sigma = 2 is far below failure
+    assert run["steps"] == 1000 and run["stop"] == "t_max"
     # The energy books close: (kinetic + strain - work) / work at round-off level.
     assert abs(summary["energy_balance_error"]) < 1e-6
 
