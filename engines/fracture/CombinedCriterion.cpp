@@ -16,7 +16,9 @@ void CombinedCriterion::declare(Declaration<CombinedCriterion>& d) {
              "Fs0 = C Fr0, M0 = D r0 Fr0 from ml.lattice.triangular). A broken link with r >= r0 departs "
              "(rule b, A -> D: a tensile break); with r < r0 it stays in contact (a shear break): sliding "
              "(rule a, A -> B) when the relative tangential velocity |Vt| > vt_tol, else locked by static "
-             "friction (A -> C), the friction spring carrying the bond's shear force capped at mu_s |Fr|. "
+             "friction (A -> C), the friction spring carrying the bond's shear force, unless that reaches the "
+             "static friction mu_s |Fr|, which the lock cannot hold (rule d): then it slides (A -> B), and "
+             "friction.States locks it afresh where Vt vanishes. "
              "The strain energy the link held minus what the contact keeps is booked as released energy "
              "and in the link's event (scene.events()). Publishes 'fracture.broken_tension' and "
              "'fracture.broken_shear' (counts so far). A change triggers the force re-evaluation of the "
@@ -52,15 +54,18 @@ void CombinedCriterion::action(Scene& s) {
             ++broken_shear;
             const double Vt = tangentialVelocity(b, L, k, f);
             kept = 0.5 * L.Kr[k] * dr * dr;
-            if (std::fabs(Vt) > vt_tol) {
+            // A shear force at or above the static friction mu_s |Fr| cannot be held by the lock
+            // (rule d): the link slides, whatever Vt (friction.States locks it again where Vt
+            // vanishes, with the spring at zero). Locking it with the spring at the cap would
+            // leave it on the slip threshold, slipping or not by round-off.
+            const double cap = L.mu_s[k] * std::fabs(L.Kr[k] * dr);
+            if (std::fabs(Vt) > vt_tol || std::fabs(Fs) >= cap) {
                 to = uint8_t(LinkState::Sliding);
                 L.anchor(b, k, 0.0);
             } else {
                 to = uint8_t(LinkState::Locked);
                 const double Kt = L.Kt[k];
-                const double cap = L.mu_s[k] * std::fabs(L.Kr[k] * dr);
-                const double Fc = std::fmax(-cap, std::fmin(cap, Fs));
-                const double us = Kt > 0 ? Fc / Kt : 0.0;
+                const double us = Kt > 0 ? Fs / Kt : 0.0;  // |Fs| < mu_s |Fr|: the spring carries it
                 L.anchor(b, k, us);
                 kept += 0.5 * Kt * us * us;
             }

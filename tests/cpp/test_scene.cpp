@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/Errors.hpp"
+#include "core/Reduce.hpp"
 #include "core/Scene.hpp"
 #include "test_util.hpp"
 
@@ -590,18 +591,20 @@ TEST(Determinism, SameSceneTwiceSameBits) {
     expectSameBits(*la, *lb);
 }
 
-// A 30 x 30 perturbed lattice (900 bodies, ~2600 links: more than one reduction chunk of
-// 2048) gives identical bits with 1 and 2 OpenMP threads.
+// A 100 x 100 perturbed lattice (10 000 bodies, ~29 700 links: above kParallelMin, so every
+// loop runs on the threads, and many reduction chunks of 2048) gives identical bits with 1
+// and 2 OpenMP threads.
 TEST(Determinism, ThreadCountDoesNotChangeBits) {
     mtest::ThreadGuard guard;
     omp_set_num_threads(1);
-    auto a = lattice(30, 30);
+    auto a = lattice(100, 100);
+    ASSERT_GT(long(a->bodies.size()), mesolith::kParallelMin);
     ASSERT_GT(a->interactions.size(), 2048u);
     const std::vector<double> start = a->bodies.pos;
-    a->advance(150);
+    a->advance(40);
     omp_set_num_threads(2);
-    auto b = lattice(30, 30);
-    b->advance(150);
+    auto b = lattice(100, 100);
+    b->advance(40);
     ASSERT_FALSE(mtest::sameBits(start, a->bodies.pos));  // it moved
     EXPECT_GT(a->energySummary().at("dissipated_damping"), 0.0);
     expectSameBits(*a, *b);

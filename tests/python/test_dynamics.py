@@ -296,12 +296,12 @@ def test_long_wavelength_p_wave_speed(single_thread):
 
 # ---- determinism --------------------------------------------------------------------------
 
-def determinism_fingerprint(seed=7, steps=200):
+def determinism_fingerprint(seed=7, steps=60):
     """SHA-256 of the state (positions, velocities, spins, forces, torques, the energy ledger) of
-    a 40 x 40 lattice (1600 bodies, 4641 links: more than one chunk of the deterministic sums)
-    perturbed with `seed`, fixed at the bottom, loaded by a stress ramp on top, with Cundall
-    damping, after `steps` steps."""
-    scene, sample = paper_scene(40, 40)
+    a 100 x 100 lattice (10 000 bodies, 29 701 links: above the size where the loops go parallel,
+    and many chunks of the deterministic sums) perturbed with `seed`, fixed at the bottom, loaded
+    by a stress ramp on top, with Cundall damping, after `steps` steps."""
+    scene, sample = paper_scene(100, 100)
     perturb(scene, sample, seed=seed, displacement=1e-2, velocity=0.1, spin=0.05)
     scene.engines = [
         ml.load.Velocity(bodies=sample.bottom, dofs="xyt"),
