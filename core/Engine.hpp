@@ -63,7 +63,8 @@ class Engine {
 // Parameters every engine has (every, label), appended to each declaration.
 template <class E>
 void declareCommon(Declaration<E>& d) {
-    d.param("every", &Engine::every, 1L, "steps", "run on the steps where step % every == 0")
+    d.param("every", &Engine::every, 1L, "steps",
+            "run on the steps where step % every == 0 (integrator, force and viscous engines: 1 only)")
         .range(1, 1e15);
     d.param("label", &Engine::label, std::string(), "",
             "free name used in published quantities and timing reports (default: the type name)");

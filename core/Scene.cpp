@@ -47,6 +47,10 @@ void Scene::checkEngineList() const {
     int nIntegrators = 0, nForce = 0, nViscous = 0;
     for (auto& e : engines) {
         if (!e) throw ParameterError("scene.engines contains None");
+        const Role r = e->info().role;
+        if ((r == Role::Force || r == Role::Integrator || r == Role::Viscous) && e->every != 1)
+            throw ParameterError(labelOf(*e) + ".every = " + std::to_string(e->every) + " is out of range: " +
+                                 roleName(r) + " engines act at every step (every force evaluation); allowed every = 1");
         if (e->info().role == Role::Integrator) ++nIntegrators;
         if (e->info().role == Role::Force) ++nForce;
         if (e->info().role == Role::Viscous) ++nViscous;

@@ -307,3 +307,16 @@ print(n)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "8"
+
+
+@pytest.mark.parametrize("make", [lambda: ml.bond.Linear(every=3), lambda: ml.integrate.Verlet(every=2),
+                                  lambda: ml.damping.Pairwise(every=2)])
+def test_every_is_refused_where_it_cannot_apply(make):
+    """Force, integrator and viscous engines act at every step; every != 1 would be silently
+    ignored (force engines) or give wrong motion (integrator), so it is refused."""
+    scene, sample = small_scene()
+    e = make()
+    scene.engines = [ml.integrate.Verlet(), ml.bond.Linear()] + [e] if e._type != "integrate.Verlet" else \
+        [e, ml.bond.Linear()]
+    with pytest.raises(ml.ParameterError, match=r"every = \d is out of range.*allowed every = 1"):
+        scene.run(steps=1)
