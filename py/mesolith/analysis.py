@@ -24,7 +24,12 @@ def link_force_vectors(scene, links=None):
 
 def virial_stress(scene, region, links=None):
     """Average Cauchy stress (2x2, tension positive) in a rectangle region = (x0, x1, y0, y1)
-    from the links whose midpoints lie in it: sigma = (1/A) sum f_i (x) (x_j - x_i)."""
+    from the links whose midpoints lie in it: sigma = (1/A) sum f_i (x) (x_j - x_i).
+
+    The number of link midpoints in a rectangle fluctuates with where its edges fall on the
+    lattice (a row more or less), so this estimate carries an error of order r0 / (region
+    size): 2 to 4 % for the central 20 x 40 particle box of a 40 x 80 triangular lattice at 0
+    or 30 degrees (doc/calibration.md). For calibration-grade stresses use body_virial_stress."""
     x0, x1, y0, y1 = region
     if not (x1 > x0 and y1 > y0):
         raise _mesolith.ParameterError("region must be (x0, x1, y0, y1) with x1 > x0 and y1 > y0")
@@ -39,6 +44,31 @@ def virial_stress(scene, region, links=None):
     idx = np.flatnonzero(sel)
     fi, d = link_force_vectors(scene, idx)
     return np.einsum("ka,kb->ab", fi, d) / ((x1 - x0) * (y1 - y0))
+
+
+def body_virial_stress(scene, ids, cell_area):
+    """Average Cauchy stress (2x2, tension positive) of the bodies `ids`: the per-body bond
+    virial sigma = 1/(n cell_area) sum_i sum_(links of i) f_i (x) (x_j - x_i) / 2, each link
+    counted once for each of its ends among `ids` (n = len(ids)).
+
+    cell_area is the area per body: sqrt(3)/2 r0^2 for the triangular lattice (times det(I + G),
+    G from fit_strain, for the current configuration). Unlike virial_stress it involves no
+    counting of links in a box: for a homogeneous state of a regular lattice it is exact, if
+    the bodies have all their neighbours, whatever the shape of the set and the orientation of
+    the lattice."""
+    ids = np.unique(scene.bodies.check_ids(ids, "body_virial_stress"))
+    if len(ids) == 0:
+        raise _mesolith.ParameterError("body_virial_stress needs at least one body")
+    cell_area = float(cell_area)
+    if not (cell_area > 0 and np.isfinite(cell_area)):
+        raise _mesolith.ParameterError("cell_area = %r is out of range: allowed 0 < cell_area < inf" % cell_area)
+    L = scene.interactions
+    inside = np.zeros(len(scene.bodies))
+    inside[ids] = 1.0
+    w = 0.5 * (inside[L.i] + inside[L.j])
+    idx = np.flatnonzero(w)
+    fi, d = link_force_vectors(scene, idx)
+    return np.einsum("k,ka,kb->ab", w[idx], fi, d) / (len(ids) * cell_area)
 
 
 def fit_strain(ref_pos, pos, ids=None):
