@@ -13,8 +13,10 @@ void ContactViscosity::declare(Declaration<ContactViscosity>& d) {
              "link in contact, the dissipation function D = eta_n Vn^2/2 + eta_t Vt^2/2 of the relative velocity "
              "of the contact points, Vn = (v_j - v_i) . n and Vt = (a_i + a_j)/r (v_j - v_i) . t - a_i omega_i - "
              "a_j omega_j (the rate of the bond's shear displacement), gives the forces and moments -dD/dv. "
-             "Unlike eq. 11 it leaves a rigid rotation of a pair undamped (Vn = Vt = 0) and damps the relative "
-             "spin of the particles. Solved implicitly with the velocity update like damping.Pairwise (same "
+             "Unlike eq. 11 it leaves a rigid rotation of a pair undamped (Vn = Vt = 0) and damps the spins "
+             "that the pair's rotation does not match (they slide the contact points over each other, Vt != 0); "
+             "a counter-rotation that rolls the contact points (centres at rest, a_i omega_i + a_j omega_j = 0) "
+             "is left undamped by both engines. Solved implicitly with the velocity update like damping.Pairwise (same "
              "solver parameters); the dissipated energy goes to dissipated['viscous'].");
     d.param("eta_n", &ContactViscosity::eta_n, 0.6, "force time/length", "normal viscosity coefficient")
         .nonNegative();

@@ -24,6 +24,25 @@ void ViscousBase::fail(const Scene& s, double residual) const {
     throw InstabilityError(os.str());
 }
 
+void ViscousBase::failFixedPoint(const Scene& s) const {
+    std::ostringstream os;
+    os << Scene::labelOf(*this) << ": the fixed-point iteration of the implicit viscous velocity update (solver = "
+       << "'fixed_point') ";
+    if (fpDiverged_)
+        os << "diverges at step " << s.step << " (t = " << s.time << "): the change of the velocities grew for 3 "
+           << "iterations in a row (iteration " << lastIterations << ", relative change " << fpChange_ << ")";
+    else
+        os << "did not converge at step " << s.step << " (t = " << s.time << ") within max_iter = " << max_iter
+           << " iterations (relative change " << fpChange_ << ", tolerance " << tolerance << ")";
+    os << ". It converges only while the spectral radius of (dt/2) M^-1 C is below 1 (damping.Pairwise: "
+          "eta dt/m < 2/lambda_max of the Laplacian of the linked pairs, about 2/9 on the triangular lattice); "
+          "its Gershgorin bound is "
+       << lastBound << " here. "
+       << (fpDiverged_ ? "Reduce dt or eta, or use solver = 'auto' or 'cg'"
+                       : "Raise max_iter, reduce dt or eta, or use solver = 'auto' or 'cg'");
+    throw InstabilityError(os.str());
+}
+
 bool ViscousBase::solveFixedPoint(const Scene& s, double h, const std::vector<double>& mass,
                                   const std::vector<uint8_t>& freeDof, const std::vector<double>& vh,
                                   const std::vector<double>& F, std::vector<double>& x) {
@@ -32,6 +51,7 @@ bool ViscousBase::solveFixedPoint(const Scene& s, double h, const std::vector<do
     const std::size_t n = x.size();
     double lastDelta = HUGE_VAL;
     int growing = 0;
+    fpDiverged_ = false;
     for (long it = 1; it <= max_iter; ++it) {
         apply(s, x, cx);
         double delta = 0.0, scale = 0.0;
@@ -43,11 +63,14 @@ bool ViscousBase::solveFixedPoint(const Scene& s, double h, const std::vector<do
             x[k] = xn;
         }
         lastIterations = it;
+        fpChange_ = scale > 0 ? delta / scale : delta;
         // Relative to the largest velocity, so that a body at rest does not divide by zero.
         if (delta <= tolerance * scale || delta == 0.0) return true;
-        if (!std::isfinite(delta)) return false;
         growing = delta > lastDelta ? growing + 1 : 0;
-        if (growing >= 3) return false;  // diverging
+        if (!std::isfinite(delta) || growing >= 3) {  // diverging
+            fpDiverged_ = true;
+            return false;
+        }
         lastDelta = delta;
     }
     return false;
@@ -123,7 +146,7 @@ void ViscousBase::implicitKick(Scene& s, double h) {
     if (!useCG) {
         std::vector<double> start = x;
         if (!solveFixedPoint(s, h, mass, freeDof, vh, F, x)) {
-            if (solver == "fixed_point") fail(s, HUGE_VAL);
+            if (solver == "fixed_point") failFixedPoint(s);
             x = start;
             useCG = true;
         }

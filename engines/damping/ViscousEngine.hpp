@@ -45,6 +45,9 @@ class ViscousBase : public Engine {
     bool solveCG(const Scene& s, double h, const std::vector<double>& mass, const std::vector<uint8_t>& freeDof,
                  const std::vector<double>& vh, const std::vector<double>& F, std::vector<double>& x);
     void fail(const Scene& s, double residual) const;
+    [[noreturn]] void failFixedPoint(const Scene& s) const;
+    bool fpDiverged_ = false;  // last fixed-point solve stopped because its change grew
+    double fpChange_ = 0.0;    // relative change max|dv| / max|v| at its last iteration
     double lastPower_ = 0.0;
     bool havePower_ = false;
     std::vector<double> tmp_, tmp2_;
@@ -58,7 +61,10 @@ void ViscousBase::declareSolver(Declaration<E>& d) {
     d.param("max_iter", &E::max_iter, 100L, "iterations", "iteration limit of each solve").range(1, 1e9);
     d.param("solver", &E::solver, std::string("auto"), "",
             "'auto' (fixed point where its contraction bound is below 1, else conjugate gradients; CG also "
-            "takes over when the fixed point fails), 'fixed_point' (the paper's iteration only) or 'cg'");
+            "takes over when the fixed point fails), 'fixed_point' (the paper's iteration only; InstabilityError "
+            "where it diverges) or 'cg'. The bound is Gershgorin's, (dt/2) max_i sum_j |C_ij| / m_i: for "
+            "damping.Pairwise on the lattice 6 eta dt/m, so 'auto' takes CG from eta dt/m = 1/6 on, while the "
+            "iteration itself converges up to 2/lambda_max(L), about 2/9");
 }
 
 }  // namespace mesolith
