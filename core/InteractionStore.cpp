@@ -67,6 +67,9 @@ std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const Bon
     mu_d.push_back(p.mu_d);
     us0.push_back(0.0);
     vt.push_back(0.0);
+    slipS.push_back(0.0);
+    slipF.push_back(0.0);
+    slipValid.push_back(0);
     for (int k = 0; k < 3; ++k) {
         force.push_back(0.0);
         geom.push_back(0.0);
@@ -113,7 +116,8 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     compact(j, drop, 1);
     compact(state, drop, 1);
     compact(kind, drop, 1);
-    for (auto* v : {&L0, &armI, &armJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt}) compact(*v, drop, 1);
+    compact(slipValid, drop, 1);
+    for (auto* v : {&L0, &armI, &armJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &slipS, &slipF}) compact(*v, drop, 1);
     for (auto* v : {&refI, &refJ}) compact(*v, drop, 2);
     for (auto* v : {&force, &geom}) compact(*v, drop, 3);
     ++topologyVersion;
@@ -124,7 +128,8 @@ void InteractionStore::clear() {
     j.clear();
     state.clear();
     kind.clear();
-    for (auto* v : {&L0, &armI, &armJ, &refI, &refJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &force, &geom})
+    slipValid.clear();
+    for (auto* v : {&L0, &armI, &armJ, &refI, &refJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &slipS, &slipF, &force, &geom})
         v->clear();
     ++topologyVersion;
 }

@@ -53,6 +53,11 @@ class InteractionStore {
     // displacement carried over, so ds = us0 + a_i psi_i + a_j psi_j (doc/model.md).
     std::vector<double> us0;
     std::vector<double> vt;            // relative tangential velocity at the contact point, last state check
+    // Sliding friction work by the trapezoidal rule (friction.Coulomb): the shear coordinate
+    // a_i psi_i + a_j psi_j and the friction force at the last evaluation in state B
+    // (slipValid = 0: none yet since the link started sliding).
+    std::vector<double> slipS, slipF;
+    std::vector<uint8_t> slipValid;
 
     std::size_t size() const { return i.size(); }
     // Bonds bodies a and b in their current configuration (equilibrium length = current

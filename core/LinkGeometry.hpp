@@ -47,4 +47,14 @@ inline double tangentialVelocity(const BodyStore& b, const InteractionStore& L, 
     return (L.armI[k] + L.armJ[k]) / f.r * (dvx * tx + dvy * ty) - L.armI[k] * b.omega[i] - L.armJ[k] * b.omega[j];
 }
 
+// The force on body j of a link carrying the radial force Fr (> 0 in tension) and the shear
+// force Fs conjugate to ds = a_i psi_i + a_j psi_j: f_j = -Fr n - Fs (a_i + a_j)/r t, with
+// t = n rotated by +90 degrees (doc/theory.md, "Forces"). The force on i is -f_j; the moments
+// are a_i Fs (+ M) on i and a_j Fs (- M) on j.
+inline void linkForceOnJ(double Fr, double Fs, double arms, double r, double nx, double ny, double& fx, double& fy) {
+    const double ft = Fs * arms / r;
+    fx = -Fr * nx + ft * ny;
+    fy = -Fr * ny - ft * nx;
+}
+
 }  // namespace mesolith

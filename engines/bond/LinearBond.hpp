@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/Engine.hpp"
+#include "core/LinkGeometry.hpp"
 
 namespace mesolith {
 
@@ -41,10 +42,7 @@ inline BondResult linearBond(double dx, double dy, double uix, double uiy, doubl
     o.Fs = Ks * o.ds;
     o.M = Km * o.dtheta;
     const double inv = 1.0 / r;
-    const double nx = dx * inv, ny = dy * inv;
-    const double ft = o.Fs * (ai + aj) * inv;  // magnitude of the transverse force
-    o.fjx = -o.Fr * nx + ft * ny;             // t = (-ny, nx)
-    o.fjy = -o.Fr * ny - ft * nx;
+    linkForceOnJ(o.Fr, o.Fs, ai + aj, r, dx * inv, dy * inv, o.fjx, o.fjy);
     o.ti = o.Fs * ai + o.M;
     o.tj = o.Fs * aj - o.M;
     o.energy_r = 0.5 * Kr * o.dr * o.dr;

@@ -18,7 +18,7 @@ void CoulombFriction::declare(Declaration<CoulombFriction>& d) {
              "measured from the anchor set when the link locked (so it turns with the contact, and a rigid "
              "rotation of the pair gives no force); the state engine friction.States releases it (C -> B) when "
              "|Fs| reaches mu_s |Fr|. B: sliding friction of magnitude mu_d |Fr| against the relative "
-             "tangential velocity of the contact point, Vt. The shear force acts on the bodies as in "
+             "tangential velocity of the contact point, Vt. The work of the sliding force is booked as dissipated['friction'] by the trapezoidal rule between force evaluations. The shear force acts on the bodies as in "
              "bond.Linear (f_j = -Fr n - Fs (a_i + a_j)/r t, moments a_i Fs and a_j Fs). Departed links (D) "
              "carry nothing. Strain energies go to the ledger as strain['contact'] (radial compression) and "
              "strain['friction_spring'].");
@@ -28,10 +28,11 @@ void CoulombFriction::action(Scene& s) {
     BodyStore& b = s.bodies;
     InteractionStore& L = s.interactions;
     const std::size_t n = L.size();
-    double eContact = 0.0, eSpring = 0.0;
+    double eContact = 0.0, eSpring = 0.0, work = 0.0;
     // Serial: only the broken links in contact are visited; the order is fixed.
     for (std::size_t k = 0; k < n; ++k) {
         const uint8_t st = L.state[k];
+        if (st != uint8_t(LinkState::Sliding)) L.slipValid[k] = 0;
         if (st != uint8_t(LinkState::Sliding) && st != uint8_t(LinkState::Locked)) {
             if (st == uint8_t(LinkState::Departing)) L.force[3 * k] = L.force[3 * k + 1] = L.force[3 * k + 2] = 0.0;
             continue;
@@ -51,6 +52,17 @@ void CoulombFriction::action(Scene& s) {
                 const double Vt = tangentialVelocity(b, L, k, f);
                 Fs = L.mu_d[k] * N * double((Vt > 0) - (Vt < 0));
             }
+        }
+        if (st == uint8_t(LinkState::Sliding)) {
+            // Friction work, trapezoidal between evaluations: Fs is conjugate to the shear
+            // coordinate s = a_i psi_i + a_j psi_j (a re-evaluation at the same positions adds 0).
+            const double sNow = L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+            if (L.slipValid[k]) work += 0.5 * (L.slipF[k] + Fs) * (sNow - L.slipS[k]);
+            L.slipS[k] = sNow;
+            L.slipF[k] = Fs;
+            L.slipValid[k] = 1;
+        }
+        if (dr < 0.0) {
             eContact += 0.5 * L.Kr[k] * dr * dr;
         }
         L.force[3 * k] = Fr;
@@ -60,8 +72,8 @@ void CoulombFriction::action(Scene& s) {
         L.geom[3 * k + 1] = ds;
         L.geom[3 * k + 2] = 0.0;
         if (Fr == 0.0 && Fs == 0.0) continue;
-        const double ft = Fs * (L.armI[k] + L.armJ[k]) / f.r;
-        const double fjx = -Fr * f.nx + ft * f.ny, fjy = -Fr * f.ny - ft * f.nx;
+        double fjx, fjy;
+        linkForceOnJ(Fr, Fs, L.armI[k] + L.armJ[k], f.r, f.nx, f.ny, fjx, fjy);
         const long i = L.i[k], j = L.j[k];
         b.force[2 * j] += fjx;
         b.force[2 * j + 1] += fjy;
@@ -70,6 +82,7 @@ void CoulombFriction::action(Scene& s) {
         b.torque[i] += Fs * L.armI[k];
         b.torque[j] += Fs * L.armJ[k];
     }
+    s.energy.dissipated["friction"] += work;
     s.energy.strain["contact"] += eContact;
     s.energy.strain["friction_spring"] += eSpring;
 }

@@ -17,7 +17,7 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "(d) C -> B when the static friction force reaches mu_s |Fr| (a slip onset, logged as an event "
              "with the spring energy it releases); (e) B -> D and (f) C -> D when r >= L0; (g) D -> B when "
              "r < L0 and |Vt| > vt_tol; (h) D -> C when r < L0 and |Vt| <= vt_tol (spring anchored at zero). "
-             "The friction work is booked as dissipated['friction'] (mu_d |Fr| |Vt| dt on sliding links). "
+             "(The work of sliding friction is booked by friction.Coulomb.) "
              "Publishes counts 'friction.slips', 'friction.locks', 'friction.departs', 'friction.touches'. "
              "A change triggers the force re-evaluation of the step.");
     d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
@@ -31,9 +31,7 @@ void FrictionStates::action(Scene& s) {
     InteractionStore& L = s.interactions;
     const BodyStore& b = s.bodies;
     const std::size_t n = L.size();
-    const double dt = s.dt();
     bool changed = false;
-    double friction = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
         const uint8_t st = L.state[k];
         if (st == uint8_t(LinkState::Intact)) continue;
@@ -53,7 +51,6 @@ void FrictionStates::action(Scene& s) {
                 to = uint8_t(LinkState::Departing);
                 ev = EventKind::Depart;
             } else {
-                friction += L.mu_d[k] * N * std::fabs(Vt) * dt;
                 if (vanished) {  // (c): lock; the static spring starts from zero at the stick point
                     to = uint8_t(LinkState::Locked);
                     ev = EventKind::Lock;
@@ -99,7 +96,6 @@ void FrictionStates::action(Scene& s) {
         if (energy > 0.0) s.energy.dissipated["friction"] += energy;
         if (ev == EventKind::SlipOnset || log_all) s.addEvent(k, ev, st, to, energy);
     }
-    s.energy.dissipated["friction"] += friction;
     s.published["friction.slips"] = double(slips);
     s.published["friction.locks"] = double(locks);
     s.published["friction.departs"] = double(departs);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/LinkGeometry.hpp"
 #include "core/Scene.hpp"
 
 namespace mesolith {
@@ -43,10 +44,10 @@ void VirialStress::action(Scene& s) {
         const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
         const double mx = b.pos[2 * i] + 0.5 * dx, my = b.pos[2 * i + 1] + 0.5 * dy;
         if (region && (mx < x0 || mx >= x1 || my < y0 || my >= y1)) continue;
-        const double r = std::sqrt(dx * dx + dy * dy), nx = dx / r, ny = dy / r;
-        const double ft = Fs * (L.armI[k] + L.armJ[k]) / r;
-        // Force on i = -(force on j) = Fr n + ft t, t = (-ny, nx).
-        const double fx = Fr * nx - ft * ny, fy = Fr * ny + ft * nx;
+        const double r = std::sqrt(dx * dx + dy * dy);
+        double fjx, fjy;
+        linkForceOnJ(Fr, Fs, L.armI[k] + L.armJ[k], r, dx / r, dy / r, fjx, fjy);
+        const double fx = -fjx, fy = -fjy;  // force on i
         sxx += fx * dx;
         syy += fy * dy;
         sxy += fx * dy;
