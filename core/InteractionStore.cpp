@@ -53,8 +53,8 @@ std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const Bon
     armI.push_back(ai);
     armJ.push_back(aj);
     for (int k = 0; k < 2; ++k) {
-        refI.push_back(0.0);
-        refJ.push_back(0.0);
+        n0.push_back(0.0);
+        theta0.push_back(0.0);
     }
     Kr.push_back(p.Kr);
     Ks.push_back(p.Ks);
@@ -90,12 +90,12 @@ std::size_t InteractionStore::contact(const BodyStore& b, long a, long c, const 
 
 void InteractionStore::anchor(const BodyStore& b, std::size_t k, double us) {
     const long a = i[k], c = j[k];
-    const double alpha = std::atan2(b.pos[2 * c + 1] - b.pos[2 * a + 1], b.pos[2 * c] - b.pos[2 * a]);
-    const double phiI = alpha - b.theta[a], phiJ = alpha - b.theta[c];
-    refI[2 * k] = std::cos(phiI);
-    refI[2 * k + 1] = std::sin(phiI);
-    refJ[2 * k] = std::cos(phiJ);
-    refJ[2 * k + 1] = std::sin(phiJ);
+    const double dx = b.pos[2 * c] - b.pos[2 * a], dy = b.pos[2 * c + 1] - b.pos[2 * a + 1];
+    const double r = std::hypot(dx, dy);
+    n0[2 * k] = dx / r;
+    n0[2 * k + 1] = dy / r;
+    theta0[2 * k] = b.theta[a];
+    theta0[2 * k + 1] = b.theta[c];
     us0[k] = us;
 }
 
@@ -118,7 +118,7 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     compact(kind, drop, 1);
     compact(slipValid, drop, 1);
     for (auto* v : {&L0, &armI, &armJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &slipS, &slipF}) compact(*v, drop, 1);
-    for (auto* v : {&refI, &refJ}) compact(*v, drop, 2);
+    for (auto* v : {&n0, &theta0}) compact(*v, drop, 2);
     for (auto* v : {&force, &geom}) compact(*v, drop, 3);
     ++topologyVersion;
 }
@@ -129,7 +129,7 @@ void InteractionStore::clear() {
     state.clear();
     kind.clear();
     slipValid.clear();
-    for (auto* v : {&L0, &armI, &armJ, &refI, &refJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &slipS, &slipF, &force, &geom})
+    for (auto* v : {&L0, &armI, &armJ, &n0, &theta0, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &slipS, &slipF, &force, &geom})
         v->clear();
     ++topologyVersion;
 }

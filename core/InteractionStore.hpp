@@ -1,10 +1,11 @@
 // Interactions as columns. Lattice bonds and (later) contacts found by a collider live in the
 // same store with the same link-state machine (Wang et al. 2000, states A-D).
 //
-// Geometry of a link (see doc/theory.md, "Bond kinematics"): d = x_j - x_i, r = |d|. Each end
-// keeps a reference direction fixed in its body: the bond direction at creation minus the
-// body's rotation then, stored as (cos, sin). The angle psi_i between d and that reference
-// direction rotated by theta_i measures how far the bond has turned against body i. Then
+// Geometry of a link (see doc/theory.md, "Bond kinematics"): d = x_j - x_i, r = |d|. The link
+// keeps its direction n0 at creation (or at the anchor of a static friction spring) and the
+// rotations theta_i0, theta_j0 of its bodies then. The angle psi_i = angle(n0 -> d) -
+// (theta_i - theta_i0), wrapped to (-pi, pi], measures how far the bond has turned against
+// body i (the angle between d and the reference direction fixed in body i). Then
 //     dr      = r - L0                        radial displacement
 //     ds      = a_i psi_i + a_j psi_j         shear displacement at the contact point
 //     dtheta  = psi_i - psi_j = (theta_j - theta_i) - (theta_j0 - theta_i0)
@@ -40,7 +41,8 @@ class InteractionStore {
     std::vector<uint8_t> state;        // LinkState
     std::vector<double> L0;            // equilibrium length
     std::vector<double> armI, armJ;    // contact-point arms a_i, a_j
-    std::vector<double> refI, refJ;    // reference directions in the bodies' frames: (cos, sin) per link
+    std::vector<double> n0;            // bond direction at the anchor (world frame), 2 per link
+    std::vector<double> theta0;        // theta_i, theta_j at the anchor, 2 per link
     std::vector<double> Kr, Ks, Km;    // stiffnesses
     std::vector<double> Fr0, Fs0, M0;  // strengths
     std::vector<double> force;         // last (Fr, Fs, M) per link: Fr > 0 in tension

@@ -16,9 +16,42 @@ struct LinkFrame {
     double psiI, psiJ;  // bond direction against the reference direction in body i, j
 };
 
-// psi = angle from u (a unit vector) to d, in (-pi, pi].
-inline double angleFrom(double ux, double uy, double dx, double dy) {
-    return std::atan2(ux * dy - uy * dx, ux * dx + uy * dy);
+// atan2(s, c), with a fast path for the small angles of intact links: for c > 0 and
+// |s| <= c/8 the odd Taylor polynomial of atan(s/c) to degree 17 (truncation below 4e-19
+// relative, i.e. within an ulp of atan2).
+inline double fastAtan2(double s, double c) {
+    if (c > 0.0 && std::fabs(s) <= 0.125 * c) {
+        const double z = s / c, z2 = z * z;
+        double p = -1.0 / 17.0;
+        p = p * z2 + 1.0 / 15.0;
+        p = p * z2 - 1.0 / 13.0;
+        p = p * z2 + 1.0 / 11.0;
+        p = p * z2 - 1.0 / 9.0;
+        p = p * z2 + 1.0 / 7.0;
+        p = p * z2 - 1.0 / 5.0;
+        p = p * z2 + 1.0 / 3.0;
+        return z - z * z2 * p;
+    }
+    return std::atan2(s, c);
+}
+
+// x wrapped to (-pi, pi].
+inline double wrapAngle(double x) {
+    constexpr double kPi = 3.14159265358979323846, kTwoPi = 2.0 * kPi;
+    if (x > kPi || x <= -kPi) {
+        x -= kTwoPi * std::floor((x + kPi) / kTwoPi);
+        if (x <= -kPi) x += kTwoPi;
+    }
+    return x;
+}
+
+// psi_i and psi_j of a link with direction d, anchor direction (n0x, n0y) and body rotations
+// since the anchor rotI = theta_i - theta_i0, rotJ = theta_j - theta_j0.
+inline void bondAngles(double dx, double dy, double n0x, double n0y, double rotI, double rotJ, double& psiI,
+                       double& psiJ) {
+    const double beta = fastAtan2(n0x * dy - n0y * dx, n0x * dx + n0y * dy);
+    psiI = wrapAngle(beta - rotI);
+    psiJ = wrapAngle(beta - rotJ);
 }
 
 inline LinkFrame linkFrame(const BodyStore& b, const InteractionStore& L, std::size_t k) {
@@ -29,12 +62,8 @@ inline LinkFrame linkFrame(const BodyStore& b, const InteractionStore& L, std::s
     f.r = std::sqrt(f.dx * f.dx + f.dy * f.dy);
     f.nx = f.dx / f.r;
     f.ny = f.dy / f.r;
-    const double ci = std::cos(b.theta[i]), si = std::sin(b.theta[i]);
-    const double cj = std::cos(b.theta[j]), sj = std::sin(b.theta[j]);
-    const double* ri = &L.refI[2 * k];
-    const double* rj = &L.refJ[2 * k];
-    f.psiI = angleFrom(ci * ri[0] - si * ri[1], si * ri[0] + ci * ri[1], f.dx, f.dy);
-    f.psiJ = angleFrom(cj * rj[0] - sj * rj[1], sj * rj[0] + cj * rj[1], f.dx, f.dy);
+    bondAngles(f.dx, f.dy, L.n0[2 * k], L.n0[2 * k + 1], b.theta[i] - L.theta0[2 * k], b.theta[j] - L.theta0[2 * k + 1],
+               f.psiI, f.psiJ);
     return f;
 }
 

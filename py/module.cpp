@@ -409,6 +409,7 @@ void setState(Scene& s, long k, int state) {
                              std::to_string(long(s.interactions.size()) - 1));
     if (state < 0 || state > 3) throw ParameterError("state = " + std::to_string(state) + " is out of range: allowed 0..3");
     s.interactions.state[k] = uint8_t(state);
+    for (int c = 0; c < 3; ++c) s.interactions.force[3 * k + c] = s.interactions.geom[3 * k + c] = 0.0;
     s.invalidate();
 }
 

@@ -1,5 +1,8 @@
 #include "LinearBond.hpp"
 
+#include <algorithm>
+
+#include "core/LinkGeometry.hpp"
 #include "core/Reduce.hpp"
 #include "core/Scene.hpp"
 
@@ -24,41 +27,47 @@ void LinearBond::action(Scene& s) {
     const BodyStore& b = s.bodies;
     InteractionStore& L = s.interactions;
     const long nb = long(b.size()), nl = long(L.size());
-    rot_.resize(2 * nb);
-    link_.assign(7 * nl, 0.0);
-#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
-    for (long k = 0; k < nb; ++k) {
-        rot_[2 * k] = std::cos(b.theta[k]);
-        rot_[2 * k + 1] = std::sin(b.theta[k]);
-    }
+    link_.resize(4 * nl);
+    // Links in fixed chunks: each chunk sums its strain energies in order, the chunk sums are
+    // added in order (the same bits with any thread count, as deterministicSum).
+    const long nChunks = long((nl + kReduceChunk - 1) / kReduceChunk);
+    partial_.assign(3 * nChunks, 0.0);
     const double* pos = b.pos.data();
+    const double* th = b.theta.data();
 #pragma omp parallel for schedule(static) if (nl >= kParallelMin)
-    for (long k = 0; k < nl; ++k) {
-        double* out = &link_[7 * k];
-        if (L.state[k] != uint8_t(LinkState::Intact)) {
-            L.force[3 * k] = L.force[3 * k + 1] = L.force[3 * k + 2] = 0.0;
-            continue;
+    for (long c = 0; c < nChunks; ++c) {
+        double er = 0.0, es = 0.0, em = 0.0;
+        const long end = std::min(nl, (c + 1) * long(kReduceChunk));
+        for (long k = c * long(kReduceChunk); k < end; ++k) {
+            double* out = &link_[4 * k];
+            if (L.state[k] != uint8_t(LinkState::Intact)) {  // the friction law's business (Table 1)
+                out[0] = out[1] = out[2] = out[3] = 0.0;
+                continue;
+            }
+            const long i = L.i[k], j = L.j[k];
+            const double dx = pos[2 * j] - pos[2 * i], dy = pos[2 * j + 1] - pos[2 * i + 1];
+            double psiI, psiJ;
+            bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], th[i] - L.theta0[2 * k], th[j] - L.theta0[2 * k + 1], psiI,
+                       psiJ);
+            const BondResult o =
+                linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI[k], L.armJ[k], L.Kr[k], L.Ks[k], L.Km[k]);
+            out[0] = o.fjx;
+            out[1] = o.fjy;
+            out[2] = o.ti;
+            out[3] = o.tj;
+            er += o.energy_r;
+            es += o.energy_s;
+            em += o.energy_m;
+            L.force[3 * k] = o.Fr;
+            L.force[3 * k + 1] = o.Fs;
+            L.force[3 * k + 2] = o.M;
+            L.geom[3 * k] = o.dr;
+            L.geom[3 * k + 1] = o.ds;
+            L.geom[3 * k + 2] = o.dtheta;
         }
-        const long i = L.i[k], j = L.j[k];
-        const double ci = rot_[2 * i], si = rot_[2 * i + 1], cj = rot_[2 * j], sj = rot_[2 * j + 1];
-        const double ri0 = L.refI[2 * k], ri1 = L.refI[2 * k + 1], rj0 = L.refJ[2 * k], rj1 = L.refJ[2 * k + 1];
-        const BondResult o =
-            linearBond(pos[2 * j] - pos[2 * i], pos[2 * j + 1] - pos[2 * i + 1], ci * ri0 - si * ri1,
-                       si * ri0 + ci * ri1, cj * rj0 - sj * rj1, sj * rj0 + cj * rj1, L.L0[k], L.armI[k], L.armJ[k],
-                       L.Kr[k], L.Ks[k], L.Km[k]);
-        out[0] = o.fjx;
-        out[1] = o.fjy;
-        out[2] = o.ti;
-        out[3] = o.tj;
-        out[4] = o.energy_r;
-        out[5] = o.energy_s;
-        out[6] = o.energy_m;
-        L.force[3 * k] = o.Fr;
-        L.force[3 * k + 1] = o.Fs;
-        L.force[3 * k + 2] = o.M;
-        L.geom[3 * k] = o.dr;
-        L.geom[3 * k + 1] = o.ds;
-        L.geom[3 * k + 2] = o.dtheta;
+        partial_[3 * c] = er;
+        partial_[3 * c + 1] = es;
+        partial_[3 * c + 2] = em;
     }
     // Gather per body, links in fixed order.
     const Adjacency& adj = s.adjacency();
@@ -67,7 +76,7 @@ void LinearBond::action(Scene& s) {
     for (long i = 0; i < nb; ++i) {
         double fx = 0.0, fy = 0.0, t = 0.0;
         for (int64_t p = adj.start[i]; p < adj.start[i + 1]; ++p) {
-            const double* o = &link_[7 * adj.link[p]];
+            const double* o = &link_[4 * adj.link[p]];
             if (adj.side[p]) {
                 fx += o[0];
                 fy += o[1];
@@ -82,9 +91,15 @@ void LinearBond::action(Scene& s) {
         bw.force[2 * i + 1] += fy;
         bw.torque[i] += t;
     }
-    s.energy.strain["radial"] += deterministicSum(nl, [&](std::size_t k) { return link_[7 * k + 4]; });
-    s.energy.strain["shear"] += deterministicSum(nl, [&](std::size_t k) { return link_[7 * k + 5]; });
-    s.energy.strain["bending"] += deterministicSum(nl, [&](std::size_t k) { return link_[7 * k + 6]; });
+    double er = 0.0, es = 0.0, em = 0.0;
+    for (long c = 0; c < nChunks; ++c) {
+        er += partial_[3 * c];
+        es += partial_[3 * c + 1];
+        em += partial_[3 * c + 2];
+    }
+    s.energy.strain["radial"] += er;
+    s.energy.strain["shear"] += es;
+    s.energy.strain["bending"] += em;
 }
 
 MESOLITH_REGISTER_ENGINE(LinearBond);

@@ -20,21 +20,19 @@ struct BondResult {
 };
 
 // The bond evaluator, called per link by LinearBond and directly by the unit tests.
-//   d = (dx, dy) = x_j - x_i;  (uix, uiy), (ujx, ujy): the bodies' reference directions of this
-//   link rotated by theta_i and theta_j (unit vectors); L0 the equilibrium length; ai, aj the
-//   contact-point arms (ai + aj = L0).
+//   d = (dx, dy) = x_j - x_i;  psiI, psiJ: the angles of d against the bodies' reference
+//   directions of this link (bondAngles() in core/LinkGeometry.hpp); L0 the equilibrium
+//   length; ai, aj the contact-point arms (ai + aj = L0).
 // The forces are the exact negative gradient of
 //   U = Kr dr^2/2 + Ks ds^2/2 + Km dtheta^2/2,   dr = r - L0,  ds = ai psi_i + aj psi_j,
 //   dtheta = psi_i - psi_j,  psi_k = angle from u_k to d,
 // so that the scheme conserves energy, and linear and angular momentum balance exactly:
 //   f_j = -Fr n - Fs (ai + aj)/r t,  f_i = -f_j,  M_i = Fs ai + M,  M_j = Fs aj - M,
 // with n = d/r and t = n rotated by +90 degrees (doc/theory.md, "Bond forces").
-inline BondResult linearBond(double dx, double dy, double uix, double uiy, double ujx, double ujy, double L0,
-                             double ai, double aj, double Kr, double Ks, double Km) {
+inline BondResult linearBondFromAngles(double dx, double dy, double psiI, double psiJ, double L0, double ai, double aj,
+                                       double Kr, double Ks, double Km) {
     BondResult o;
     const double r = std::sqrt(dx * dx + dy * dy);
-    const double psiI = std::atan2(uix * dy - uiy * dx, uix * dx + uiy * dy);
-    const double psiJ = std::atan2(ujx * dy - ujy * dx, ujx * dx + ujy * dy);
     o.dr = r - L0;
     o.ds = ai * psiI + aj * psiJ;
     o.dtheta = psiI - psiJ;
@@ -51,6 +49,15 @@ inline BondResult linearBond(double dx, double dy, double uix, double uiy, doubl
     return o;
 }
 
+// The same with the reference directions given as unit vectors (uix, uiy), (ujx, ujy): the
+// bodies' reference directions of the link rotated by theta_i and theta_j.
+inline BondResult linearBond(double dx, double dy, double uix, double uiy, double ujx, double ujy, double L0,
+                             double ai, double aj, double Kr, double Ks, double Km) {
+    const double psiI = std::atan2(uix * dy - uiy * dx, uix * dx + uiy * dy);
+    const double psiJ = std::atan2(ujx * dy - ujy * dx, ujx * dx + ujy * dy);
+    return linearBondFromAngles(dx, dy, psiI, psiJ, L0, ai, aj, Kr, Ks, Km);
+}
+
 class LinearBond : public EngineT<LinearBond> {
   public:
     static constexpr const char* kName = "bond.Linear";
@@ -58,8 +65,8 @@ class LinearBond : public EngineT<LinearBond> {
     void action(Scene& s) override;
 
   private:
-    std::vector<double> rot_;   // per body (cos theta, sin theta)
-    std::vector<double> link_;  // per link (fjx, fjy, ti, tj, e_r, e_s, e_m)
+    std::vector<double> link_;     // per link (fjx, fjy, ti, tj)
+    std::vector<double> partial_;  // per chunk of links (e_r, e_s, e_m)
 };
 
 }  // namespace mesolith

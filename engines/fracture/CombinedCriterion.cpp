@@ -72,6 +72,8 @@ void CombinedCriterion::action(Scene& s) {
             L.vt[k] = Vt;
         }
         L.state[k] = to;
+        // What the link carries from now on is the friction law's (zero without one).
+        for (int c = 0; c < 3; ++c) L.force[3 * k + c] = L.geom[3 * k + c] = 0.0;
         const double released = stored - kept;
         s.energy.released += released;
         s.addEvent(k, ev, uint8_t(LinkState::Intact), to, released);

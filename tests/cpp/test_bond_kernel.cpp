@@ -31,19 +31,19 @@ namespace {
 using Dofs = std::array<double, 6>;
 
 struct LinkDef {
-    double refI[2], refJ[2];  // reference directions in the bodies' frames
+    double n0[2], theta0[2];  // bond direction and the bodies' spins at creation
     double L0, ai, aj, Kr, Ks, Km;
 };
 
-// The link as InteractionStore::bond stores it for the configuration c: reference direction =
-// bond direction at creation minus the body's spin then.
+// The link as InteractionStore::bond stores it for the configuration c: the bond direction at
+// creation and the bodies' spins then.
 LinkDef makeLink(const Dofs& c, double L0, double ai, double Kr, double Ks, double Km) {
-    const double alpha = std::atan2(c[3] - c[1], c[2] - c[0]);
+    const double r = std::hypot(c[2] - c[0], c[3] - c[1]);
     LinkDef l;
-    l.refI[0] = std::cos(alpha - c[4]);
-    l.refI[1] = std::sin(alpha - c[4]);
-    l.refJ[0] = std::cos(alpha - c[5]);
-    l.refJ[1] = std::sin(alpha - c[5]);
+    l.n0[0] = (c[2] - c[0]) / r;
+    l.n0[1] = (c[3] - c[1]) / r;
+    l.theta0[0] = c[4];
+    l.theta0[1] = c[5];
     l.L0 = L0;
     l.ai = ai;
     l.aj = L0 - ai;
@@ -53,13 +53,21 @@ LinkDef makeLink(const Dofs& c, double L0, double ai, double Kr, double Ks, doub
     return l;
 }
 
-// Evaluates the bond at q the way LinearBond::action does: reference directions rotated by
-// the current spins.
+// Evaluates the bond at q the way LinearBond::action does: bondAngles() against the anchor,
+// then the evaluator.
 BondResult eval(const Dofs& q, const LinkDef& l) {
-    const double ci = std::cos(q[4]), si = std::sin(q[4]), cj = std::cos(q[5]), sj = std::sin(q[5]);
-    return linearBond(q[2] - q[0], q[3] - q[1], ci * l.refI[0] - si * l.refI[1], si * l.refI[0] + ci * l.refI[1],
-                      cj * l.refJ[0] - sj * l.refJ[1], sj * l.refJ[0] + cj * l.refJ[1], l.L0, l.ai, l.aj, l.Kr,
-                      l.Ks, l.Km);
+    double psiI, psiJ;
+    bondAngles(q[2] - q[0], q[3] - q[1], l.n0[0], l.n0[1], q[4] - l.theta0[0], q[5] - l.theta0[1], psiI, psiJ);
+    return linearBondFromAngles(q[2] - q[0], q[3] - q[1], psiI, psiJ, l.L0, l.ai, l.aj, l.Kr, l.Ks, l.Km);
+}
+
+// The same through the reference-vector form of the evaluator (atan2 of the rotated
+// reference directions): the two forms agree to round-off.
+BondResult evalVectors(const Dofs& q, const LinkDef& l) {
+    const double aI = std::atan2(l.n0[1], l.n0[0]) - l.theta0[0] + q[4];
+    const double aJ = std::atan2(l.n0[1], l.n0[0]) - l.theta0[1] + q[5];
+    return linearBond(q[2] - q[0], q[3] - q[1], std::cos(aI), std::sin(aI), std::cos(aJ), std::sin(aJ), l.L0, l.ai,
+                      l.aj, l.Kr, l.Ks, l.Km);
 }
 
 double energy(const BondResult& o) { return o.energy_r + o.energy_s + o.energy_m; }
@@ -392,13 +400,12 @@ TEST(BondEngine, BodyForcesAreMinusStrainEnergyGradient) {
     const auto& L = s.interactions;
     for (std::size_t k = 0; k < L.size(); ++k) {
         const long i = L.i[k], j = L.j[k];
-        const double ci = std::cos(s.bodies.theta[i]), si = std::sin(s.bodies.theta[i]);
-        const double cj = std::cos(s.bodies.theta[j]), sj = std::sin(s.bodies.theta[j]);
-        const BondResult o = linearBond(
-            s.bodies.pos[2 * j] - s.bodies.pos[2 * i], s.bodies.pos[2 * j + 1] - s.bodies.pos[2 * i + 1],
-            ci * L.refI[2 * k] - si * L.refI[2 * k + 1], si * L.refI[2 * k] + ci * L.refI[2 * k + 1],
-            cj * L.refJ[2 * k] - sj * L.refJ[2 * k + 1], sj * L.refJ[2 * k] + cj * L.refJ[2 * k + 1], L.L0[k],
-            L.armI[k], L.armJ[k], L.Kr[k], L.Ks[k], L.Km[k]);
+        const double dx = s.bodies.pos[2 * j] - s.bodies.pos[2 * i], dy = s.bodies.pos[2 * j + 1] - s.bodies.pos[2 * i + 1];
+        double psiI, psiJ;
+        bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], s.bodies.theta[i] - L.theta0[2 * k],
+                   s.bodies.theta[j] - L.theta0[2 * k + 1], psiI, psiJ);
+        const BondResult o =
+            linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI[k], L.armJ[k], L.Kr[k], L.Ks[k], L.Km[k]);
         EXPECT_EQ(L.force[3 * k], o.Fr);
         EXPECT_EQ(L.force[3 * k + 1], o.Fs);
         EXPECT_EQ(L.force[3 * k + 2], o.M);
@@ -465,4 +472,42 @@ TEST(BondEngine, NonIntactLinksCarryNoForce) {
     for (double t : s.bodies.torque) EXPECT_EQ(t, 0.0);
     for (double f : s.interactions.force) EXPECT_EQ(f, 0.0);
     EXPECT_EQ(s.energy.strain["radial"], 0.0);
+}
+
+
+// The fast path of the bond angle agrees with atan2 to an ulp or two (|s| <= c/8), and the
+// wrapped angle lies in (-pi, pi] and differs from the input by a multiple of 2 pi.
+TEST(BondKernel, FastAngleAndWrap) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int n = 0; n < 100000; ++n) {
+        const double c = 0.1 + std::fabs(u(rng)) * 10.0, s = u(rng) * 0.125 * c * (n % 2 ? 1.0 : 1e-6);
+        const double exact = std::atan2(s, c), fast = fastAtan2(s, c);
+        EXPECT_LE(std::fabs(fast - exact), 4e-16 * std::fabs(exact) + 1e-300) << s << " " << c;
+    }
+    for (double x : {0.0, 1.0, -3.0, 3.2, -3.2, 7.0, 100.0, -1000.0, 3.14159265358979323846, -3.14159265358979323846}) {
+        const double w = wrapAngle(x);
+        EXPECT_GT(w, -3.14159265358979323846);
+        EXPECT_LE(w, 3.14159265358979323846);
+        const double turns = (x - w) / (2.0 * 3.14159265358979323846);
+        EXPECT_NEAR(turns, std::round(turns), 1e-12) << x;
+    }
+}
+
+// The engine's angle path (anchor direction and spin offsets) and the reference-vector form
+// of the evaluator agree for random configurations (relative 1e-12: different round-off).
+TEST(BondKernel, AnchorAndVectorFormsAgree) {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int n = 0; n < 1000; ++n) {
+        Dofs c{u(rng), u(rng), 4.0 + u(rng), u(rng), 3.0 * u(rng), 3.0 * u(rng)};
+        LinkDef l = makeLink(c, 4.0, 2.0, 1000.0, 300.0, 2000.0);
+        Dofs q = c;
+        for (int k = 0; k < 6; ++k) q[k] += 0.05 * u(rng);
+        const BondResult a = eval(q, l), b = evalVectors(q, l);
+        EXPECT_NEAR(a.Fs, b.Fs, 1e-9 * (1.0 + std::fabs(b.Fs)));
+        EXPECT_NEAR(a.M, b.M, 1e-9 * (1.0 + std::fabs(b.M)));
+        EXPECT_NEAR(a.fjx, b.fjx, 1e-9 * (1.0 + std::fabs(b.fjx)));
+        EXPECT_NEAR(a.tj, b.tj, 1e-9 * (1.0 + std::fabs(b.tj)));
+    }
 }
