@@ -1,5 +1,6 @@
 #include "Verlet.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -21,7 +22,18 @@ void Verlet::declare(Declaration<Verlet>& d) {
              "it; the work the supports do on blocked degrees of freedom (minus the force the engines "
              "apply there, times the displacement, trapezoidal rule) goes to the energy ledger as "
              "work['supports']. Raises InstabilityError naming the step and body when a velocity "
-             "becomes NaN or infinite.");
+             "becomes NaN or infinite, and, every energy_check_every steps, when the energy books "
+             "(balance = kinetic + strain + dissipated + released - boundary work) have grown by more than "
+             "energy_growth times the energy the scene had or was given (its initial total energy, the "
+             "boundary work, the dissipated and released energy): energy appearing without work, the mark "
+             "of a time step above the stability limit (ml.critical_dt). The check is skipped while the list "
+             "holds a force engine written in Python, whose work the ledger does not know.");
+    d.param("energy_check_every", &Verlet::energy_check_every, 100L, "steps",
+            "interval of the energy blow-up check (0 = off; NaN is always caught)")
+        .range(0, 1e15);
+    d.param("energy_growth", &Verlet::energy_growth, 1.0, "1",
+            "growth of the energy balance, relative to the energy put in, reported as a blow-up")
+        .positive();
 }
 
 void Verlet::action(Scene& s) {
@@ -91,6 +103,42 @@ void Verlet::action(Scene& s) {
     }
     work += supportWork();
     s.energy.work["supports"] += work;
+    if (energy_check_every > 0 && s.step % energy_check_every == 0) checkEnergy(s);
+}
+
+void Verlet::checkEnergy(Scene& s) {
+    // A force engine written in Python may do work the ledger does not know of: no check then.
+    for (auto& e : s.engines)
+        if (e->info().role == Role::Force && e->info().name == "python") return;
+    const auto e = s.energySummary();
+    const double balance = e.at("balance");
+    // The energy the scene was given: its initial total and every flow since.
+    const double given = std::fabs(e.at("boundary_work")) + std::fabs(e.at("dissipated")) + std::fabs(e.at("released"));
+    if (!haveBalance0_) {
+        haveBalance0_ = true;
+        balance0_ = balance;
+        scale0_ = std::fabs(e.at("total"));
+        return;
+    }
+    const double scale = std::max(scale0_, given);
+    if (!(balance - balance0_ > energy_growth * scale) || scale == 0.0) return;
+    const BodyStore& b = s.bodies;
+    std::size_t worst = 0;
+    double kmax = -1.0;
+    for (std::size_t i = 0; i < b.size(); ++i) {
+        const double k = b.mass[i] * (b.vel[2 * i] * b.vel[2 * i] + b.vel[2 * i + 1] * b.vel[2 * i + 1]) +
+                         b.inertia[i] * b.omega[i] * b.omega[i];
+        if (k > kmax) {
+            kmax = k;
+            worst = i;
+        }
+    }
+    std::ostringstream os;
+    os << "integrate.Verlet: energy blow-up at step " << s.step << " (t = " << s.time << "): the energy books grew by "
+       << (balance - balance0_) << " without work, more than " << energy_growth << " x the energy put in (" << scale
+       << "); body " << worst << " has the largest kinetic energy (" << 0.5 * kmax << "). The time step dt = " << s.dt()
+       << " is probably above the stability limit: reduce dt (see ml.critical_dt(scene))";
+    throw InstabilityError(os.str());
 }
 
 MESOLITH_REGISTER_ENGINE(Verlet);

@@ -9,6 +9,14 @@ class Verlet : public EngineT<Verlet> {
     static constexpr const char* kName = "integrate.Verlet";
     static void declare(Declaration<Verlet>& d);
     void action(Scene& s) override;
+
+    long energy_check_every = 100;
+    double energy_growth = 1.0;
+
+  private:
+    void checkEnergy(Scene& s);
+    bool haveBalance0_ = false;
+    double balance0_ = 0.0, scale0_ = 0.0;
 };
 
 }  // namespace mesolith
