@@ -393,6 +393,24 @@ bp::dict events(const Scene& s) {
 
 void clearEvents(Scene& s) { s.events.clear(); }
 
+// An event from Python (a state engine written in Python, or a test): at the given step and
+// time, on link k (its bodies and midpoint taken from the store).
+void addEventPy(Scene& s, long step, double time, long k, int kind, double energy) {
+    if (k < 0 || k >= long(s.interactions.size()))
+        throw ParameterError("event link " + std::to_string(k) + " is out of range 0.." +
+                             std::to_string(long(s.interactions.size()) - 1));
+    if (kind < 0 || kind > 5) throw ParameterError("event kind = " + std::to_string(kind) + " is out of range: allowed 0..5");
+    if (!std::isfinite(energy)) throw ParameterError("event energy must be finite");
+    const long saveStep = s.step;
+    const double saveTime = s.time;
+    s.step = step;
+    s.time = time;
+    const uint8_t st = s.interactions.state[k];
+    s.addEvent(std::size_t(k), EventKind(kind), st, st, energy);
+    s.step = saveStep;
+    s.time = saveTime;
+}
+
 bp::dict published(const Scene& s) {
     bp::dict d;
     for (auto& [k, v] : s.published) d[k] = v;
@@ -453,6 +471,7 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("add_contact", addContact)
         .def("events", events)
         .def("clear_events", clearEvents)
+        .def("add_event", addEventPy)
         .def("body_count", bodyCount)
         .def("link_count", linkCount)
         .def("set_link_state", setState)

@@ -15,7 +15,7 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "(c) B -> C when Vt vanishes: it changed sign since the last check, or |Vt| <= vt_tol; the "
              "static spring is anchored at the stick point (zero force; it stores only what the contact does after sticking, so the energy books close); "
              "(d) C -> B when the static friction force reaches mu_s |Fr| (a slip onset, logged as an event "
-             "with the spring energy it releases); (e) B -> D and (f) C -> D when r >= L0; (g) D -> B when "
+             "with the spring energy it releases, booked as released energy); (e) B -> D and (f) C -> D when r >= L0; (g) D -> B when "
              "r < L0 and |Vt| > vt_tol; (h) D -> C when r < L0 and |Vt| <= vt_tol (spring anchored at zero). "
              "(The work of sliding friction is booked by friction.Coulomb.) "
              "Publishes counts 'friction.slips', 'friction.locks', 'friction.departs', 'friction.touches'. "
@@ -91,9 +91,13 @@ void FrictionStates::action(Scene& s) {
             case EventKind::Depart: ++departs; break;
             default: ++touches; break;
         }
-        // The spring energy of a released static spring is dissipated by the slip (or lost on
-        // separation); it leaves the stored strain energy here.
-        if (energy > 0.0) s.energy.dissipated["friction"] += energy;
+        // The energy of a released static spring leaves the stored strain energy here: at a slip
+        // onset it is strain energy released (a seismic micro-event, as a break's), on
+        // separation it is lost to friction.
+        if (energy > 0.0) {
+            if (ev == EventKind::SlipOnset) s.energy.released += energy;
+            else s.energy.dissipated["friction"] += energy;
+        }
         if (ev == EventKind::SlipOnset || log_all) s.addEvent(k, ev, st, to, energy);
     }
     s.published["friction.slips"] = double(slips);

@@ -326,6 +326,16 @@ class Scene:
     def clear_events(self):
         self._s.clear_events()
 
+    def add_event(self, link, kind, energy, step=None, time=None):
+        """Appends a link event (kind: an index into EVENT_KINDS or its name), at the current step
+        and time unless given: for state engines written in Python."""
+        if isinstance(kind, str):
+            if kind not in self.EVENT_KINDS:
+                raise _mesolith.ParameterError("kind = %r is out of range: allowed %s" % (kind, ", ".join(self.EVENT_KINDS)))
+            kind = self.EVENT_KINDS.index(kind)
+        self._s.add_event(int(self.step if step is None else step), float(self.time if time is None else time),
+                          int(link), int(kind), float(energy))
+
     def published(self):
         """Quantities the engines published at their last call ("axial.stress", "strain.axial", ...)."""
         return dict(self._s.published())

@@ -130,3 +130,26 @@ def synthetic_catalog(n, b, mc=0.0, seed=0, rolloff=None):
         p = 0.5 * (1.0 + np.vectorize(math.erf)((cand - m50) / (width * math.sqrt(2.0))))
         out.extend(cand[rng.random(cand.size) < p])
     return np.asarray(out[:n])
+
+
+def read_catalog(path):
+    """A CSV written by record.Catalog (the catalog or the micro-event log) as a dict of
+    column name -> NumPy array (numbers as float64 or int64, words as str)."""
+    import csv
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise _mesolith.ParameterError("read_catalog: %s is empty" % path)
+    head, body = rows[0], [r for r in rows[1:] if r]
+    out = {}
+    for k, name in enumerate(head):
+        col = [r[k] for r in body]
+        try:
+            vals = np.array([float(x) for x in col], dtype=float)
+            if name in ("id", "start_step", "end_step", "links", "tensile", "shear", "slip", "step", "link", "i", "j",
+                        "earthquake"):
+                vals = vals.astype(np.int64)
+            out[name] = vals
+        except ValueError:
+            out[name] = np.array(col, dtype=str)
+    return out

@@ -1,0 +1,196 @@
+#include "EventCatalog.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "core/Errors.hpp"
+#include "core/Scene.hpp"
+
+namespace mesolith {
+
+void EventCatalog::declare(Declaration<EventCatalog>& d) {
+    d.summary("earthquake catalog: micro-events joined in space and time, magnitudes of eq. 12, CSV")
+        .role(Role::Output)
+        .doc("Reads the link events of the scene (scene.events(): bond breaks from fracture.Combined, slip "
+             "onsets from friction.States) as micro-events: time, place (link midpoint), mechanism (tensile "
+             "break r >= r0, shear break r < r0, slip) and energy (the strain energy released, as booked in "
+             "the energy ledger). Micro-events adjacent in space (sharing a particle with the event, or within "
+             "`distance` of one of its micro-events) and in successive steps (at most `gap` steps after its "
+             "last micro-event) are joined into one earthquake (the paper's rule); a micro-event that joins "
+             "several earthquakes merges them. Magnitude M = c1 + c2 log10 E (eq. 12; c2 = 2/3 as log E = "
+             "11.8 + 1.5 M; c1 = inf: chosen so that the smallest earthquake so far has M = 0). At every "
+             "flush (the end of every run() call) the catalog `path` (id, start and end time and step, "
+             "energy-weighted centroid x, y, energy, magnitude, number of links, counts per mechanism) and the "
+             "micro-event log `micro_path` (with the earthquake id of each micro-event) are rewritten "
+             "atomically.");
+    d.param("path", &EventCatalog::path, std::string(), "", "catalog CSV file");
+    d.param("micro_path", &EventCatalog::micro_path, std::string(), "", "micro-event CSV file (empty: none)");
+    d.param("distance", &EventCatalog::distance, 0.0, "length",
+            "joining distance between micro-events (0: they must share a particle)")
+        .nonNegative();
+    d.param("gap", &EventCatalog::gap, 1L, "steps", "largest step gap within one earthquake (1: successive steps)")
+        .range(0, 1e15);
+    d.param("c1", &EventCatalog::c1, HUGE_VAL, "1", "magnitude offset of eq. 12 (inf: smallest event at M = 0)")
+        .range(-1e300, HUGE_VAL);
+    d.param("c2", &EventCatalog::c2, 2.0 / 3.0, "1", "magnitude slope of eq. 12").positive();
+    d.param("slips", &EventCatalog::slips, true, "", "count slip onsets as micro-events (besides breaks)");
+}
+
+void EventCatalog::prepare(Scene&) {
+    if (path.empty()) throw ParameterError(std::string(kName) + ".path is empty: give the catalog file");
+}
+
+bool EventCatalog::joins(const Quake& q, const Micro& m) const {
+    if (std::binary_search(q.bodies.begin(), q.bodies.end(), m.i) ||
+        std::binary_search(q.bodies.begin(), q.bodies.end(), m.j))
+        return true;
+    if (distance > 0.0)
+        for (std::size_t k : q.micro) {
+            const double dx = micro_[k].x - m.x, dy = micro_[k].y - m.y;
+            if (dx * dx + dy * dy <= distance * distance) return true;
+        }
+    return false;
+}
+
+void EventCatalog::action(Scene& s) {
+    if (consumed_ > s.events.size()) consumed_ = 0;  // the scene's log was cleared
+    for (; consumed_ < s.events.size(); ++consumed_) {
+        const LinkEvent& e = s.events[consumed_];
+        uint8_t mech;
+        if (e.kind == uint8_t(EventKind::TensileBreak)) mech = 0;
+        else if (e.kind == uint8_t(EventKind::ShearBreak)) mech = 1;
+        else if (e.kind == uint8_t(EventKind::SlipOnset) && slips) mech = 2;
+        else continue;
+        Micro m{e.step, e.time, e.link, e.i, e.j, mech, e.energy, e.x, e.y, -1};
+        // Close the earthquakes this step can no longer extend.
+        std::vector<std::size_t> stillOpen;
+        for (std::size_t q : open_) {
+            if (m.step - quakes_[q].lastStep > gap) quakes_[q].open = false;
+            else stillOpen.push_back(q);
+        }
+        open_.swap(stillOpen);
+        std::vector<std::size_t> hit;
+        for (std::size_t q : open_)
+            if (joins(quakes_[q], m)) hit.push_back(q);
+        const std::size_t idx = micro_.size();
+        micro_.push_back(m);
+        std::size_t target;
+        if (hit.empty()) {
+            Quake q{m.step, m.step, m.time, m.time, {}, {}, true};
+            quakes_.push_back(q);
+            target = quakes_.size() - 1;
+            open_.push_back(target);
+        } else {
+            target = hit.front();  // the oldest; the others merge into it
+            for (std::size_t h = 1; h < hit.size(); ++h) {
+                Quake& other = quakes_[hit[h]];
+                Quake& into = quakes_[target];
+                into.micro.insert(into.micro.end(), other.micro.begin(), other.micro.end());
+                into.bodies.insert(into.bodies.end(), other.bodies.begin(), other.bodies.end());
+                into.firstStep = std::min(into.firstStep, other.firstStep);
+                into.t0 = std::min(into.t0, other.t0);
+                other.micro.clear();
+                other.bodies.clear();
+                other.open = false;
+                open_.erase(std::find(open_.begin(), open_.end(), hit[h]));
+            }
+        }
+        Quake& q = quakes_[target];
+        q.micro.push_back(idx);
+        q.bodies.push_back(m.i);
+        q.bodies.push_back(m.j);
+        std::sort(q.bodies.begin(), q.bodies.end());
+        q.bodies.erase(std::unique(q.bodies.begin(), q.bodies.end()), q.bodies.end());
+        q.lastStep = std::max(q.lastStep, m.step);
+        q.t1 = std::max(q.t1, m.time);
+        dirty_ = true;
+    }
+    long n = 0;
+    for (const Quake& q : quakes_) n += !q.micro.empty();
+    s.published[Scene::labelOf(*this) + ".earthquakes"] = double(n);
+    s.published[Scene::labelOf(*this) + ".micro_events"] = double(micro_.size());
+}
+
+void EventCatalog::flush() {
+    if (dirty_) write();
+    dirty_ = false;
+}
+
+static std::FILE* openTmp(const std::string& path) {
+    std::FILE* f = std::fopen((path + ".tmp").c_str(), "w");
+    if (!f) throw StateError("record.Catalog: cannot open '" + path + ".tmp' for writing: " + std::strerror(errno));
+    return f;
+}
+
+static void closeAndRename(std::FILE* f, const std::string& path) {
+    const bool bad = std::ferror(f) != 0;
+    if (std::fclose(f) != 0 || bad) throw StateError("record.Catalog: writing '" + path + "' failed: " + std::strerror(errno));
+    if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
+        throw StateError("record.Catalog: cannot rename '" + path + ".tmp': " + std::strerror(errno));
+}
+
+void EventCatalog::write() const {
+    // Earthquake ids in order of first micro-event; energies and the magnitude offset.
+    std::vector<std::size_t> order;
+    for (std::size_t q = 0; q < quakes_.size(); ++q)
+        if (!quakes_[q].micro.empty()) order.push_back(q);
+    std::vector<double> energy(quakes_.size(), 0.0);
+    double emin = HUGE_VAL;
+    for (std::size_t q : order) {
+        for (std::size_t k : quakes_[q].micro) energy[q] += micro_[k].energy;
+        if (energy[q] > 0) emin = std::min(emin, energy[q]);
+    }
+    const double off = std::isfinite(c1) ? c1 : (std::isfinite(emin) ? -c2 * std::log10(emin) : 0.0);
+    std::vector<long> id(quakes_.size(), -1);
+    std::FILE* f = openTmp(path);
+    std::fprintf(f, "id,start_time,end_time,start_step,end_step,x,y,energy,magnitude,links,tensile,shear,slip\n");
+    long next = 0;
+    for (std::size_t q : order) {
+        const Quake& Q = quakes_[q];
+        id[q] = next;
+        double wx = 0, wy = 0, w = 0, mx = 0, my = 0;
+        long cnt[3] = {0, 0, 0};
+        std::vector<int32_t> links;
+        for (std::size_t k : Q.micro) {
+            const Micro& m = micro_[k];
+            const double e = std::max(m.energy, 0.0);
+            wx += e * m.x;
+            wy += e * m.y;
+            w += e;
+            mx += m.x;
+            my += m.y;
+            ++cnt[m.mechanism];
+            links.push_back(m.link);
+        }
+        std::sort(links.begin(), links.end());
+        links.erase(std::unique(links.begin(), links.end()), links.end());
+        const double nm = double(Q.micro.size());
+        const double cx = w > 0 ? wx / w : mx / nm, cy = w > 0 ? wy / w : my / nm;
+        const double mag = energy[q] > 0 ? off + c2 * std::log10(energy[q]) : NAN;
+        std::fprintf(f, "%ld,%.17g,%.17g,%ld,%ld,%.17g,%.17g,%.17g,%.17g,%zu,%ld,%ld,%ld\n", next, Q.t0, Q.t1, Q.firstStep,
+                     Q.lastStep, cx, cy, energy[q], mag, links.size(), cnt[0], cnt[1], cnt[2]);
+        ++next;
+    }
+    closeAndRename(f, path);
+    if (micro_path.empty()) return;
+    // Micro-event -> earthquake id.
+    std::vector<long> of(micro_.size(), -1);
+    for (std::size_t q : order)
+        for (std::size_t k : quakes_[q].micro) of[k] = id[q];
+    static const char* mechName[3] = {"tensile", "shear", "slip"};
+    f = openTmp(micro_path);
+    std::fprintf(f, "step,time,link,i,j,mechanism,energy,x,y,earthquake\n");
+    for (std::size_t k = 0; k < micro_.size(); ++k) {
+        const Micro& m = micro_[k];
+        std::fprintf(f, "%ld,%.17g,%d,%d,%d,%s,%.17g,%.17g,%.17g,%ld\n", m.step, m.time, m.link, m.i, m.j,
+                     mechName[m.mechanism], m.energy, m.x, m.y, of[k]);
+    }
+    closeAndRename(f, micro_path);
+}
+
+MESOLITH_REGISTER_ENGINE(EventCatalog);
+
+}  // namespace mesolith

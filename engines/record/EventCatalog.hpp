@@ -1,0 +1,55 @@
+// Earthquakes from link events: micro-events (breaks, slip onsets) adjacent in space and in
+// successive steps are joined into one event (Wang et al. 2000, "Simulation of Seismicity"),
+// with magnitudes from eq. 12; the catalog and the micro-event log go to CSV files.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/Engine.hpp"
+
+namespace mesolith {
+
+class EventCatalog : public EngineT<EventCatalog> {
+  public:
+    static constexpr const char* kName = "record.Catalog";
+    static void declare(Declaration<EventCatalog>& d);
+    void prepare(Scene& s) override;
+    void action(Scene& s) override;
+    void flush() override;
+
+    std::string path, micro_path;
+    double distance = 0.0;
+    long gap = 1;
+    double c1 = HUGE_VAL, c2 = 2.0 / 3.0;
+    bool slips = true;
+
+    struct Micro {
+        long step;
+        double time;
+        int32_t link, i, j;
+        uint8_t mechanism;  // 0 tensile break, 1 shear break, 2 slip onset
+        double energy, x, y;
+        long quake;
+    };
+    struct Quake {
+        long firstStep, lastStep;
+        double t0, t1;
+        std::vector<std::size_t> micro;  // indices into micro_
+        std::vector<int32_t> bodies;     // sorted
+        bool open = true;
+    };
+    const std::vector<Micro>& micro() const { return micro_; }
+    const std::vector<Quake>& quakes() const { return quakes_; }
+
+  private:
+    std::vector<Micro> micro_;
+    std::vector<Quake> quakes_;
+    std::vector<std::size_t> open_;  // indices of open quakes
+    std::size_t consumed_ = 0;       // scene.events already read
+    bool dirty_ = false;
+    bool joins(const Quake& q, const Micro& m) const;
+    void write() const;
+};
+
+}  // namespace mesolith

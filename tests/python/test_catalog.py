@@ -1,0 +1,96 @@
+"""Event joining: hand-made micro-event sequences give the expected earthquakes; the energies
+of a run's catalog add up to the released energy of the ledger."""
+import numpy as np
+import pytest
+
+import mesolith as ml
+
+
+def chain_scene(tmp_path, n=12, spacing=4.0, **catalog):
+    """n bodies on a line, bonded neighbour to neighbour (link k joins bodies k and k+1)."""
+    scene = ml.Scene(dt=0.01)
+    for k in range(n):
+        scene.bodies.add(pos=(spacing * k, 0.0), mass=1.0, radius=2.0)
+    for k in range(n - 1):
+        scene.interactions.bond(k, k + 1, Kr=1.0)
+    cat = ml.record.Catalog(path=str(tmp_path / "catalog.csv"), micro_path=str(tmp_path / "micro.csv"), **catalog)
+    scene.engines = [ml.integrate.Verlet(), ml.bond.Linear(), cat]
+    return scene
+
+
+def catalog_of(scene, tmp_path, events):
+    for step, link, kind, energy in events:
+        scene.add_event(link, kind, energy, step=step, time=0.01 * step)
+    scene.run(steps=1)
+    return ml.seismic.read_catalog(str(tmp_path / "catalog.csv")), ml.seismic.read_catalog(str(tmp_path / "micro.csv"))
+
+
+def test_adjacent_in_space_and_time_join_and_gaps_split(tmp_path):
+    scene = chain_scene(tmp_path)
+    cat, micro = catalog_of(scene, tmp_path, [
+        (5, 0, "tensile_break", 1.0),   # bodies 0-1
+        (6, 1, "shear_break", 2.0),     # bodies 1-2: shares body 1, next step -> joins
+        (6, 6, "tensile_break", 4.0),   # bodies 6-7: far away -> its own
+        (9, 2, "slip_onset", 8.0),      # bodies 2-3: shares body 2 but 3 steps later -> its own
+    ])
+    assert list(cat["energy"]) == [3.0, 4.0, 8.0]
+    assert list(cat["start_step"]) == [5, 6, 9] and list(cat["end_step"]) == [6, 6, 9]
+    assert list(cat["links"]) == [2, 1, 1]
+    assert (list(cat["tensile"]), list(cat["shear"]), list(cat["slip"])) == ([1, 1, 0], [1, 0, 0], [0, 0, 1])
+    assert list(micro["earthquake"]) == [0, 0, 1, 2]
+    assert list(micro["mechanism"]) == ["tensile", "shear", "tensile", "slip"]
+    # Magnitudes: M = c1 + 2/3 log10 E with c1 putting the smallest earthquake (E = 3) at 0.
+    assert cat["magnitude"] == pytest.approx(2.0 / 3.0 * np.log10(cat["energy"] / 3.0), abs=1e-12)
+    # Energy-weighted centroid of the first: link midpoints x = 2 and 6, weights 1 and 2.
+    assert cat["x"][0] == pytest.approx((1.0 * 2.0 + 2.0 * 6.0) / 3.0)
+
+
+def test_same_step_far_apart_split_and_a_bridge_merges(tmp_path):
+    scene = chain_scene(tmp_path)
+    cat, micro = catalog_of(scene, tmp_path, [
+        (20, 0, "tensile_break", 1.0),  # bodies 0-1
+        (20, 2, "tensile_break", 1.0),  # bodies 2-3: no shared body -> a second earthquake
+        (21, 1, "shear_break", 1.0),    # bodies 1-2: touches both -> they merge into one
+    ])
+    assert len(cat["id"]) == 1 and cat["energy"][0] == 3.0 and cat["links"][0] == 3
+    assert list(micro["earthquake"]) == [0, 0, 0]
+
+
+def test_joining_distance(tmp_path):
+    """Without a shared particle, micro-events join when within `distance` of each other."""
+    events = [(3, 0, "tensile_break", 1.0), (3, 3, "tensile_break", 1.0)]  # midpoints x = 2 and 14
+    near = chain_scene(tmp_path, distance=12.5)
+    cat, _ = catalog_of(near, tmp_path, events)
+    assert len(cat["id"]) == 1
+    far = chain_scene(tmp_path, distance=11.5)
+    cat, _ = catalog_of(far, tmp_path, events)
+    assert len(cat["id"]) == 2
+
+
+def test_gap_parameter(tmp_path):
+    events = [(3, 0, "tensile_break", 1.0), (6, 1, "tensile_break", 1.0)]
+    cat, _ = catalog_of(chain_scene(tmp_path, gap=3), tmp_path, events)
+    assert len(cat["id"]) == 1
+    cat, _ = catalog_of(chain_scene(tmp_path, gap=2), tmp_path, events)
+    assert len(cat["id"]) == 2
+
+
+def test_catalog_energy_equals_released_energy_of_the_ledger(tmp_path):
+    """The paper's uniaxial run to a little past failure: the catalog's energies (breaks and
+    slip onsets) add up to scene.energy()['released'] (to round-off of the sums)."""
+    scene = ml.Scene(dt=0.01)
+    sample = ml.lattice.triangular(scene, nx=25, ny=51, r0=4.0, mass=1.0, Kr=1000.0, nu=0.2, eps_m=0.0075, C=0.5,
+                                   D=1 / 6)
+    cat = ml.record.Catalog(path=str(tmp_path / "c.csv"), micro_path=str(tmp_path / "m.csv"))
+    scene.engines = [ml.integrate.Verlet(), ml.bond.Linear(), ml.friction.Coulomb(),
+                     ml.load.Stress(bodies=sample.top, direction=(0, -1), rate=0.2),
+                     ml.load.Stress(bodies=sample.bottom, direction=(0, 1), rate=0.2, label="bottom"),
+                     ml.damping.Pairwise(eta=0.6), ml.fracture.Combined(), ml.contact.Grid(), ml.friction.States(), cat]
+    scene.run(until=lambda s: s.published().get("fracture.broken_tension", 0) > 40, check_every=20, max_steps=8000)
+    c = ml.seismic.read_catalog(str(tmp_path / "c.csv"))
+    m = ml.seismic.read_catalog(str(tmp_path / "m.csv"))
+    released = scene.energy()["released"]
+    assert released > 0 and len(c["id"]) > 1
+    assert c["energy"].sum() == pytest.approx(released, rel=1e-10)
+    assert m["energy"].sum() == pytest.approx(released, rel=1e-10)
+    assert len(m["step"]) == len(scene.events()["step"]) - int(np.sum(np.isin(scene.events()["kind"], [3, 4, 5])))
