@@ -1,5 +1,26 @@
-"""The paper's rock-failure experiments as reusable pieces: the engine list of a compression
-test (eqs. 1, 7-11, rules a-h), a run with its stopping rule, outputs and summary."""
+"""The paper's rock-failure experiments (Wang et al. 2000, Figs. 4-8) as reusable pieces: the
+sample, the engine list of a compression test (eqs. 1, 7-11, rules a-h), a run with its
+stopping rule and snapshots, the paper-style figures, the summary, and the measures the tests
+and doc/experiments.md use to compare the failure patterns with the paper's descriptions.
+
+Choices the paper leaves open (see doc/experiments.md for what they change):
+
+* outline of the 25 x 51 lattice: rows="outset" (25 particles in the even rows, the loaded top
+  and bottom rows among them, 26 in the odd rows, which stick out by r0/2 on both sides): the
+  sample is mirror-symmetric left-right and top-bottom and its corners are not weaker than the
+  rest of the edge. The plain "offset" outline (25 in every row, odd rows shifted right) has
+  sharp left and blunt right corners, and fails from the left side only.
+* loaded rows ("platens"): platens="rough" blocks the lateral motion of the top and bottom
+  rows (the stress sigma = 0.2 t still acts on them, shared equally): no-slip platens, which
+  also remove the rigid-body modes that pure traction boundaries leave free (a sample with an
+  oblique crack otherwise turns as a whole) and keep loaded particles that lose their bonds
+  from being driven across the sample by their share of the load. platens="free" is the
+  frictionless reading.
+* strengths: eps_m = 0.0075 and C = 0.5, the middle of the paper's ranges; D = 1/6.
+* stop rule: the run ends when the measured axial stress (bond virial) has dropped below half
+  its peak or the axial shortening exceeds 5 % (the applied stress keeps growing, 0.2 t, so
+  the compacted debris can take load again later); the peak is the maximum before that.
+"""
 import json
 import os
 import time
@@ -7,7 +28,13 @@ import time
 import numpy as np
 
 from . import _mesolith
-from .engines import engine_class
+
+# The parameters of the paper's compression tests (section "Uniaxial Compressive Test").
+PAPER = dict(nx=25, ny=51, mass=1.0, r0=4.0, Kr=1000.0, dt=0.01, nu=0.2, eta=0.6, rate=0.2, D=1.0 / 6.0)
+# The choices within the paper's ranges (eps_m 0.005-0.010, C 0.3-0.7) and what it leaves open.
+DEFAULTS = dict(eps_m=0.0075, C=0.5, rows="outset", platens="rough", mu_s=0.6, mu_d=0.5)
+
+BREAK_KINDS = (0, 1)  # Scene.EVENT_KINDS: tensile_break, shear_break
 
 
 def _ml():
@@ -15,22 +42,44 @@ def _ml():
     return mesolith
 
 
+def paper_sample(scene, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], rows=DEFAULTS["rows"], mu_s=DEFAULTS["mu_s"],
+                 mu_d=DEFAULTS["mu_d"], elastic=False):
+    """The paper's sample: 25 x 51 particles, m = 1, r0 = 4, Kr = 1000, nu = 0.2 (Ks, Km, E from
+    eqs. 2-6), strengths Fr0 = Kr r0 eps_m, Fs0 = C Fr0, M0 = D r0 Fr0 with D = 1/6 (none if
+    elastic). rows: the outline, see lattice.triangular."""
+    ml = _ml()
+    return ml.lattice.triangular(scene, nx=PAPER["nx"], ny=PAPER["ny"], r0=PAPER["r0"], mass=PAPER["mass"],
+                                 Kr=PAPER["Kr"], nu=PAPER["nu"], eps_m=None if elastic else eps_m, C=C,
+                                 D=PAPER["D"], mu_s=mu_s, mu_d=mu_d, rows=rows)
+
+
 def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_after=10.0, eta=0.6, fracture=True,
-                        csv_every=10, vtk_every=0):
+                        csv_every=10, vtk_every=0, platens=DEFAULTS["platens"], vtk_name=None):
     """Engines of the paper's compression test: sigma1 = rate t on top and bottom; with lam > 0
     a confining pressure sigma2 = lam sigma1 on the sides for t < hold_after, then constant
     (Figs. 7-8); pairwise viscosity eta (eq. 11); with fracture, criterion (7), the friction
-    states and the collider."""
+    states and the collider. platens="rough" blocks the lateral motion of the loaded rows
+    (load.Velocity on x), "free" leaves them free. Writes <out>/<name>.csv every csv_every
+    steps and, with vtk_every, VTK frames <out>/vtk/<vtk_name or name>*.vtp and .pvd."""
+    if platens not in ("rough", "free"):
+        raise _mesolith.ParameterError("platens = %r is out of range: allowed 'rough' or 'free'" % (platens,))
     ml = _ml()
-    e = [ml.integrate.Verlet(), ml.bond.Linear()]
+    e = [ml.integrate.Verlet()]
+    ends = np.concatenate([sample.top, sample.bottom])
+    if platens == "rough":
+        e.append(ml.load.Velocity(bodies=ends, velocity=(0.0, 0.0), dofs="x", label="platens"))
+    e.append(ml.bond.Linear())
     if fracture:
         e.append(ml.friction.Coulomb())
     e += [ml.load.Stress(bodies=sample.top, direction=(0.0, -1.0), rate=rate, label="axial"),
           ml.load.Stress(bodies=sample.bottom, direction=(0.0, 1.0), rate=rate, label="axial_bottom")]
     if lam > 0:
-        e += [ml.load.Stress(bodies=sample.left, direction=(1.0, 0.0), rate=lam * rate, hold_after=hold_after,
+        left, right = sample.left, sample.right
+        if platens == "rough":  # the corner bodies cannot move sideways: load the others
+            left, right = np.setdiff1d(left, ends), np.setdiff1d(right, ends)
+        e += [ml.load.Stress(bodies=left, direction=(1.0, 0.0), rate=lam * rate, hold_after=hold_after,
                              label="confining"),
-              ml.load.Stress(bodies=sample.right, direction=(-1.0, 0.0), rate=lam * rate, hold_after=hold_after,
+              ml.load.Stress(bodies=right, direction=(-1.0, 0.0), rate=lam * rate, hold_after=hold_after,
                              label="confining_right")]
     if eta > 0:
         e.append(ml.damping.Pairwise(eta=eta))
@@ -49,75 +98,163 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
         e.append(ml.record.CSV(path=os.path.join(out, name + ".csv"), every=csv_every, columns=cols))
         if vtk_every:
             os.makedirs(os.path.join(out, "vtk"), exist_ok=True)
-            e.append(ml.record.VTK(directory=os.path.join(out, "vtk"), name=name, every=vtk_every))
+            e.append(ml.record.VTK(directory=os.path.join(out, "vtk"), name=vtk_name or name, every=vtk_every))
     return e
 
 
-def snapshot(scene):
-    """A copy of what a lattice figure needs: positions, link ends and states, time."""
+def snapshot(scene, label=""):
+    """A copy of what a lattice figure needs: positions, link ends and states, time, strain."""
     L = scene.interactions
+    p = scene.published()
     return {"pos": scene.bodies.pos.copy(), "i": L.i.copy(), "j": L.j.copy(), "state": L.state.copy(),
-            "time": scene.time}
+            "time": scene.time, "step": scene.step, "strain": -p.get("strain.axial", 0.0),
+            "stress": p.get("stress.axial", 0.0), "label": label}
 
 
-def run_to_failure(scene, t_max=200.0, drop=0.5, max_strain=0.05, check_every=50, progress=None):
+def run_to_failure(scene, t_max=400.0, drop=0.5, max_strain=0.05, check_every=10, stages=(0.02, 0.05, 0.1, 0.2),
+                   progress=None):
     """Runs until the measured axial stress (record.VirialStress) has fallen below `drop` times
     its maximum after the peak, or the axial shortening exceeds max_strain, or t = t_max.
-    Returns a dict: peak stress, strain at the peak, time at the peak, steps, wall seconds,
-    the stop reason, and snapshots (see snapshot()) at the first break, at the peak and at
-    the end (key "snapshots", not JSON)."""
+    Returns a dict: peak stress, strain at the peak, time and step at the peak, steps, wall
+    seconds, the stop reason, and snapshots (key "snapshots", not JSON; see snapshot()) at the
+    first break, at the peak, when the broken bonds first reach each fraction in `stages` of
+    the links of the scene, and at the end."""
+    n_links = max(1, len(scene.interactions))
     state = {"peak": -np.inf, "peak_strain": 0.0, "peak_time": 0.0, "peak_step": 0, "reason": "t_max"}
     snaps = {}
+    pending = sorted(stages)
 
     def done(s):
         p = s.published()
         sig = p.get("stress.axial", 0.0)
         eps = -p.get("strain.axial", 0.0)
-        if "first_break" not in snaps and p.get("fracture.broken_tension", 0) + p.get("fracture.broken_shear", 0) > 0:
-            snaps["first_break"] = snapshot(s)
-        if sig > state["peak"]:
-            state.update(peak=sig, peak_strain=eps, peak_time=s.time, peak_step=s.step)
-            snaps["peak"] = snapshot(s)
-        if state["peak"] > 0 and sig < drop * state["peak"]:
-            state["reason"] = "stress dropped below %.2f of the peak" % drop
-            return True
+        nb = p.get("fracture.broken_tension", 0) + p.get("fracture.broken_shear", 0)
+        if "first_break" not in snaps and nb > 0:
+            snaps["first_break"] = snapshot(s, "first break")
+        while pending and nb >= pending[0] * n_links:
+            f = pending.pop(0)
+            snaps["broken_%g" % f] = snapshot(s, "%g %% broken" % (100 * f))
         if eps > max_strain:
             state["reason"] = "axial strain above %g" % max_strain
             return True
-        return s.time >= t_max
+        if sig > state["peak"]:
+            state.update(peak=sig, peak_strain=eps, peak_time=s.time, peak_step=s.step)
+            snaps["peak"] = snapshot(s, "peak")
+        if state["peak"] > 0 and sig < drop * state["peak"]:
+            state["reason"] = "stress dropped below %.2f of the peak" % drop
+            return True
+        return s.time >= t_max - 0.5 * s.dt
 
     t0 = time.time()
     step0 = scene.step
     scene.run(until=done, check_every=check_every, progress=progress)
-    snaps["end"] = snapshot(scene)
+    snaps["end"] = snapshot(scene, "end")
     return {"peak_axial_stress": float(state["peak"]), "axial_strain_at_peak": float(state["peak_strain"]),
-            "time_at_peak": float(state["peak_time"]), "steps": int(scene.step - step0),
-            "wall_seconds": time.time() - t0, "stop": state["reason"], "snapshots": snaps}
+            "time_at_peak": float(state["peak_time"]), "step_at_peak": int(state["peak_step"]),
+            "steps": int(scene.step - step0), "wall_seconds": time.time() - t0, "stop": state["reason"],
+            "snapshots": snaps}
 
 
-def lattice_panels(snaps, path, title=None):
-    """The paper-style figure of a failure sequence: one panel per snapshot (black intact,
-    grey broken but in contact, nothing for departed links)."""
+def ordered_snapshots(snaps):
+    """The snapshots of run_to_failure in time order (ties: first break, peak, stages, end)."""
+    rank = {"first_break": 0, "peak": 1, "end": 9}
+    return sorted(snaps.values(), key=lambda sn: (sn["step"], rank.get(sn["label"].replace(" ", "_"), 5)))
+
+
+def draw_lattice(ax, sn, bounds=None, linewidth=0.45):
+    """One paper-style panel: black lines for intact links, grey for broken but in contact
+    (sliding, locked), nothing for departed links; fixed axis limits `bounds` (x0, x1, y0, y1)
+    so that debris flying off does not shrink the picture."""
     from matplotlib.collections import LineCollection
+    seg = np.stack([sn["pos"][sn["i"]], sn["pos"][sn["j"]]], axis=1)
+    st = sn["state"]
+    ax.add_collection(LineCollection(seg[(st == 1) | (st == 2)], colors="0.62", linewidths=linewidth))
+    ax.add_collection(LineCollection(seg[st == 0], colors="k", linewidths=linewidth))
+    if bounds is None:
+        lo, hi = sn["pos"].min(axis=0), sn["pos"].max(axis=0)
+        bounds = (lo[0], hi[0], lo[1], hi[1])
+    ax.set_xlim(bounds[0], bounds[1])
+    ax.set_ylim(bounds[2], bounds[3])
+    ax.set_aspect("equal")
+    ax.axis("off")
+
+
+def sample_bounds(pos, margin=0.12):
+    """Axis limits around the initial sample, with a margin (fraction of the width)."""
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    m = margin * (hi[0] - lo[0])
+    return (lo[0] - m, hi[0] + m, lo[1] - m, hi[1] + m)
+
+
+PANELS = ("first_break", "peak", "broken_0.02", "broken_0.05", "broken_0.1", "broken_0.2", "end")
+
+
+def lattice_panels(snaps, path, title=None, bounds=None, keys=PANELS, max_panels=6, dpi=100):
+    """The paper-style figure of a failure sequence: one panel per snapshot of `keys` that
+    exists (default: first break, peak, 2, 5, 10, 20 % of the bonds broken, end), in time order,
+    at most max_panels (evenly picked, the last one kept), titled with the time and the axial
+    strain."""
     from .plot import _plt
     plt = _plt()
-    order = [k for k in ("first_break", "peak", "end") if k in snaps]
-    fig, axes = plt.subplots(1, len(order), figsize=(2.6 * len(order), 4.2))
+    if isinstance(snaps, dict):
+        snaps = {k: v for k, v in snaps.items() if keys is None or k in keys}
+        order = ordered_snapshots(snaps)
+    else:
+        order = list(snaps)
+    if len(order) > max_panels:
+        keep = np.unique(np.round(np.linspace(0, len(order) - 1, max_panels)).astype(int))
+        order = [order[k] for k in keep]
+    if bounds is None:
+        bounds = sample_bounds(order[0]["pos"])
+    w = bounds[1] - bounds[0]
+    h = bounds[3] - bounds[2]
+    fig, axes = plt.subplots(1, len(order), figsize=(1.55 * len(order) * w / h * 1.75 + 0.2, 3.6))
     axes = np.atleast_1d(axes)
-    for ax, k in zip(axes, order):
-        sn = snaps[k]
-        seg = np.stack([sn["pos"][sn["i"]], sn["pos"][sn["j"]]], axis=1)
-        st = sn["state"]
-        ax.add_collection(LineCollection(seg[(st == 1) | (st == 2)], colors="0.6", linewidths=0.5))
-        ax.add_collection(LineCollection(seg[st == 0], colors="k", linewidths=0.5))
-        ax.set_aspect("equal")
-        ax.autoscale()
-        ax.axis("off")
-        ax.set_title("%s, t = %.1f" % (k.replace("_", " "), sn["time"]), fontsize=8)
+    for ax, sn in zip(axes, order):
+        draw_lattice(ax, sn, bounds)
+        ax.set_title("%s\nt = %.1f, strain %.2f %%" % (sn["label"], sn["time"], 100 * sn["strain"]), fontsize=6.5)
     if title:
-        fig.suptitle(title, fontsize=9)
+        fig.suptitle(title, fontsize=8)
+    fig.tight_layout(pad=0.3)
+    save_small(fig, path, dpi=dpi)
+    plt.close(fig)
+
+
+def save_small(fig, path, dpi=110, colors=16):
+    """Saves a figure as a PNG with a small palette (line drawings in a few greys and
+    colours): several times smaller than matplotlib's RGBA output. colors=None: as saved."""
+    fig.savefig(path, dpi=dpi)
+    if colors is None:
+        return
+    try:
+        from PIL import Image
+    except ImportError:  # pragma: no cover - keep the RGBA file
+        return
+    with Image.open(path) as im:
+        method = getattr(Image, "Quantize", Image).MEDIANCUT  # Pillow < 9.1: Image.MEDIANCUT
+        q = im.convert("RGB").quantize(colors=colors, method=method)
+    q.save(path, optimize=True)
+
+
+def stress_strain_figure(curves, path, title=None, xlabel="axial strain (%, compression positive)",
+                         ylabel="axial stress", marks=None):
+    """Stress-strain curves in one figure: curves = [(label, strain, stress)]; marks: optional
+    [(strain, stress)] per curve, drawn as a dot (the peak)."""
+    from .plot import _plt
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    for k, (label, e, sgm) in enumerate(curves):
+        line, = ax.plot(100 * np.asarray(e), sgm, label=label, lw=1.1)
+        if marks is not None and marks[k] is not None:
+            ax.plot([100 * marks[k][0]], [marks[k][1]], "o", ms=3.5, color=line.get_color())
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    save_small(fig, path, dpi=120, colors=None)
     plt.close(fig)
 
 
@@ -125,6 +262,15 @@ def broken_counts(scene):
     p = scene.published()
     return {"bonds_broken_tension": int(p.get("fracture.broken_tension", 0)),
             "bonds_broken_shear": int(p.get("fracture.broken_shear", 0))}
+
+
+def write_breaks(path, br):
+    """The bond breaks (see breaks()) as CSV: step, time, link, kind (tension/shear), x, y."""
+    with open(path + ".tmp", "w") as f:
+        f.write("step,time,link,kind,x,y\n")
+        for r in zip(br["step"], br["time"], br["link"], br["kind"], br["x"], br["y"]):
+            f.write("%d,%.4f,%d,%s,%.4f,%.4f\n" % (r[0], r[1], r[2], ("tension", "shear")[int(r[3])], r[4], r[5]))
+    os.replace(path + ".tmp", path)
 
 
 def write_summary(out, runs, extra=None):
@@ -137,3 +283,258 @@ def write_summary(out, runs, extra=None):
         json.dump(data, f, indent=2)
     os.replace(path + ".tmp", path)
     return data
+
+
+# ---- measures of the failure patterns -------------------------------------------------------
+
+def breaks(scene, until_step=None):
+    """The bond breaks logged so far (scene.events(), kinds tensile_break and shear_break) as
+    a dict of arrays: step, time, link, i, j, kind (0 tension, 1 shear), x, y (where)."""
+    ev = scene.events()
+    m = np.isin(ev["kind"], BREAK_KINDS)
+    if until_step is not None:
+        m &= ev["step"] <= until_step
+    return {k: np.asarray(ev[k])[m] for k in ("step", "time", "link", "i", "j", "kind", "x", "y")}
+
+
+def principal_axis(x, y):
+    """Orientation (degrees in [0, 180), from the x axis) of the major axis of a point cloud,
+    and its aspect ratio sqrt(lambda1 / lambda2) (1 for an isotropic cloud)."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    if len(x) < 3:
+        return float("nan"), float("nan")
+    X = np.stack([x - x.mean(), y - y.mean()])
+    w, v = np.linalg.eigh(X @ X.T / len(x))
+    a = v[:, 1]
+    return float(np.degrees(np.arctan2(a[1], a[0])) % 180.0), float(np.sqrt(w[1] / max(w[0], 1e-12)))
+
+
+def triangle_damage(sample, pos0, sn, exclude=None):
+    """Fraction of broken links (state not intact) among the bonds of each of the four
+    triangles the two diagonals cut the sample into (by bond midpoint, initial positions
+    pos0), in the snapshot sn: {"top", "bottom", "left", "right"}. `exclude`: bond ids left
+    out (pre-broken ones)."""
+    P = pos0[np.asarray(sample.ids)]
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    c = 0.5 * (lo + hi)
+    bonds = np.asarray(sample.bonds)
+    if exclude is not None:
+        bonds = np.setdiff1d(bonds, exclude)
+    i, j = sn["i"][bonds], sn["j"][bonds]
+    mid = 0.5 * (pos0[i] + pos0[j])
+    u = (mid[:, 0] - c[0]) / (hi[0] - lo[0])  # normalised so that the diagonals are |u| = |v|
+    v = (mid[:, 1] - c[1]) / (hi[1] - lo[1])
+    broken = sn["state"][bonds] != 0
+    part = np.where(np.abs(v) >= np.abs(u), np.where(v > 0, 0, 1), np.where(u < 0, 2, 3))
+    names = ("top", "bottom", "left", "right")
+    return {n: float(broken[part == k].mean()) for k, n in enumerate(names)}
+
+
+ARMS = ("top_left", "top_right", "bottom_left", "bottom_right")
+
+
+def _corners(sample, pos0):
+    P = pos0[np.asarray(sample.ids)]
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    return {"top_left": (lo[0], hi[1]), "top_right": (hi[0], hi[1]), "bottom_left": (lo[0], lo[1]),
+            "bottom_right": (hi[0], lo[1])}, 0.5 * (lo + hi)
+
+
+def arm_cover(sample, pos0, bx, by, radius, lo_frac=0.15, hi_frac=0.95, n=12):
+    """For each half-diagonal of the sample (an "arm" of the X, from a corner to the centre),
+    the fraction of n points evenly spaced along it (between lo_frac and hi_frac of the way
+    from the corner) that have a break (bx, by) within `radius`: 1 when a band of breaks runs
+    along that arm. Returns {arm: fraction} for ARMS."""
+    corners, c = _corners(sample, pos0)
+    bx = np.asarray(bx, float)
+    by = np.asarray(by, float)
+    s = np.linspace(lo_frac, hi_frac, n)
+    out = {}
+    for name in ARMS:
+        a = np.asarray(corners[name], float)
+        pts = a + s[:, None] * (c - a)
+        if len(bx) == 0:
+            out[name] = 0.0
+            continue
+        d2 = (pts[:, 0, None] - bx[None, :]) ** 2 + (pts[:, 1, None] - by[None, :]) ** 2
+        out[name] = float(np.mean(d2.min(axis=1) <= radius * radius))
+    return out
+
+
+def corner_distance(sample, pos0, x, y):
+    """Distance of each point (x, y) to the nearest corner of the sample, and that corner's
+    index in ARMS."""
+    corners, _ = _corners(sample, pos0)
+    C = np.array([corners[k] for k in ARMS], float)
+    d = np.hypot(np.asarray(x, float)[:, None] - C[None, :, 0], np.asarray(y, float)[:, None] - C[None, :, 1])
+    return d.min(axis=1), d.argmin(axis=1)
+
+
+def x_measures(sample, pos0, br, end, first_fraction=0.01, exclude=None):
+    """Measures of the conjugate X-shaped failure of Fig. 4: the damage of the four triangles
+    cut by the diagonals in the end snapshot (pyramid_ratio = least damaged side triangle over
+    most damaged end triangle), the cover of the four arms of the X by shear breaks (within
+    2 r0), and where the first breaks (the first first_fraction of the bonds) are: their
+    largest distance to a corner (in r0), how many corners they touch, the kind of the first."""
+    tri = triangle_damage(sample, pos0, end, exclude=exclude)
+    sh = br["kind"] == 1
+    arms = arm_cover(sample, pos0, br["x"][sh], br["y"][sh], radius=2 * sample.r0)
+    n = max(1, int(round(first_fraction * len(sample.bonds))))
+    d, which = corner_distance(sample, pos0, br["x"][:n], br["y"][:n])
+    return {"triangle_damage": tri,
+            "pyramid_ratio": min(tri["left"], tri["right"]) / max(tri["top"], tri["bottom"], 1e-12),
+            "arm_cover_shear": arms,
+            "first_breaks": {"n": int(len(d)), "max_corner_distance_r0": float(d.max() / sample.r0) if len(d) else None,
+                             "corners": int(len(np.unique(which))),
+                             "first_kind": ("tension", "shear")[int(br["kind"][0])] if len(d) else None}}
+
+
+def clusters(x, y, link):
+    """Labels of the connected clusters of points (single linkage: points within `link` of each
+    other belong together), numbered by decreasing size (0 = the largest)."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    n = len(x)
+    parent = np.arange(n)
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+    d2 = (x[:, None] - x[None, :]) ** 2 + (y[:, None] - y[None, :]) ** 2
+    for a, b in zip(*np.nonzero(np.triu(d2 <= link * link, k=1))):
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+    roots = np.array([find(a) for a in range(n)], dtype=np.int64)
+    _, inv, counts = np.unique(roots, return_inverse=True, return_counts=True)
+    rank = np.empty(len(counts), np.int64)
+    rank[np.argsort(-counts, kind="stable")] = np.arange(len(counts))
+    return rank[inv]
+
+
+def split_measures(sample, br, fraction=0.05):
+    """Measures of a vertical cleavage (Fig. 5) from the first breaks (the first `fraction` of
+    the bonds): orientation of the principal axis of their cloud (degrees from the x axis; 90 =
+    vertical), its aspect ratio, its width (standard deviation of x, in r0), the same axis for
+    the tensile breaks among them, and for the largest connected cluster of them ("main", see
+    clusters()): its share of the breaks, axis, aspect ratio and height (in r0). See
+    is_vertical_split()."""
+    n = max(3, int(round(fraction * len(sample.bonds))))
+    x, y, k = br["x"][:n], br["y"][:n], br["kind"][:n]
+    ang, asp = principal_axis(x, y)
+    angt, aspt = principal_axis(x[k == 0], y[k == 0])
+    out = {"n": int(len(x)), "axis_deg": ang, "aspect": asp,
+           "width_r0": float(np.std(x) / sample.r0) if len(x) else None,
+           "tensile_axis_deg": angt, "tensile_aspect": aspt,
+           "tensile_fraction": float(np.mean(k == 0)) if len(x) else None}
+    if len(x) >= 3:
+        # The largest connected cluster (breaks within 1.5 r0): the main crack, without the
+        # scattered breaks elsewhere (corners) that tilt or round the cloud of all of them.
+        main = clusters(x, y, 1.5 * sample.r0) == 0
+        a, r = principal_axis(x[main], y[main])
+        out.update(main_fraction=float(main.mean()), main_axis_deg=a, main_aspect=r,
+                   main_height_r0=float(np.ptp(y[main]) / sample.r0))
+    return out
+
+
+def band_angles(br, r0, kind=1, n=None, step_deg=1.0, half_width_r0=0.75):
+    """Directions of the two groups of bands of breaks (of `kind`, 1 shear; the first n of
+    them): for each direction theta, the largest number of breaks within half_width_r0 r0 of
+    one line of that direction (a Radon transform of the cloud); the best theta in 10-85
+    degrees from the x axis ("rising" bands) and in 95-170 ("falling"), their counts, and the
+    angle between the two groups across the axial (vertical) direction, falling - rising: 60
+    for bands at +-60 degrees from the x axis (+-30 from the axis of sigma1), wider for flatter
+    bands. Lines of the lattice's own directions (60, 120) are favoured where the breaks line
+    up along lattice lines, as they do in this model."""
+    m = np.flatnonzero(br["kind"] == kind)
+    if n is not None:
+        m = m[:n]
+    x = br["x"][m]
+    y = br["y"][m]
+    out = {"n": int(len(m))}
+    if len(m) < 3:
+        return out
+    w = half_width_r0 * r0
+    thetas = np.arange(0.0, 180.0, step_deg)
+    score = np.zeros(len(thetas))
+    for k, th in enumerate(np.radians(thetas)):
+        p = -x * np.sin(th) + y * np.cos(th)
+        p = np.sort(p)
+        # largest number of projections in a window of width 2 w
+        hi = np.searchsorted(p, p + 2 * w, side="right")
+        score[k] = (hi - np.arange(len(p))).max()
+    rise = (thetas >= 10) & (thetas <= 85)
+    fall = (thetas >= 95) & (thetas <= 170)
+    r = thetas[rise][np.argmax(score[rise])]
+    f = thetas[fall][np.argmax(score[fall])]
+    out.update(rising_deg=float(r), falling_deg=float(f), rising_count=int(score[rise].max()),
+               falling_count=int(score[fall].max()), angle_between_deg=float(f - r))
+    return out
+
+
+def end_states_figure(items, path, title=None, bounds=None, dpi=100):
+    """Paper-style lattices side by side: items = [(title, snapshot)]."""
+    from .plot import _plt
+    plt = _plt()
+    if bounds is None:
+        bounds = sample_bounds(items[0][1]["pos"])
+    w = bounds[1] - bounds[0]
+    h = bounds[3] - bounds[2]
+    fig, axes = plt.subplots(1, len(items), figsize=(1.55 * len(items) * w / h * 1.75 + 0.2, 3.5))
+    for ax, (t, sn) in zip(np.atleast_1d(axes), items):
+        draw_lattice(ax, sn, bounds)
+        ax.set_title("%s\nt = %.1f" % (t, sn["time"]), fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=8)
+    fig.tight_layout(pad=0.3)
+    save_small(fig, path, dpi=dpi)
+    plt.close(fig)
+
+
+SPLIT = dict(within_deg=15.0, min_aspect=3.0, min_height_r0=20.0, min_main=0.8)
+
+
+def is_vertical_split(m, within_deg=SPLIT["within_deg"], min_aspect=SPLIT["min_aspect"],
+                      min_height_r0=SPLIT["min_height_r0"], min_main=SPLIT["min_main"]):
+    """Whether split_measures m describe a vertical cleavage: one connected crack holds at
+    least min_main of the first breaks, its principal axis is within within_deg of the load
+    (vertical), it is a band (aspect ratio >= min_aspect) and spans at least min_height_r0 r0
+    (about half the 43 r0 height of the paper's sample)."""
+    if m is None or "main_axis_deg" not in m:
+        return False
+    return bool(m["main_fraction"] >= min_main and abs(m["main_axis_deg"] - 90.0) <= within_deg
+                and m["main_aspect"] >= min_aspect and m["main_height_r0"] >= min_height_r0)
+
+
+def tip_breaks(br, tips, radius, until_step=None, kind=0):
+    """Number of breaks of `kind` (0 tension) within `radius` of each tip (up to until_step)."""
+    m = br["kind"] == kind
+    if until_step is not None:
+        m &= br["step"] <= until_step
+    xy = np.stack([br["x"][m], br["y"][m]], axis=1)
+    return [int(np.sum(np.hypot(*(xy - np.asarray(t, float)).T) <= radius)) for t in tips]
+
+
+def wing_measures(br, tips, r0, until_step, radius_r0=3.0, reach_r0=10.0):
+    """Measures of the wing cracks of Fig. 6 for a crack with end points `tips`: per tip, the
+    number of tensile breaks within radius_r0 r0 of it up to until_step (the peak), and for
+    the tensile breaks up to until_step within reach_r0 r0 of that tip (and nearer to it than
+    to the other tip), the orientation of their principal axis (degrees; 90 = parallel to the
+    load) and their mean height above the tip in r0 (the wing of the upper tip grows up, the
+    lower one down)."""
+    tips = [np.asarray(t, float) for t in tips]
+    m = (br["kind"] == 0) & (br["step"] <= until_step)
+    xy = np.stack([br["x"][m], br["y"][m]], axis=1)
+    d = np.stack([np.hypot(*(xy - t).T) for t in tips], axis=1) if len(xy) else np.zeros((0, len(tips)))
+    out = []
+    for k, t in enumerate(tips):
+        near = d[:, k] <= radius_r0 * r0
+        mine = (d[:, k] <= reach_r0 * r0) & (d[:, k] <= d.min(axis=1))
+        ang, asp = principal_axis(xy[mine, 0], xy[mine, 1])
+        out.append({"tip": t.tolist(), "tensile_within_radius": int(near.sum()), "wing_breaks": int(mine.sum()),
+                    "wing_axis_deg": ang, "wing_aspect": asp,
+                    "wing_mean_dy_r0": float(np.mean(xy[mine, 1] - t[1]) / r0) if mine.any() else None})
+    return out

@@ -55,7 +55,7 @@ def _check_pos(name, v, allow_zero=False):
 
 def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None, Km=None,
                eps_m=None, C=0.5, D=1.0 / 6.0, mu_s=0.6, mu_d=0.5, angle=0.0, origin=(0.0, 0.0),
-               inertia=None):
+               inertia=None, rows="offset"):
     """Builds a rectangular sample of the triangular lattice and bonds nearest neighbours.
 
     nx particles per row, ny rows, spacing r0 (= particle diameter; radius r0/2), alternate rows
@@ -65,6 +65,15 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     (eps_m=None: unbreakable). angle (degrees) rotates the lattice inside the same rectangular
     outline (isotropy tests); the boundary groups are then the bodies within one row spacing
     of each edge. inertia=None: uniform disc, m r0^2 / 8.
+
+    rows (angle = 0 only) chooses the outline of the unrotated lattice: "offset" (default) puts
+    nx particles in every row and shifts the odd rows by r0/2 to the right, so the left
+    corners are sharp (a corner body with 2 bonds) and the right corners blunt (3 bonds): the
+    sample is symmetric top-bottom but not left-right. "inset" puts nx particles in the even
+    rows and nx - 1 in the odd ones, centred between them (nx ny - ny // 2 bodies); "outset"
+    puts nx + 1 in the odd rows, sticking out by r0/2 on both sides (nx ny + ny // 2 bodies).
+    Both are symmetric under both mirrors (for odd ny); the corners of "inset" are sharp (2
+    bonds), those of "outset" blunt (3 bonds).
     """
     nx = _check_int("nx", nx, 2)
     ny = _check_int("ny", ny, 2)
@@ -112,10 +121,16 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     for name, v in (("mu_s", mu_s), ("mu_d", mu_d)):
         _check_pos(name, v, allow_zero=True)
 
+    if rows not in ("offset", "inset", "outset"):
+        raise _mesolith.ParameterError("rows = %r is out of range: allowed 'offset', 'inset' or 'outset'" % (rows,))
+    if rows != "offset" and angle != 0.0:
+        raise _mesolith.ParameterError("rows = %r needs angle = 0" % (rows,))
     h = r0 * SQRT3 / 2.0
     W = (nx - 1) * r0 + 0.5 * r0
     H = (ny - 1) * h
-    if angle == 0.0:
+    if angle == 0.0 and rows != "offset":
+        pts, pairs = _mirror_rows(nx, ny, r0, h, outset=rows == "outset")
+    elif angle == 0.0:
         pts, pairs = _rows(nx, ny, r0, h)
     else:
         pts, pairs = _rotated(W, H, r0, h, math.radians(angle))
@@ -162,6 +177,22 @@ def _rows(nx, ny, r0, h):
     ev_rows = np.repeat(even[:, 0], nx - 1)
     pairs += [same, left_pairs[ev_rows], right_pairs[~ev_rows]]
     pairs = np.concatenate(pairs).astype(np.int64)
+    return pts, pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def _mirror_rows(nx, ny, r0, h, outset=False):
+    """Sites and nearest-neighbour pairs of a mirror-symmetric outline: nx sites in the even
+    rows, nx - 1 (inset) or nx + 1 (outset) in the odd rows, row by row; pairs sorted."""
+    pts = []
+    for k in range(ny):
+        odd = k % 2 == 1
+        m = nx + (1 if outset else -1) * odd
+        x = np.arange(m) * r0 + odd * (-0.5 if outset else 0.5) * r0 + (0.5 * r0 if outset else 0.0)
+        pts.append(np.stack([x, np.full(m, k * h)], axis=1))
+    pts = np.concatenate(pts).astype(float)
+    d = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
+    i, j = np.nonzero(np.triu(np.abs(d - r0) < 1e-6 * r0, k=1))
+    pairs = np.stack([i, j], axis=1).astype(np.int64)
     return pts, pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 

@@ -13,6 +13,11 @@ import mesolith as ml
 from mesolith.docgen import engine_reference
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+# The paper's sample as scripts/uniaxial.py builds it (rows="outset", mesolith.experiments): 26
+# rows of 25 (the even ones, the loaded top and bottom among them) and 25 rows of 26; bonds: 24
+# or 25 along each row, and 2 x 25 between each of the 50 pairs of adjacent rows.
+N_BODIES = 26 * 25 + 25 * 26
+N_BONDS = 26 * 24 + 25 * 25 + 50 * 2 * 25
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +45,7 @@ def test_uniaxial_vtk_frames_read_back(uniaxial_run):
         reader.SetFileName(str(d / s.get("file")))
         reader.Update()
         poly = reader.GetOutput()
-        assert poly.GetNumberOfPoints() == 25 * 51
+        assert poly.GetNumberOfPoints() == N_BODIES
         if s.get("part") == "0":
             pd = poly.GetPointData()
             for name, comps in (("id", 1), ("radius", 1), ("velocity", 3), ("theta", 1), ("omega", 1),
@@ -48,11 +53,11 @@ def test_uniaxial_vtk_frames_read_back(uniaxial_run):
                 arr = pd.GetArray(name)
                 assert arr is not None, name
                 assert arr.GetNumberOfComponents() == comps
-                assert arr.GetNumberOfTuples() == 25 * 51
+                assert arr.GetNumberOfTuples() == N_BODIES
             assert np.allclose(vtk_to_numpy(pd.GetArray("radius")), 2.0)
-            assert np.array_equal(vtk_to_numpy(pd.GetArray("id")), np.arange(25 * 51))
+            assert np.array_equal(vtk_to_numpy(pd.GetArray("id")), np.arange(N_BODIES))
         else:
-            assert poly.GetNumberOfLines() == 24 * 51 + 2 * 25 * 50 - 50  # all bonds intact
+            assert poly.GetNumberOfLines() == N_BONDS  # all bonds intact
             cd = poly.GetCellData()
             for name in ("id", "state", "Fr", "Fs", "M", "dr", "ds", "dtheta"):
                 assert cd.GetArray(name) is not None, name
