@@ -54,13 +54,16 @@ def paper_sample(scene, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], rows=DEFAULTS[
 
 
 def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_after=10.0, eta=0.6, fracture=True,
-                        csv_every=10, vtk_every=0, platens=DEFAULTS["platens"], vtk_name=None):
+                        csv_every=10, vtk_every=0, platens=DEFAULTS["platens"], vtk_name=None, amplitude=0.0,
+                        period=1.0):
     """Engines of the paper's compression test: sigma1 = rate t on top and bottom; with lam > 0
     a confining pressure sigma2 = lam sigma1 on the sides for t < hold_after, then constant
     (Figs. 7-8); pairwise viscosity eta (eq. 11); with fracture, criterion (7), the friction
     states and the collider. platens="rough" blocks the lateral motion of the loaded rows
     (load.Velocity on x), "free" leaves them free. Writes <out>/<name>.csv every csv_every
-    steps and, with vtk_every, VTK frames <out>/vtk/<vtk_name or name>*.vtp and .pvd."""
+    steps and, with vtk_every, VTK frames <out>/vtk/<vtk_name or name>*.vtp and .pvd.
+    amplitude, period: a sinusoidal perturbation amplitude sin(2 pi t / period) added to the
+    axial stress (the loading and unloading of the LURR study, Figs. 15-16)."""
     if platens not in ("rough", "free"):
         raise _mesolith.ParameterError("platens = %r is out of range: allowed 'rough' or 'free'" % (platens,))
     ml = _ml()
@@ -71,8 +74,9 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     e.append(ml.bond.Linear())
     if fracture:
         e.append(ml.friction.Coulomb())
-    e += [ml.load.Stress(bodies=sample.top, direction=(0.0, -1.0), rate=rate, label="axial"),
-          ml.load.Stress(bodies=sample.bottom, direction=(0.0, 1.0), rate=rate, label="axial_bottom")]
+    wave = dict(amplitude=amplitude, period=period) if amplitude else {}
+    e += [ml.load.Stress(bodies=sample.top, direction=(0.0, -1.0), rate=rate, label="axial", **wave),
+          ml.load.Stress(bodies=sample.bottom, direction=(0.0, 1.0), rate=rate, label="axial_bottom", **wave)]
     if lam > 0:
         left, right = sample.left, sample.right
         if platens == "rough":  # the corner bodies cannot move sideways: load the others
@@ -112,13 +116,14 @@ def snapshot(scene, label=""):
 
 
 def run_to_failure(scene, t_max=400.0, drop=0.5, max_strain=0.05, check_every=10, stages=(0.02, 0.05, 0.1, 0.2),
-                   progress=None):
+                   progress=None, min_peak=0.0):
     """Runs until the measured axial stress (record.VirialStress) has fallen below `drop` times
     its maximum after the peak, or the axial shortening exceeds max_strain, or t = t_max.
     Returns a dict: peak stress, strain at the peak, time and step at the peak, steps, wall
     seconds, the stop reason, and snapshots (key "snapshots", not JSON; see snapshot()) at the
     first break, at the peak, when the broken bonds first reach each fraction in `stages` of
-    the links of the scene, and at the end."""
+    the links of the scene, and at the end. min_peak: the drop rule applies only once the peak
+    exceeds it (a load with a sinusoidal perturbation drops by more than half early on)."""
     n_links = max(1, len(scene.interactions))
     state = {"peak": -np.inf, "peak_strain": 0.0, "peak_time": 0.0, "peak_step": 0, "reason": "t_max"}
     snaps = {}
@@ -140,7 +145,7 @@ def run_to_failure(scene, t_max=400.0, drop=0.5, max_strain=0.05, check_every=10
         if sig > state["peak"]:
             state.update(peak=sig, peak_strain=eps, peak_time=s.time, peak_step=s.step)
             snaps["peak"] = snapshot(s, "peak")
-        if state["peak"] > 0 and sig < drop * state["peak"]:
+        if state["peak"] > max(0.0, min_peak) and sig < drop * state["peak"]:
             state["reason"] = "stress dropped below %.2f of the peak" % drop
             return True
         return s.time >= t_max - 0.5 * s.dt
@@ -538,3 +543,64 @@ def wing_measures(br, tips, r0, until_step, radius_r0=3.0, reach_r0=10.0):
                     "wing_axis_deg": ang, "wing_aspect": asp,
                     "wing_mean_dy_r0": float(np.mean(xy[mine, 1] - t[1]) / r0) if mine.any() else None})
     return out
+
+
+# ---- the seismicity model (Fig. 9) ------------------------------------------------------------
+
+# Fault population of the seismicity model: the paper gives P(l) ~ c l^-gamma but no numbers;
+# c = faults per unit area (0.002: 35 faults in the 25 x 51 sample), lengths 2 r0 to 10 r0.
+SEISMIC = dict(density=0.002, gamma=2.0, lmin_r0=2.0, lmax_r0=10.0, lam=0.2, hold_after=10.0)
+
+
+def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], density=SEISMIC["density"],
+                   gamma=SEISMIC["gamma"], lmin_r0=SEISMIC["lmin_r0"], lmax_r0=SEISMIC["lmax_r0"], seed=0,
+                   lam=SEISMIC["lam"], hold_after=SEISMIC["hold_after"], amplitude=0.0, period=1.0, t_max=400.0,
+                   vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05, gap=1,
+                   distance=0.0):
+    """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
+    strengths) with random faults (defects.random_faults: `density` faults per unit area,
+    P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
+    `seed`), sigma1 = 0.2 t (+ amplitude sin(2 pi t / period)), sigma2 = lam sigma1 for
+    t < hold_after then constant, record.Catalog (micro-events: breaks and slip onsets; joined
+    when sharing a particle or within `distance`, at most `gap` steps apart),
+    run to failure (run_to_failure, with max_strain; with a perturbation, the stress-drop rule
+    only once the peak exceeds 10 amplitude). Writes <out>/<name>.csv (time series),
+    <out>/<name>_catalog.csv, <out>/<name>_micro.csv (and VTK frames with vtk_every).
+    Returns a dict: "run" (run_to_failure's, with the fault counts), "catalog" (read_catalog
+    of the catalog, plus "M": magnitudes of eq. 12 with c2 = 2/3 and c1 putting the smallest
+    earthquake that breaks a bond at M = 0, see below), "series" (the time series), "scene",
+    "sample", "faults", "snapshots".
+
+    Why c1 is not the catalog's own (smallest earthquake at M = 0): the slip onsets of locked
+    fault contacts under almost no shear release down to 1e-23 of the energy of a bond break,
+    which would put ordinary single-bond breaks at M ~ 15. The break energies have a floor
+    (a bond stretched to eps_m), so M = 0 at the smallest earthquake with a break keeps the
+    paper's scale; slip-only earthquakes below it get M < 0 (they are below any mc)."""
+    import mesolith.plot as mplot
+    ml = _ml()
+    os.makedirs(out, exist_ok=True)
+    scene = ml.Scene(dt=PAPER["dt"])
+    sample = ml.lattice.triangular(scene, nx=nx, ny=ny, r0=PAPER["r0"], mass=PAPER["mass"], Kr=PAPER["Kr"],
+                                   nu=PAPER["nu"], eps_m=eps_m, C=C, D=PAPER["D"], mu_s=DEFAULTS["mu_s"],
+                                   mu_d=DEFAULTS["mu_d"], rows=DEFAULTS["rows"])
+    r0 = PAPER["r0"]
+    faults = ml.defects.random_faults(scene, sample, density, gamma, lmin_r0 * r0, lmax_r0 * r0, seed=seed)
+    eng = compression_engines(sample, out=out, name=name, lam=lam, hold_after=hold_after, csv_every=csv_every,
+                              vtk_every=vtk_every, amplitude=amplitude, period=period)
+    cpath = os.path.join(out, name + "_catalog.csv")
+    eng.append(ml.record.Catalog(path=cpath, micro_path=os.path.join(out, name + "_micro.csv"), gap=gap,
+                                 distance=distance))
+    scene.engines = eng
+    run = run_to_failure(scene, t_max=t_max, max_strain=max_strain, min_peak=10.0 * abs(amplitude))
+    snaps = run.pop("snapshots")
+    cat = ml.seismic.read_catalog(cpath)
+    E = cat["energy"]
+    brk = (cat["tensile"] + cat["shear"]) > 0
+    e_ref = float(E[brk].min()) if brk.any() else float(E[E > 0].min())
+    with np.errstate(divide="ignore"):
+        cat["M"] = 2.0 / 3.0 * np.log10(E / e_ref)
+    run.update(faults=int(len(faults.length)), fault_bonds=int(len(faults.bonds)), bonds=int(len(sample.bonds)),
+               earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
+               density=density, gamma=gamma, nx=nx, ny=ny)
+    return {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,
+            "sample": sample, "faults": faults, "snapshots": snaps}

@@ -72,3 +72,132 @@ def stress_strain(curves, path, xlabel="axial strain (compression positive)", yl
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
+
+
+# ---- seismicity (Wang et al. 2000, Figs. 10-16) ---------------------------------------------
+
+def _save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    _plt().close(fig)
+
+
+def event_rate(times, path, width=1.0, t_range=None, title=None, logy=True):
+    """Fig. 10: number of earthquakes per unit time against time (bins of `width`; logy: on a
+    log scale, so that the early activity shows next to the final burst)."""
+    from . import seismic
+    plt = _plt()
+    c, r = seismic.event_rate(times, width, t_range)
+    fig, ax = plt.subplots(figsize=(5.2, 3.2))
+    ax.bar(c, r, width=width, color="0.3")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel("time")
+    ax.set_ylabel("earthquakes per unit time")
+    if title:
+        ax.set_title(title, fontsize=9)
+    _save(fig, path)
+
+
+def released_energy(times, energies, path, title=None, logy=True):
+    """Fig. 11: cumulative released energy sum E and Benioff strain sum sqrt(E) against time
+    (logy: both on log scales)."""
+    from . import seismic
+    plt = _plt()
+    t, E, B = seismic.cumulative_release(times, energies)
+    fig, ax = plt.subplots(figsize=(5.2, 3.2))
+    ax.step(t, E, where="post", color="k", lw=1.1, label="energy sum E")
+    ax.set_xlabel("time")
+    ax.set_ylabel("cumulative released energy")
+    ax2 = ax.twinx()
+    ax2.step(t, B, where="post", color="tab:red", lw=1.0, label="Benioff strain sum sqrt(E)")
+    ax2.set_ylabel("Benioff strain", color="tab:red")
+    if logy:
+        ax.set_yscale("log")
+        ax2.set_yscale("log")
+    h = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
+    ax.legend(h, [x.get_label() for x in h], fontsize=7, loc="upper left")
+    if title:
+        ax.set_title(title, fontsize=9)
+    _save(fig, path)
+
+
+def mt_chart(times, magnitudes, path, stress=None, title=None, mark=None):
+    """Figs. 12 and 16: magnitude against time (vertical lines), with the axial stress
+    (stress = (t, sigma), here the measured one) on a second axis; mark: a time to flag."""
+    plt = _plt()
+    t = np.asarray(times, float)
+    m = np.asarray(magnitudes, float)
+    base = np.floor(m.min()) if m.size else 0.0
+    fig, ax = plt.subplots(figsize=(5.6, 3.3))
+    ax.vlines(t, base, m, color="k", lw=0.5)
+    ax.set_xlabel("time")
+    ax.set_ylabel("magnitude M")
+    ax.set_ylim(bottom=base)
+    if mark is not None:
+        ax.axvline(mark, color="tab:orange", ls=":", lw=1)
+    if stress is not None:
+        ax2 = ax.twinx()
+        ax2.plot(stress[0], stress[1], color="tab:blue", lw=1.0)
+        ax2.set_ylabel("axial stress", color="tab:blue")
+    if title:
+        ax.set_title(title, fontsize=9)
+    _save(fig, path)
+
+
+def fmd(magnitudes, path, fits=None, bin=0.1, title=None):
+    """Frequency-magnitude distribution: log N(>=M) (dots) and the non-cumulative counts
+    (bars), with the lines a - b M of `fits` (seismic.gr_fits) above their mc."""
+    from . import seismic
+    plt = _plt()
+    edges, counts, cum = seismic.fmd(magnitudes, bin)
+    fig, ax = plt.subplots(figsize=(4.8, 3.6))
+    ax.bar(edges + 0.5 * bin, counts, width=bin, color="0.8", label="per bin")
+    ax.semilogy(edges, cum, "ko", ms=2.5, label="cumulative N(>=M)")
+    styles = {"maxc": ("tab:red", "MLE, mc maxc+0.2"), "gof": ("tab:blue", "MLE, mc GOF 90 %"),
+              "lsq": ("tab:green", "least squares")}
+    for name, est in ([] if fits is None else zip(fits._fields, fits)):
+        if est is None:
+            continue
+        col, lab = styles[name]
+        mm = np.linspace(est.mc, edges[-1] + bin, 20)
+        err = "" if not np.isfinite(est.sigma) else " +- %.2f" % est.sigma
+        ax.semilogy(mm, 10 ** (est.a - est.b * mm), color=col, lw=1.1,
+                    label="%s: b = %.2f%s (mc %.2f, n %d)" % (lab, est.b, err, est.mc, est.n))
+        ax.axvline(est.mc, color=col, ls=":", lw=0.7)
+    ax.set_xlabel("magnitude M")
+    ax.set_ylabel("number of earthquakes")
+    ax.set_ylim(bottom=0.7)
+    ax.legend(fontsize=6)
+    if title:
+        ax.set_title(title, fontsize=9)
+    _save(fig, path)
+
+
+def lurr(result, path, title=None, mark=None, expected=None):
+    """Fig. 15: LURR (seismic.lurr) against the end time of its window, with its sampling
+    error; the line LURR = 1 and, if given, the stationary expectation time_plus / time_minus."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.6, 3.3))
+    ok = np.isfinite(result.lurr)
+    ax.errorbar(result.t_end[ok], result.lurr[ok], yerr=np.where(np.isfinite(result.sigma[ok]), result.sigma[ok], 0),
+                fmt="o", ms=2.5, color="k", ecolor="0.6", elinewidth=0.6)
+    ax.plot(result.t_end, np.where(ok, result.lurr, np.nan), "-", lw=0.8, color="k")  # gaps where undefined
+    inf = np.isinf(result.lurr)
+    if inf.any():  # loading events only: drawn as triangles at the top
+        top = np.nanmax(np.where(ok, result.lurr, np.nan)) if ok.any() else 10.0
+        ax.plot(result.t_end[inf], np.full(inf.sum(), 2 * top), "^", color="tab:red", ms=4,
+                label="loading events only (LURR = inf)")
+        ax.legend(fontsize=7)
+    ax.axhline(1.0, color="tab:blue", lw=0.8)
+    if expected is not None:
+        ax.plot(result.t_end, expected, color="tab:green", lw=0.8, ls="--", label="stationary: T+/T-")
+        ax.legend(fontsize=7)
+    if mark is not None:
+        ax.axvline(mark, color="tab:orange", ls=":", lw=1)
+    ax.set_yscale("log")
+    ax.set_xlabel("time (end of window)")
+    ax.set_ylabel("LURR")
+    if title:
+        ax.set_title(title, fontsize=9)
+    _save(fig, path)

@@ -153,3 +153,158 @@ def read_catalog(path):
         except ValueError:
             out[name] = np.array(col, dtype=str)
     return out
+
+
+# ---- the seismicity of a run (Wang et al. 2000, Figs. 10-16) ---------------------------------
+
+FMDFit = namedtuple("FMDFit", "maxc gof lsq")
+LURR = namedtuple("LURR", "t_start t_end lurr sigma n_plus n_minus s_plus s_minus time_plus time_minus")
+
+
+def _times(times):
+    t = np.asarray(times, dtype=float).ravel()
+    if t.size and not np.all(np.isfinite(t)):
+        raise _mesolith.ParameterError("times must be finite numbers")
+    return t
+
+
+def energy_of_magnitude(magnitudes, c1=0.0, c2=2.0 / 3.0):
+    """Inverse of eq. 12, M = c1 + c2 log10 E: E = 10^((M - c1) / c2)."""
+    return 10.0 ** ((_mags(magnitudes) - c1) / c2)
+
+
+def event_rate(times, width, t_range=None):
+    """Number of earthquakes per unit time (Fig. 10) in consecutive bins of `width` over
+    t_range (default: from 0 to the last event). Returns (bin centres, rate)."""
+    t = _times(times)
+    if not width > 0:
+        raise _mesolith.ParameterError("width = %r is out of range: allowed width > 0" % (width,))
+    lo, hi = (0.0, float(t.max()) if t.size else width) if t_range is None else map(float, t_range)
+    edges = lo + width * np.arange(int(math.ceil((hi - lo) / width - 1e-9)) + 1)
+    if edges[-1] < hi:
+        edges = np.append(edges, edges[-1] + width)
+    counts, _ = np.histogram(t, edges)
+    return 0.5 * (edges[1:] + edges[:-1]), counts / width
+
+
+def cumulative_release(times, energies):
+    """Cumulative released energy sum E and Benioff strain sum sqrt(E) (Fig. 11) after each
+    earthquake, in time order. Returns (sorted times, cumulative E, cumulative sqrt(E))."""
+    t = _times(times)
+    E = np.asarray(energies, dtype=float).ravel()
+    if E.shape != t.shape:
+        raise _mesolith.ParameterError("times and energies must have the same length (%d, %d)" % (t.size, E.size))
+    if np.any(E < 0):
+        raise _mesolith.ParameterError("energies must be >= 0")
+    o = np.argsort(t, kind="stable")
+    return t[o], np.cumsum(E[o]), np.cumsum(np.sqrt(E[o]))
+
+
+def fmd(magnitudes, bin=0.1):
+    """Frequency-magnitude distribution: bin lower edges (multiples of `bin`), the number of
+    events in each bin and the cumulative number N(>= edge)."""
+    m = _mags(magnitudes)
+    if m.size == 0:
+        raise _mesolith.ParameterError("fmd: the catalog is empty")
+    lo = math.floor(m.min() / bin + 1e-9) * bin
+    edges = lo + bin * np.arange(int(math.floor((m.max() - lo) / bin + 1e-9)) + 1)
+    counts, _ = np.histogram(m, np.append(edges, edges[-1] + bin))
+    cum = np.array([np.sum(m >= e - 1e-12) for e in edges])
+    return edges, counts, cum
+
+
+def gr_fits(magnitudes, bin=0.1, correction=0.2, dm=0.0):
+    """The Gutenberg-Richter b three ways: maximum likelihood above mc by maximum curvature
+    (+ `correction`, 0.2 after Woessner and Wiemer 2005), maximum likelihood above mc by
+    goodness of fit (90 %), and least squares of log10 N(>=M) above the maximum-curvature mc.
+    Returns FMDFit(maxc, gof, lsq) of BValue (None where a method has too few events)."""
+    m = _mags(magnitudes)
+
+    def attempt(f):
+        try:
+            return f()
+        except _mesolith.ParameterError:
+            return None
+    mc1 = mc_maxc(m, bin, correction=correction) if m.size else None
+    maxc = attempt(lambda: b_value(m, mc=mc1, dm=dm))
+    gof = attempt(lambda: b_value(m, method="gof", bin=bin, dm=dm))
+    lsq = attempt(lambda: b_value_lsq(m, mc1, bin=bin))
+    return FMDFit(maxc, gof, lsq)
+
+
+def load_rate(rate=0.0, amplitude=0.0, period=1.0, hold_after=math.inf):
+    """The rate d sigma / dt of a load.Stress with these parameters, sigma(t) = sigma0 +
+    rate min(t, hold_after) + amplitude sin(2 pi t / period), as a function of t (array)."""
+    w = 2.0 * math.pi / period
+
+    def f(t):
+        t = np.asarray(t, dtype=float)
+        return np.where(t < hold_after, rate, 0.0) + amplitude * w * np.cos(w * t)
+    return f
+
+
+def loading(times, rate):
+    """True for the events at times when the load increases (d sigma / dt > 0), False when it
+    decreases. `rate`: a function of t (see load_rate) or a pair (t grid, sigma on it), whose
+    numerical derivative is interpolated at the event times."""
+    t = _times(times)
+    if callable(rate):
+        r = np.asarray(rate(t), dtype=float)
+    else:
+        tg, sg = (np.asarray(a, dtype=float) for a in rate)
+        r = np.interp(t, tg, np.gradient(sg, tg))
+    return r > 0
+
+
+def lurr(times, energies, is_loading, window, step, t_range=None, m=0.5, rate=None, min_events=1):
+    """Load/Unload Response Ratio (eq. 13; Yin et al. 1995) over sliding windows:
+    LURR = sum E+^m / sum E-^m over the events of [t_start, t_end) released while the load
+    increases (is_loading True) and decreases; m = 1/2: Benioff strain. Windows of length
+    `window` start every `step` from t_range[0] (default: 0 to the last event). sigma: the
+    sampling error of the ratio for a compound Poisson catalog (delta method:
+    (sigma/LURR)^2 = sum E+^2m / (sum E+^m)^2 + sum E-^2m / (sum E-^m)^2). With `rate` (a
+    function of t, see load_rate), time_plus and time_minus are the durations of loading and
+    unloading in each window: a stationary catalog gives LURR = time_plus / time_minus, 1 only
+    when both are equal. Windows with fewer than min_events loading or unloading events get
+    LURR = nan, except those with events of one kind only: LURR = inf (loading only) or 0
+    (unloading only).
+    Returns LURR of arrays."""
+    t = _times(times)
+    E = np.asarray(energies, dtype=float).ravel()
+    L = np.asarray(is_loading, dtype=bool).ravel()
+    if not (t.shape == E.shape == L.shape):
+        raise _mesolith.ParameterError("times, energies and is_loading must have the same length")
+    if not (window > 0 and step > 0):
+        raise _mesolith.ParameterError("window = %r, step = %r are out of range: allowed > 0" % (window, step))
+    lo, hi = (0.0, float(t.max()) if t.size else window) if t_range is None else map(float, t_range)
+    starts = lo + step * np.arange(max(1, int(math.floor((hi - lo - window) / step + 1e-9)) + 1))
+    x = E ** m
+    out = {k: [] for k in LURR._fields}
+    for s in starts:
+        w = (t >= s) & (t < s + window)
+        p, q = w & L, w & ~L
+        sp, sm = float(x[p].sum()), float(x[q].sum())
+        ok = p.sum() >= min_events and q.sum() >= min_events and sm > 0
+        y = sp / sm if ok else float("nan")
+        if p.sum() >= min_events and sp > 0 and q.sum() == 0:
+            y = float("inf")  # loading events only: the ratio is unbounded
+        elif q.sum() >= min_events and sm > 0 and p.sum() == 0:
+            y = 0.0  # unloading events only
+        sig = (y * math.sqrt(np.sum(x[p] ** 2) / sp ** 2 + np.sum(x[q] ** 2) / sm ** 2) if ok and sp > 0
+               else float("nan"))
+        if rate is not None:
+            tg = s + (np.arange(4000) + 0.5) * (window / 4000)
+            up = np.asarray(rate(tg)) > 0
+            tp = float(window * up.mean())
+            tm = window - tp
+        else:
+            tp = tm = float("nan")
+        for k, v in zip(LURR._fields, (s, s + window, y, sig, int(p.sum()), int(q.sum()), sp, sm, tp, tm)):
+            out[k].append(v)
+    return LURR(*(np.asarray(out[k]) for k in LURR._fields))
+
+
+def poisson_times(n, t_end, seed=0):
+    """n event times of a stationary Poisson process on [0, t_end) (sorted uniform times)."""
+    rng = np.random.default_rng(seed)
+    return np.sort(rng.random(n) * t_end)

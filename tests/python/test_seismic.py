@@ -34,3 +34,172 @@ def test_bad_catalogs():
         ml.seismic.b_value([1.0, float("nan"), 2.0])
     with pytest.raises(ml.ParameterError, match="method"):
         ml.seismic.b_value([1.0, 2.0, 3.0], method="eyeball")
+
+
+# ---- magnitude of completeness on catalogs with a known detection roll-off -----------------
+
+def _rolloff_mode(b, m50, width):
+    """The mode of the non-cumulative FMD of a GR law (b) seen through a cumulative-normal
+    detection Phi((m - m50) / width): where d/dm [exp(-beta m) Phi] = 0, i.e.
+    beta width Phi(z) = phi(z), z = (m - m50) / width (solved by bisection)."""
+    from math import erf, exp, log, pi, sqrt
+    beta = b * log(10.0)
+    f = lambda z: beta * width * 0.5 * (1 + erf(z / sqrt(2))) - exp(-z * z / 2) / sqrt(2 * pi)
+    lo, hi = -5.0, 5.0
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
+    return m50 + 0.5 * (lo + hi) * width
+
+
+@pytest.mark.parametrize("m50,width", [(1.0, 0.2), (0.8, 0.15), (1.0, 0.3)])
+def test_mc_maxc_finds_the_mode_of_a_rolled_off_catalog(m50, width):
+    """Maximum curvature estimates the mode of the FMD (its definition), which for a detection
+    roll-off of centre m50 and width w lies at m50 + z w, z solving beta w Phi(z) = phi(z)
+    (z = 0.60 for b = 1, w = 0.2). Tolerance: mc_maxc returns bin centres (bin 0.1), so the
+    estimate is off the mode by up to half a bin from binning plus about a bin from the noise
+    of the flat top of the histogram (5000 events); 0.11 in each of 10 seeds (0.21 for w = 0.3,
+    one seed of which finds 0.85), 0.06 for the
+    mean over seeds (measured: 1.08 for a mode of 1.12, 0.94 for 0.93, 1.04 for 1.05)."""
+    mode = _rolloff_mode(1.0, m50, width)
+    est = [ml.seismic.mc_maxc(ml.seismic.synthetic_catalog(5000, 1.0, seed=s, rolloff=(m50, width)))
+           for s in range(10)]
+    # The wider roll-off has a flatter top (curvature ~ 1 / w^2): one more bin of noise.
+    assert all(abs(e - mode) <= 0.11 + 0.1 * (width > 0.25) for e in est), (mode, est)
+    assert abs(np.mean(est) - mode) <= 0.06
+
+
+def test_mc_maxc_plus_correction_is_the_95_percent_detection_magnitude():
+    """The 'true' mc most catalogs mean is the magnitude above which (nearly) all events are
+    detected; here the 95 % detection magnitude m95 = m50 + 1.645 w (1.33 for m50 = 1, w = 0.2).
+    Woessner and Wiemer (2005) found maximum curvature low by about 0.2 and recommend
+    mc = maxc + 0.2: for w = 0.2 that lands on m95 (mode 1.12 + 0.2 = 1.32). Tolerance 0.1 per
+    seed (one bin: the bin-centre output plus the flat-top noise, as above), 0.06 on the mean.
+    The agreement depends on the width: for w = 0.3, m95 = 1.49 and maxc + 0.2 = 1.24 (too
+    low by 0.25; not asserted), for w = 0.15 m95 = 1.05 and maxc + 0.2 = 1.14 (too high)."""
+    m50, w = 1.0, 0.2
+    m95 = m50 + 1.645 * w
+    cats = [ml.seismic.synthetic_catalog(5000, 1.0, seed=s, rolloff=(m50, w)) for s in range(10)]
+    est = [ml.seismic.mc_maxc(m, correction=0.2) for m in cats]
+    assert all(abs(e - m95) <= 0.1 for e in est), (m95, est)
+    assert abs(np.mean(est) - m95) <= 0.06
+    # Above it the catalog is complete enough for the MLE: b within 3 of its Shi-Bolt errors
+    # in every seed, and the mean over seeds within 3 % of the truth (measured: 1.003).
+    bs = [ml.seismic.b_value(m, mc=e) for m, e in zip(cats, est)]
+    assert all(abs(x.b - 1.0) < 3 * x.sigma for x in bs)
+    assert abs(np.mean([x.b for x in bs]) - 1.0) < 0.03
+    # Goodness of fit at 90 % stops lower, at the mode or below (0.95 here): 90 % residual
+    # is reached before the roll-off is fully left behind; it is never above m95.
+    gof = [ml.seismic.mc_gof(m) for m in cats]
+    assert all(g <= m95 for g in gof)
+    # gr_fits: the three estimates together; the least squares b is near the MLE.
+    fit = ml.seismic.gr_fits(cats[0])
+    assert fit.maxc.mc == pytest.approx(est[0])
+    assert fit.lsq.b == pytest.approx(fit.maxc.b, rel=0.15)
+
+
+# ---- LURR ------------------------------------------------------------------------------------
+
+def _stationary(b, seed, T=400.0, n=16000):
+    t = ml.seismic.poisson_times(n, T, seed=seed)
+    E = ml.seismic.energy_of_magnitude(ml.seismic.synthetic_catalog(n, b, seed=seed + 1))
+    rate = ml.seismic.load_rate(amplitude=0.5, period=1.0)
+    return t, E, ml.seismic.loading(t, rate), rate
+
+
+@pytest.mark.parametrize("seed", [3, 5])
+def test_lurr_of_a_stationary_catalog_is_one_within_its_sampling_error(seed):
+    """A stationary Poisson catalog (uniform times, GR magnitudes, E = 10^(1.5 M)) under a pure
+    sinusoidal load (loading and unloading half of the time each) knows nothing of the load:
+    loading and unloading events are exchangeable, so log LURR is symmetric about 0 and
+    LURR = 1 is its median. 40 disjoint windows of 10 periods, 400 events each on average.
+
+    b = 1: sqrt(E) = 10^(0.75 M) is Pareto with index b / 0.75 = 1.33, of infinite variance:
+    each sum is dominated by its largest event and the delta-method sigma is no good measure
+    (measured z-scores: mean -0.6 to -0.3, spread 1.3-1.5). Asserted instead: the mean of
+    log LURR over the windows within 3 of its standard errors of 0 (measured -0.02 +- 0.08,
+    -0.04 +- 0.06), the fraction of windows with LURR > 1 within 3 binomial sigma (0.24) of
+    1/2 (measured 0.38, 0.48).
+    b = 2: index 2.67, finite variance: the z-scores (LURR - 1) / sigma have |mean| < 0.5 and
+    spread 0.6-1.5 (measured -0.22 / 1.11 and -0.04 / 0.92), at most 10 % beyond 2.5 sigma."""
+    t, E, up, rate = _stationary(1.0, seed)
+    assert abs(up.mean() - 0.5) < 0.02
+    r = ml.seismic.lurr(t, E, up, window=10.0, step=10.0, t_range=(0.0, 400.0), rate=rate)
+    assert len(r.lurr) == 40 and np.all(r.n_plus > 100) and np.all(r.n_minus > 100)
+    assert np.allclose(r.time_plus, 5.0, atol=0.03) and np.allclose(r.time_minus, 5.0, atol=0.03)
+    lg = np.log(r.lurr)
+    assert abs(lg.mean()) < 3 * lg.std() / np.sqrt(len(lg)), (lg.mean(), lg.std())
+    assert abs(np.mean(r.lurr > 1) - 0.5) < 3 * 0.5 / np.sqrt(len(lg))
+    t, E, up, rate = _stationary(2.0, seed)
+    r = ml.seismic.lurr(t, E, up, window=10.0, step=10.0, t_range=(0.0, 400.0))
+    z = (r.lurr - 1.0) / r.sigma
+    assert abs(z.mean()) < 0.5 and 0.6 < z.std() < 1.5, (z.mean(), z.std())
+    assert np.mean(np.abs(z) > 2.5) <= 0.1
+    # The whole catalog as one window: 1 within 2 sigma.
+    whole = ml.seismic.lurr(t, E, up, window=400.0, step=400.0, t_range=(0.0, 400.0))
+    assert abs(whole.lurr[0] - 1.0) < 2 * whole.sigma[0]
+
+
+def test_lurr_sees_a_loading_response_and_the_ramp_bias():
+    """Events twice as likely while loading give LURR about 2; under a ramp plus a sinusoid,
+    loading lasts longer than unloading and a stationary catalog gives time_plus / time_minus
+    (not 1), which lurr reports with `rate`."""
+    T, n = 200.0, 8000
+    t = ml.seismic.poisson_times(n, T, seed=7)
+    E = np.ones(n)
+    pure = ml.seismic.load_rate(amplitude=1.0, period=2.0)
+    up = ml.seismic.loading(t, pure)
+    keep = up | (np.random.default_rng(8).random(n) < 0.5)
+    r = ml.seismic.lurr(t[keep], E[keep], up[keep], window=T, step=T, t_range=(0, T))
+    assert r.lurr[0] == pytest.approx(2.0, rel=0.08)
+    ramp = ml.seismic.load_rate(rate=1.0, amplitude=1.0, period=2.0 * np.pi)  # rate + cos t
+    up = ml.seismic.loading(t, ramp)
+    r = ml.seismic.lurr(t, E, up, window=T, step=T, t_range=(0, T), rate=ramp)
+    # loading while cos t > -1: always except at isolated instants -> all loading
+    assert r.n_minus[0] == 0 and r.lurr[0] == np.inf  # loading events only
+    ramp = ml.seismic.load_rate(rate=0.5, amplitude=1.0, period=2.0 * np.pi)  # cos t > -0.5: 2/3 of the time
+    up = ml.seismic.loading(t, ramp)
+    r = ml.seismic.lurr(t, E, up, window=T, step=T, t_range=(0, T), rate=ramp)
+    ratio = r.time_plus[0] / r.time_minus[0]
+    assert ratio == pytest.approx(2.0, rel=0.02)
+    assert r.lurr[0] == pytest.approx(ratio, rel=0.1)
+    # a tabulated load gives the same classification as the function
+    tg = np.linspace(0, T, 200001)
+    sg = 0.5 * tg + np.sin(tg)
+    assert np.mean(ml.seismic.loading(t, (tg, sg)) == up) > 0.999
+
+
+def test_rate_and_release_series():
+    t = np.array([0.5, 1.5, 1.7, 3.2])
+    c, r = ml.seismic.event_rate(t, 1.0, t_range=(0, 4))
+    assert list(c) == [0.5, 1.5, 2.5, 3.5] and list(r) == [1, 2, 0, 1]
+    ts, E, B = ml.seismic.cumulative_release([2.0, 1.0], [4.0, 9.0])
+    assert list(ts) == [1.0, 2.0] and list(E) == [9.0, 13.0] and list(B) == [3.0, 5.0]
+    edges, counts, cum = ml.seismic.fmd([0.0, 0.05, 0.12, 0.31], bin=0.1)
+    assert list(counts) == [2, 1, 0, 1] and list(cum) == [4, 2, 1, 1]
+
+
+def test_seismicity_run_small_sample(tmp_path):
+    """The Fig. 9 model on a small sample (15 x 25, 1 s): faults cut bonds, the catalog's
+    magnitudes put the smallest earthquake with a break at M = 0 (slip-only ones may be below),
+    the energies add up to the ledger's released energy, and the axial load carries the
+    sinusoidal perturbation asked for."""
+    import mesolith.experiments as ex
+    res = ex.seismicity_run(str(tmp_path), "s", nx=15, ny=25, density=0.004, seed=2, amplitude=0.3, period=4.0,
+                            t_max=400.0)
+    run, cat, ser = res["run"], res["catalog"], res["series"]
+    assert run["faults"] > 0 and run["fault_bonds"] > 0 and run["earthquakes"] > 10
+    brk = (cat["tensile"] + cat["shear"]) > 0
+    assert cat["M"][brk].min() == pytest.approx(0.0, abs=1e-12)
+    assert cat["energy"].sum() == pytest.approx(res["scene"].energy()["released"], rel=1e-9)
+    t = ser["time"]
+    applied = 0.2 * t + 0.3 * np.sin(2 * np.pi * t / 4.0)
+    assert ser["axial.stress"] == pytest.approx(applied, abs=1e-9)
+    assert run["stop"] != "stress dropped below 0.50 of the peak" or run["peak_axial_stress"] > 3.0
+
+
+def test_lurr_undefined_windows():
+    """No event in a window: nan; unloading events only: 0; loading only: inf."""
+    r = ml.seismic.lurr([0.5, 2.5, 4.5], [1.0, 1.0, 1.0], [True, False, True], window=1.0, step=1.0, t_range=(0, 5))
+    assert np.isinf(r.lurr[0]) and np.isnan(r.lurr[1]) and r.lurr[2] == 0.0 and np.isinf(r.lurr[4])
+    assert list(r.n_plus) == [1, 0, 0, 0, 1] and list(r.n_minus) == [0, 0, 1, 0, 0]

@@ -1,0 +1,134 @@
+"""b-values of the seismicity model against the fault density c and the length exponent gamma
+(Wang et al. 2000, Figs. 13-14).
+
+The model of scripts/seismicity.py (25 x 51, sigma1 = 0.2 t, sigma2 = 0.2 sigma1 held after
+t = 10, random faults of P(l) ~ c l^-gamma between 2 r0 and 10 r0), one run per (point, seed).
+Per run: the Gutenberg-Richter b of the earthquakes with M >= 0 (M = 2/3 log10(E / E_ref),
+see experiments.seismicity_run) by maximum likelihood (Aki-Utsu, Shi-Bolt error) above mc by
+maximum curvature + 0.2 and above mc by goodness of fit (90 %), and by least squares above the
+maximum-curvature mc. Per point: the mean over seeds and its standard error (std / sqrt(n)).
+The c series is at gamma = --gamma-fixed, the gamma series at c = --c-fixed (the point shared
+by both series is run once).
+
+Writes: b_vs_c.png, b_vs_gamma.png (Figs. 13-14: mean +- standard error over seeds, both MLE
+methods), fmd_c.png and fmd_gamma.png (the pooled FMD per point), runs/<name>_catalog.csv,
+summary.json ({"c": {c: {method: {"per_seed", "mean", "error"}}}, "gamma": {...}, "runs"}).
+Default: 4 densities x 3 seeds + 3 more gammas x 3 seeds = 21 runs, about 2-3 minutes.
+
+    ./dev run scripts/b_value_study.py --out out/b_value_study [--seeds 1 2 3]
+          [--densities 0.001 0.002 0.004 0.008] [--gammas 1.5 2 2.5 3]
+"""
+import argparse
+import os
+import time
+
+import numpy as np
+
+import mesolith as ml
+import mesolith.experiments as ex
+import mesolith.plot as mplot
+
+p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+p.add_argument("--densities", type=float, nargs="+", default=[0.001, 0.002, 0.004, 0.008])
+p.add_argument("--gammas", type=float, nargs="+", default=[1.5, 2.0, 2.5, 3.0])
+p.add_argument("--c-fixed", type=float, default=ex.SEISMIC["density"])
+p.add_argument("--gamma-fixed", type=float, default=ex.SEISMIC["gamma"])
+p.add_argument("--t-end", type=float, default=400.0)
+p.add_argument("--gap", type=int, default=1, help="record.Catalog gap: largest step gap within one earthquake")
+args = p.parse_args()
+out = ml.output_dir("out/b_value_study")
+os.makedirs(os.path.join(out, "runs"), exist_ok=True)
+METHODS = ("maxc", "gof", "lsq")
+
+cache, runs = {}, []
+t0 = time.time()
+
+
+def one(c, g, seed):
+    key = (c, g, seed)
+    if key not in cache:
+        name = "c%g_gamma%g_seed%d" % (c, g, seed)
+        res = ex.seismicity_run(os.path.join(out, "runs"), name, density=c, gamma=g, seed=seed, t_max=args.t_end,
+                                gap=args.gap, csv_every=50)
+        M = res["catalog"]["M"]
+        M = M[M >= 0]
+        fits = ml.seismic.gr_fits(M)
+        r = res["run"]
+        r.update(name=name, n_M_ge_0=int(M.size),
+                 b={m: (None if e is None else {"b": e.b, "sigma": e.sigma if np.isfinite(e.sigma) else None,
+                                                 "mc": e.mc, "n": e.n}) for m, e in zip(METHODS, fits)})
+        runs.append(r)
+        cache[key] = (M, r)
+        print("%s: %d faults, %d earthquakes (M >= 0), b maxc %.2f gof %s lsq %.2f, %.1f s" % (
+            name, r["faults"], M.size, fits.maxc.b, "%.2f" % fits.gof.b if fits.gof else "-",
+            fits.lsq.b, r["wall_seconds"]), flush=True)
+    return cache[key]
+
+
+def series(points, make):
+    table, pooled = {}, {}
+    for x in points:
+        per = {m: [] for m in METHODS}
+        mags = []
+        for seed in args.seeds:
+            M, r = make(x, seed)
+            mags.append(M)
+            for m in METHODS:
+                per[m].append(None if r["b"][m] is None else r["b"][m]["b"])
+        entry = {}
+        for m in METHODS:
+            v = np.array([b for b in per[m] if b is not None], float)
+            entry[m] = {"per_seed": per[m], "mean": float(v.mean()) if v.size else None,
+                        "error": float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else None}
+        table["%g" % x] = entry
+        pooled[x] = np.concatenate(mags)
+    return table, pooled
+
+
+by_c, pool_c = series(args.densities, lambda c, s: one(c, args.gamma_fixed, s))
+by_g, pool_g = series(args.gammas, lambda g, s: one(args.c_fixed, g, s))
+wall = time.time() - t0
+
+plt = mplot._plt()
+labels = {"maxc": "MLE, mc = maxc + 0.2", "gof": "MLE, mc by GOF 90 %", "lsq": "least squares"}
+for key, table, xlab, fig_no, fixed in (("c", by_c, "fault density c (faults per unit area)", 13,
+                                         "gamma = %g" % args.gamma_fixed),
+                                        ("gamma", by_g, "length exponent gamma", 14, "c = %g" % args.c_fixed)):
+    xs = np.array([float(k) for k in table])
+    fig, ax = plt.subplots(figsize=(4.8, 3.4))
+    for k, m in enumerate(METHODS):
+        mean = np.array([table[x][m]["mean"] or np.nan for x in table], float)
+        err = np.array([table[x][m]["error"] or 0.0 for x in table], float)
+        off = (k - 1) * 0.015 * (xs.max() - xs.min())
+        ax.errorbar(xs + off, mean, yerr=err, fmt="o-", ms=3, lw=1, capsize=2, label=labels[m])
+        for x, b in zip(xs, [table[x][m]["per_seed"] for x in table]):
+            ax.plot(np.full(len(b), x + off), [v for v in b], ".", ms=2, color="0.5")
+    ax.set_xlabel(xlab)
+    ax.set_ylabel("b-value (mean +- s.e. over %d seeds)" % len(args.seeds))
+    ax.set_title("Fig. %d: b against %s (%s)" % (fig_no, key, fixed), fontsize=8)
+    ax.legend(fontsize=6)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "b_vs_%s.png" % key), dpi=130)
+    plt.close(fig)
+for key, pool in (("c", pool_c), ("gamma", pool_g)):
+    fig, ax = plt.subplots(figsize=(4.8, 3.4))
+    for x, M in pool.items():
+        edges, _, cum = ml.seismic.fmd(M)
+        ax.semilogy(edges, cum / len(args.seeds), "o-", ms=2, lw=0.8, label="%s = %g" % (key, x))
+    ax.set_xlabel("magnitude M")
+    ax.set_ylabel("N(>= M) per run")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fmd_%s.png" % key), dpi=130)
+    plt.close(fig)
+
+ex.write_summary(out, runs, {"c": by_c, "gamma": by_g, "seeds": args.seeds, "c_fixed": args.c_fixed,
+                             "gamma_fixed": args.gamma_fixed, "wall_seconds": wall, "gap": args.gap,
+                             "error": "standard error of the mean over seeds, std(ddof=1) / sqrt(n)"})
+for key, table in (("c", by_c), ("gamma", by_g)):
+    for x, e in table.items():
+        print(key, x, " ".join("%s %.2f +- %.2f" % (m, e[m]["mean"], e[m]["error"] or 0) for m in METHODS))
+print("wall %.0f s" % wall)

@@ -1,0 +1,94 @@
+"""The seismicity model of Wang et al. (2000), Figs. 9-12: a sample with random faults under
+increasing axial load and confining pressure; its earthquakes.
+
+The paper's 25 x 51 lattice and strengths (see scripts/uniaxial.py) with random faults
+(mesolith.defects.random_faults: uniform positions and directions, lengths P(l) ~ c l^-gamma
+between 2 r0 and 10 r0, c = 0.002 faults per unit area by default: 35 faults), sigma1 = 0.2 t,
+sigma2 = 0.2 sigma1 for t < 10 then constant (experiments.compression_engines lam=0.2,
+hold_after=10). record.Catalog joins the micro-events (bond breaks, slip onsets) sharing a
+particle in successive steps into earthquakes; M = 2/3 log10(E / E_ref) (eq. 12), E_ref the
+energy of the smallest earthquake with a bond break (see experiments.seismicity_run). The run
+stops as run_to_failure does (stress below half its peak, 5 % shortening, or --t-end).
+
+Writes: seismicity.csv (time series), seismicity_catalog.csv, seismicity_micro.csv,
+faults.png (Fig. 9: the sample with its faults), failure.png (stages), rate.png (Fig. 10),
+energy.png (Fig. 11: cumulative energy and Benioff strain), mt.png (Fig. 12: M-t with the
+axial stress), fmd.png (frequency-magnitude distribution with b three ways), vtk/ frames,
+summary.json. About 5 s of simulation for the default (25 x 51) on one core.
+
+    ./dev run scripts/seismicity.py --out out/seismicity [--seed 1] [--density 0.002] [--gamma 2]
+                                    [--nx 25 --ny 51] [--vtk-every 500]
+"""
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+import mesolith as ml
+import mesolith.experiments as ex
+import mesolith.plot as mplot
+
+p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+p.add_argument("--seed", type=int, default=1, help="seed of the fault population")
+p.add_argument("--density", type=float, default=ex.SEISMIC["density"], help="faults per unit area (c)")
+p.add_argument("--gamma", type=float, default=ex.SEISMIC["gamma"], help="length exponent of P(l) ~ l^-gamma")
+p.add_argument("--nx", type=int, default=25)
+p.add_argument("--ny", type=int, default=51)
+p.add_argument("--t-end", type=float, default=400.0)
+p.add_argument("--gap", type=int, default=1, help="record.Catalog gap: largest step gap within one earthquake")
+p.add_argument("--vtk-every", type=int, default=500)
+p.add_argument("--rate-bin", type=float, default=2.0, help="time bin of the event rate (Fig. 10)")
+args = p.parse_args()
+out = ml.output_dir("out/seismicity")
+
+t0 = time.time()
+res = ex.seismicity_run(out, "seismicity", nx=args.nx, ny=args.ny, density=args.density, gamma=args.gamma,
+                        seed=args.seed, t_max=args.t_end, gap=args.gap, vtk_every=args.vtk_every)
+wall = time.time() - t0
+run, cat, ser = res["run"], res["catalog"], res["series"]
+t, E, M = cat["start_time"], cat["energy"], cat["M"]
+title = "%d x %d, %d faults (c = %g, gamma = %g), seed %d" % (args.nx, args.ny, run["faults"], args.density,
+                                                              args.gamma, args.seed)
+
+# Fig. 9: the sample and its faults at the start; the failure stages.
+snaps = res["snapshots"]
+sc = res["scene"]
+ex.lattice_panels(snaps, os.path.join(out, "failure.png"), title=title)
+plt = mplot._plt()
+fig, ax = plt.subplots(figsize=(3.2, 4.6))
+first = snaps.get("first_break", snaps["end"])
+sn0 = dict(first, state=np.where(np.isin(np.arange(len(first["state"])), res["faults"].bonds), 2, 0))
+ex.draw_lattice(ax, dict(sn0, pos=sc.bodies.pos * 0 + first["pos"]))
+for a, b in zip(res["faults"].p0, res["faults"].p1):
+    ax.plot([a[0], b[0]], [a[1], b[1]], color="tab:red", lw=1.0)
+ax.set_title("Fig. 9: random faults\n" + title, fontsize=6.5)
+fig.tight_layout()
+fig.savefig(os.path.join(out, "faults.png"), dpi=130)
+plt.close(fig)
+
+mplot.event_rate(t, os.path.join(out, "rate.png"), width=args.rate_bin, title="Fig. 10: event rate; " + title)
+mplot.released_energy(t, E, os.path.join(out, "energy.png"), title="Fig. 11: released energy; " + title)
+big = int(np.argmax(E))
+keep = M >= 0
+mplot.mt_chart(t[keep], M[keep], os.path.join(out, "mt.png"), stress=(ser["time"], ser["stress.axial"]),
+               title="Fig. 12: M-t (M >= 0) and measured axial stress", mark=t[big])
+mb = M[keep]
+fits = ml.seismic.gr_fits(mb)
+mplot.fmd(mb, os.path.join(out, "fmd.png"), fits=fits, title="FMD; " + title)
+
+
+def est(e):
+    return None if e is None else {"b": e.b, "sigma": e.sigma if np.isfinite(e.sigma) else None, "mc": e.mc,
+                                   "n": e.n, "a": e.a}
+
+
+run.update(wall_seconds_total=wall, largest={"time": float(t[big]), "energy": float(E[big]), "M": float(M[big]),
+                                              "links": int(cat["links"][big])},
+           earthquakes_M_ge_0=int(keep.sum()), slip_only_earthquakes=int(np.sum((cat["tensile"] + cat["shear"]) == 0)),
+           magnitude_range=[float(mb.min()), float(mb.max())],
+           b={"maxc_plus_0.2": est(fits.maxc), "gof_90": est(fits.gof), "least_squares": est(fits.lsq)})
+ex.write_summary(out, [run], {"model": dict(ex.SEISMIC, density=args.density, gamma=args.gamma, gap=args.gap),
+                              "magnitudes": "M = 2/3 log10(E / e_ref), e_ref the smallest earthquake with a break"})
+print(json.dumps(run, indent=1))
