@@ -11,6 +11,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(MESOLITH_TESTS "Build the C++ tests" ON)
+# A separate build of the core and the C++ tests under AddressSanitizer and
+# UndefinedBehaviorSanitizer (no Python module): ./dev test runs it in build-asan/.
+option(MESOLITH_SANITIZE "Build the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(MESOLITH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # The Python module is built for, and imported by, Debian's /usr/bin/python3.
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the module is built for")
@@ -32,12 +39,14 @@ target_compile_options(mesolith_core PRIVATE -Wall -Wextra)
 target_link_libraries(mesolith_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen ${VTK_LIBRARIES})
 
 # The Boost.Python module, placed in <build>/python/mesolith/ (the package py/mesolith adds
-# that folder to its search path).
-Python3_add_library(_mesolith MODULE py/module.cpp $<TARGET_OBJECTS:mesolith_core>)
-target_include_directories(_mesolith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(_mesolith PRIVATE mesolith_core Boost::${_py} Boost::${_np} Python3::NumPy)
-set_target_properties(_mesolith PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mesolith)
-vtk_module_autoinit(TARGETS _mesolith MODULES ${VTK_LIBRARIES})
+# that folder to its search path). Not in a sanitizer build (the interpreter is not instrumented).
+if(NOT MESOLITH_SANITIZE)
+  Python3_add_library(_mesolith MODULE py/module.cpp $<TARGET_OBJECTS:mesolith_core>)
+  target_include_directories(_mesolith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(_mesolith PRIVATE mesolith_core Boost::${_py} Boost::${_np} Python3::NumPy)
+  set_target_properties(_mesolith PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mesolith)
+  vtk_module_autoinit(TARGETS _mesolith MODULES ${VTK_LIBRARIES})
+endif()
 
 if(MESOLITH_TESTS)
   enable_testing()
