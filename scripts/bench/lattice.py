@@ -25,6 +25,8 @@ p.add_argument("--steps", type=int, default=300)
 p.add_argument("--warmup", type=int, default=20)
 p.add_argument("--threads", type=int, default=1)
 p.add_argument("--case", choices=("throughput", "fracture"), default="throughput")
+p.add_argument("--law", choices=("linear", "central"), default="linear",
+               help="bond law: the full physics (bond.Linear) or central forces only (bond.Central, no rotation)")
 args = p.parse_args()
 os.environ["OMP_NUM_THREADS"] = str(args.threads)  # before the module (and OpenMP) loads
 
@@ -39,7 +41,11 @@ fracture = args.case == "fracture"
 sample = ml.lattice.triangular(scene, nx=args.nx, ny=args.ny, r0=4.0, mass=1.0, Kr=Kr, nu=nu,
                                eps_m=0.0075 if fracture else None, C=0.5, D=1 / 6, mu_s=0.6, mu_d=0.5)
 t_build = time.time() - t_build
-engines = [ml.integrate.Verlet(), ml.bond.Linear()]
+if args.law == "central" and fracture:
+    p.error("--law central is for the throughput case")
+engines = [ml.integrate.Verlet(), ml.bond.Linear() if args.law == "linear" else ml.bond.Central()]
+if args.law == "central":
+    scene.bodies.block(sample.ids, "t", omega=0.0)  # no rotation in a central-force lattice
 if fracture:
     engines += [ml.friction.Coulomb()]
 engines += [ml.load.Velocity(bodies=sample.bottom, velocity=(0.0, 0.01 if fracture else 0.0), dofs="xyt"),
@@ -68,6 +74,7 @@ steps = scene.step - args.warmup
 result = {
     "program": "mesolith",
     "case": args.case,
+    "law": args.law,
     "nx": args.nx,
     "ny": args.ny,
     "particles": int(sample.n),

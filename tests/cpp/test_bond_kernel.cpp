@@ -19,6 +19,7 @@
 
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
+#include "engines/bond/CentralBond.hpp"
 #include "engines/bond/LinearBond.hpp"
 #include "test_util.hpp"
 
@@ -509,5 +510,24 @@ TEST(BondKernel, AnchorAndVectorFormsAgree) {
         EXPECT_NEAR(a.M, b.M, 1e-9 * (1.0 + std::fabs(b.M)));
         EXPECT_NEAR(a.fjx, b.fjx, 1e-9 * (1.0 + std::fabs(b.fjx)));
         EXPECT_NEAR(a.tj, b.tj, 1e-9 * (1.0 + std::fabs(b.tj)));
+    }
+}
+
+// bond.Central's evaluator: the force is minus the gradient of Kr dr^2/2, along the bond.
+TEST(CentralBondKernel, ForceIsMinusEnergyGradientAlongTheBond) {
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int n = 0; n < 200; ++n) {
+        const double dx = 4.0 + 0.3 * u(rng), dy = 0.3 * u(rng), L0 = 4.0, Kr = 1000.0, h = 1e-6;
+        const BondResult o = centralBond(dx, dy, L0, Kr);
+        const double gx = (centralBond(dx + h, dy, L0, Kr).energy_r - centralBond(dx - h, dy, L0, Kr).energy_r) / (2 * h);
+        const double gy = (centralBond(dx, dy + h, L0, Kr).energy_r - centralBond(dx, dy - h, L0, Kr).energy_r) / (2 * h);
+        // Central differences of a quadratic-in-r energy: error ~h^2 * 1e3, far below 1e-6.
+        EXPECT_NEAR(o.fjx, -gx, 1e-6);
+        EXPECT_NEAR(o.fjy, -gy, 1e-6);
+        EXPECT_NEAR(o.fjx * dy - o.fjy * dx, 0.0, 1e-9);  // central: no moment about i
+        EXPECT_EQ(o.ti, 0.0);
+        EXPECT_EQ(o.tj, 0.0);
+        EXPECT_EQ(o.Fs, 0.0);
     }
 }

@@ -320,3 +320,23 @@ def test_every_is_refused_where_it_cannot_apply(make):
         [e, ml.bond.Linear()]
     with pytest.raises(ml.ParameterError, match=r"every = \d is out of range.*allowed every = 1"):
         scene.run(steps=1)
+
+
+def test_central_bond_equals_linear_bond_without_shear_and_bending():
+    """bond.Central is bond.Linear with Ks = Km = 0 (same forces to round-off, no torques), at a
+    fraction of the cost; it reads the radial stiffness only."""
+    forces = []
+    for law in ("central", "linear"):
+        scene = ml.Scene(dt=0.01)
+        kw = dict(Kr=1000.0, Ks=0.0, Km=0.0) if law == "linear" else dict(Kr=1000.0, nu=0.2)
+        sample = ml.lattice.triangular(scene, nx=12, ny=12, r0=4.0, **kw)
+        rng = np.random.default_rng(2)
+        scene.bodies.pos[:] += rng.uniform(-0.05, 0.05, scene.bodies.pos.shape)
+        scene.bodies.theta[:] = rng.uniform(-0.1, 0.1, len(scene.bodies))
+        scene.engines = [ml.integrate.Verlet(), ml.bond.Central() if law == "central" else ml.bond.Linear()]
+        scene.compute_forces()
+        forces.append((scene.bodies.force.copy(), scene.bodies.torque.copy(), scene.energy()["strain"]))
+    (fc, tc, ec), (fl, tl, el) = forces
+    assert np.allclose(fc, fl, rtol=0, atol=1e-9 * np.abs(fl).max())
+    assert np.all(tc == 0.0) and np.allclose(tl, 0.0, atol=1e-9)
+    assert ec == pytest.approx(el, rel=1e-12)

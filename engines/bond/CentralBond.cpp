@@ -1,0 +1,27 @@
+#include "CentralBond.hpp"
+
+#include "engines/bond/BondLoop.hpp"
+
+namespace mesolith {
+
+void CentralBond::declare(Declaration<CentralBond>& d) {
+    d.summary("central-force bond: radial force only (no shear, no moment)")
+        .role(Role::Force)
+        .doc("A central-force (truss) lattice bond on every intact link: Fr = Kr (r - L0) along the bond, no "
+             "shear force and no moment, so the particles' rotations play no part (block them, or leave them: "
+             "nothing drives them). With equal stiffnesses the triangular truss has nu = 1/3 (Wang et al. 2000, "
+             "introduction: the lattice's Ks and Km are what lets nu range below 1/3). For scenes that model only "
+             "central forces it costs a fraction of bond.Linear (no angles), and it is the like-for-like "
+             "comparison with a harmonic-bond molecular-dynamics code. The link's Ks and Km are ignored; the "
+             "strain energy goes to strain['radial'].");
+}
+
+void CentralBond::action(Scene& s) {
+    bondLoop(s, link_, partial_, [](const InteractionStore& L, long k, double dx, double dy, double, double) {
+        return centralBond(dx, dy, L.L0[k], L.Kr[k]);
+    });
+}
+
+MESOLITH_REGISTER_ENGINE(CentralBond);
+
+}  // namespace mesolith
