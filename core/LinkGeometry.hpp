@@ -17,20 +17,15 @@ struct LinkFrame {
 };
 
 // atan2(s, c), with a fast path for the small angles of intact links: for c > 0 and
-// |s| <= c/8 the odd Taylor polynomial of atan(s/c) to degree 17 (truncation below 4e-19
-// relative, i.e. within an ulp of atan2).
+// |s| <= c/16 the odd Taylor polynomial of atan(z = s/c) to degree 15, evaluated by Estrin's
+// scheme (short dependency chains); truncation |z|^17/17 < 1.2e-19 |z|, within an ulp of atan2.
 inline double fastAtan2(double s, double c) {
-    if (c > 0.0 && std::fabs(s) <= 0.125 * c) {
-        const double z = s / c, z2 = z * z;
-        double p = -1.0 / 17.0;
-        p = p * z2 + 1.0 / 15.0;
-        p = p * z2 - 1.0 / 13.0;
-        p = p * z2 + 1.0 / 11.0;
-        p = p * z2 - 1.0 / 9.0;
-        p = p * z2 + 1.0 / 7.0;
-        p = p * z2 - 1.0 / 5.0;
-        p = p * z2 + 1.0 / 3.0;
-        return z - z * z2 * p;
+    if (c > 0.0 && std::fabs(s) <= 0.0625 * c) {
+        const double z = s / c, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+        // atan z = z (1 - z2/3 + z4/5 - z6/7 + z8/9 - z10/11 + z12/13 - z14/15)
+        const double a = 1.0 - z2 * (1.0 / 3.0), b = 1.0 / 5.0 - z2 * (1.0 / 7.0);
+        const double c2 = 1.0 / 9.0 - z2 * (1.0 / 11.0), d = 1.0 / 13.0 - z2 * (1.0 / 15.0);
+        return z * ((a + z4 * b) + z8 * (c2 + z4 * d));
     }
     return std::atan2(s, c);
 }
