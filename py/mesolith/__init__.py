@@ -44,12 +44,12 @@ fracture = _engines.namespace("fracture")
 friction = _engines.namespace("friction")
 contact = _engines.namespace("contact")
 
-from . import lattice, analysis, defects, seismic  # noqa: E402
+from . import lattice, analysis, defects, seismic, presets  # noqa: E402
 from .output import output_dir  # noqa: E402
 from .stability import critical_dt  # noqa: E402
 
 __all__ = [
     "Scene", "LinkState", "PyEngine", "calibrate", "moduli", "lattice", "analysis", "defects", "seismic", "integrate", "bond",
     "load", "damping", "record", "fracture", "friction", "contact", "ParameterError", "InstabilityError", "StateError", "output_dir",
-    "engine_names", "engine_class", "critical_dt",
+    "engine_names", "engine_class", "critical_dt", "presets",
 ]
