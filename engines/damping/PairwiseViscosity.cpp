@@ -63,7 +63,10 @@ void PairwiseViscosity::apply(const Scene& s, const std::vector<double>& v, std:
 
 double PairwiseViscosity::gershgorin(const Scene& s, double h) const {
     double g = 0.0;
-    for (std::size_t i = 0; i < degree_.size(); ++i) g = std::fmax(g, h * 2.0 * eta * degree_[i] / s.bodies.mass[i]);
+    for (std::size_t i = 0; i < degree_.size(); ++i) {
+        const double gi = h * 2.0 * eta * degree_[i] / s.bodies.mass[i];
+        if (gi > g) g = gi;
+    }
     return g;
 }
 

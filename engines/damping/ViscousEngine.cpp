@@ -58,8 +58,10 @@ bool ViscousBase::solveFixedPoint(const Scene& s, double h, const std::vector<do
         for (std::size_t k = 0; k < n; ++k) {
             if (!freeDof[k]) continue;
             const double xn = vh[k] + h * (F[k] - cx[k]) / mass[k];
-            delta = std::fmax(delta, std::fabs(xn - x[k]));
-            scale = std::fmax(scale, std::fabs(xn));
+            // Maxima that keep a NaN (caught below), without a libm call per term.
+            const double d = std::fabs(xn - x[k]), a = std::fabs(xn);
+            if (!(d <= delta)) delta = d;
+            if (!(a <= scale)) scale = a;
             x[k] = xn;
         }
         lastIterations = it;
@@ -120,8 +122,17 @@ void ViscousBase::implicitKick(Scene& s, double h) {
     BodyStore& b = s.bodies;
     const std::size_t nb = b.size(), n = 3 * nb;
     collect(s);
-    std::vector<double> mass(n), vh(n), F(n), x(n);
-    std::vector<uint8_t> freeDof(n);
+    // Work arrays kept between steps (no allocation per step).
+    std::vector<double>& mass = mass_;
+    std::vector<double>& vh = vh_;
+    std::vector<double>& F = F_;
+    std::vector<double>& x = x_;
+    std::vector<uint8_t>& freeDof = freeDof_;
+    mass.resize(n);
+    vh.resize(n);
+    F.resize(n);
+    x.resize(n);
+    freeDof.resize(n);
     for (std::size_t i = 0; i < nb; ++i) {
         const uint32_t fl = b.flags[i];
         mass[3 * i] = mass[3 * i + 1] = b.mass[i];
@@ -144,10 +155,10 @@ void ViscousBase::implicitKick(Scene& s, double h) {
                              "' is out of range: allowed 'auto', 'fixed_point', 'cg'");
     lastSolver = 0;
     if (!useCG) {
-        std::vector<double> start = x;
+        start_ = x;
         if (!solveFixedPoint(s, h, mass, freeDof, vh, F, x)) {
             if (solver == "fixed_point") failFixedPoint(s);
-            x = start;
+            x = start_;
             useCG = true;
         }
     }

@@ -51,6 +51,8 @@ class ViscousBase : public Engine {
     double lastPower_ = 0.0;
     bool havePower_ = false;
     std::vector<double> tmp_, tmp2_;
+    std::vector<double> mass_, vh_, F_, x_, start_;
+    std::vector<uint8_t> freeDof_;
 };
 
 template <class E>
