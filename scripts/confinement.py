@@ -21,12 +21,7 @@ import mesolith.plot as mplot
 
 p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 p.add_argument("--lambdas", type=float, nargs="+", default=[0.0, 0.1, 0.2, 0.4, 0.6])
-p.add_argument("--t-end", type=float, default=400.0)
-p.add_argument("--vtk-every", type=int, default=1000)
-p.add_argument("--eps-m", type=float, default=ex.DEFAULTS["eps_m"])
-p.add_argument("--C", type=float, default=ex.DEFAULTS["C"])
-p.add_argument("--rows", default=ex.DEFAULTS["rows"], choices=("outset", "inset", "offset"))
-p.add_argument("--platens", default=ex.DEFAULTS["platens"], choices=("rough", "free"))
+ex.add_run_arguments(p, vtk_every=1000)
 p.add_argument("--max-strain", type=float, default=0.05)
 args = p.parse_args()
 out = ml.output_dir("out/confinement")

@@ -27,12 +27,7 @@ import mesolith.plot as mplot
 p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 p.add_argument("--fraction", type=float, default=0.02, help="fraction of pre-broken bonds")
 p.add_argument("--seeds", type=int, nargs="+", default=[4], help="seeds of the defect positions")
-p.add_argument("--t-end", type=float, default=400.0)
-p.add_argument("--vtk-every", type=int, default=500)
-p.add_argument("--eps-m", type=float, default=ex.DEFAULTS["eps_m"])
-p.add_argument("--C", type=float, default=ex.DEFAULTS["C"])
-p.add_argument("--rows", default=ex.DEFAULTS["rows"], choices=("outset", "inset", "offset"))
-p.add_argument("--platens", default=ex.DEFAULTS["platens"], choices=("rough", "free"))
+ex.add_run_arguments(p)
 args = p.parse_args()
 out = ml.output_dir("out/defects")
 

@@ -25,15 +25,10 @@ import mesolith.experiments as ex
 import mesolith.plot as mplot
 
 p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-p.add_argument("--t-end", type=float, default=400.0, help="latest end time (sigma = 0.2 t)")
-p.add_argument("--vtk-every", type=int, default=500, help="steps between VTK frames")
+ex.add_run_arguments(p)
 p.add_argument("--csv-every", type=int, default=10, help="steps between CSV rows")
 p.add_argument("--elastic", action="store_true", help="no fracture (bonds unbreakable)")
 p.add_argument("--eta", type=float, default=0.6, help="viscosity of eq. 11")
-p.add_argument("--eps-m", type=float, default=ex.DEFAULTS["eps_m"], help="eps_m (0.005-0.010)")
-p.add_argument("--C", type=float, default=ex.DEFAULTS["C"], help="C = Fs0 / Fr0 (0.3-0.7)")
-p.add_argument("--rows", default=ex.DEFAULTS["rows"], choices=("outset", "inset", "offset"), help="lattice outline")
-p.add_argument("--platens", default=ex.DEFAULTS["platens"], choices=("rough", "free"), help="loaded rows")
 p.add_argument("--max-strain", type=float, default=0.05, help="stop when the axial shortening exceeds it")
 args = p.parse_args()
 out = ml.output_dir("out/uniaxial")

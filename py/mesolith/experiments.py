@@ -37,6 +37,19 @@ DEFAULTS = dict(eps_m=0.0075, C=0.5, rows="outset", platens="rough", mu_s=0.6, m
 BREAK_KINDS = (0, 1)  # Scene.EVENT_KINDS: tensile_break, shear_break
 
 
+def add_run_arguments(parser, vtk_every=500):
+    """The command-line options the experiment scripts share: the sample's strengths and outline,
+    the platens, the latest end time and the VTK interval."""
+    parser.add_argument("--t-end", type=float, default=400.0, help="latest end time (sigma = 0.2 t)")
+    parser.add_argument("--vtk-every", type=int, default=vtk_every, help="steps between VTK frames (0: none)")
+    parser.add_argument("--eps-m", type=float, default=DEFAULTS["eps_m"], help="eps_m of criterion 7 (0.005-0.010)")
+    parser.add_argument("--C", type=float, default=DEFAULTS["C"], help="C = Fs0 / Fr0 (0.3-0.7)")
+    parser.add_argument("--rows", default=DEFAULTS["rows"], choices=("outset", "inset", "offset"),
+                        help="lattice outline (see ml.lattice.triangular)")
+    parser.add_argument("--platens", default=DEFAULTS["platens"], choices=("rough", "free"), help="loaded rows")
+    return parser
+
+
 def _ml():
     import mesolith
     return mesolith
