@@ -32,6 +32,22 @@ class BodyStore {
     void checkId(long id, const std::string& what) const;
     // Kinetic energy sum m v^2/2 + I w^2/2 over all bodies (fixed summation order).
     double kineticEnergy() const;
+    // Calls f(name, column, values per body) for every column (checkpoints save and load them
+    // all through this one list).
+    template <class F>
+    void forEachColumn(F&& f) {
+        f("pos", pos, 2);
+        f("vel", vel, 2);
+        f("force", force, 2);
+        f("theta", theta, 1);
+        f("omega", omega, 1);
+        f("torque", torque, 1);
+        f("mass", mass, 1);
+        f("inertia", inertia, 1);
+        f("radius", radius, 1);
+        f("flags", flags, 1);
+        f("group", group, 1);
+    }
 };
 
 }  // namespace mesolith

@@ -18,6 +18,8 @@
 namespace mesolith {
 
 class Scene;
+class CheckpointWriter;
+class Checkpoint;
 
 class Engine {
   public:
@@ -40,6 +42,14 @@ class Engine {
     // when forces are re-evaluated after state changes).
     virtual void implicitKick(Scene&, double /*h*/) {}
     virtual void addForces(Scene&) {}
+
+    // Checkpoint and restart (doc/checkpoint.md). The scene saves the parameters from the
+    // declaration; an engine saves here the internal state it carries from one step to the
+    // next (sums, reference values, file positions), as members whose names start with
+    // `prefix`. loadState runs on a fresh engine after its parameters are set and before its
+    // prepare(); together they must make the restarted run continue bit for bit.
+    virtual void saveState(Scene&, CheckpointWriter&, const std::string& /*prefix*/) {}
+    virtual void loadState(Scene&, const Checkpoint&, const std::string& /*prefix*/) {}
 
     // Generic parameter access through the declaration (used by Python and the docs).
     Value get(const std::string& name) const;

@@ -62,6 +62,36 @@ class InteractionStore {
     std::vector<uint8_t> slipValid;
 
     std::size_t size() const { return i.size(); }
+    // Calls f(name, column, values per link) for every column (checkpoints save and load them
+    // all through this one list).
+    template <class F>
+    void forEachColumn(F&& f) {
+        f("i", i, 1);
+        f("j", j, 1);
+        f("state", state, 1);
+        f("kind", kind, 1);
+        f("L0", L0, 1);
+        f("arm_i", armI, 1);
+        f("arm_j", armJ, 1);
+        f("n0", n0, 2);
+        f("theta0", theta0, 2);
+        f("Kr", Kr, 1);
+        f("Ks", Ks, 1);
+        f("Km", Km, 1);
+        f("Fr0", Fr0, 1);
+        f("Fs0", Fs0, 1);
+        f("M0", M0, 1);
+        f("force", force, 3);
+        f("geom", geom, 3);
+        f("mu_s", mu_s, 1);
+        f("mu_d", mu_d, 1);
+        f("Kt", Kt, 1);
+        f("us0", us0, 1);
+        f("vt", vt, 1);
+        f("slip_s", slipS, 1);
+        f("slip_f", slipF, 1);
+        f("slip_valid", slipValid, 1);
+    }
     // Bonds bodies a and b in their current configuration (equilibrium length = current
     // distance unless L0 > 0 is given). Throws ParameterError on bad ids, a != b violated,
     // negative or NaN stiffness, non-positive strength.

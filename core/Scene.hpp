@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "BodyStore.hpp"
+#include "Checkpoint.hpp"
 #include "Engine.hpp"
 #include "InteractionStore.hpp"
 
@@ -108,6 +109,25 @@ class Scene {
     std::map<std::string, double> energySummary() const;
     // Kinetic energy (sum over bodies, deterministic order).
     double kineticEnergy() const { return bodies.kineticEnergy(); }
+    // Checkpoint and restart (doc/checkpoint.md, core/SceneCheckpoint.cpp). save() writes
+    // everything a run needs to continue bit for bit (bodies, interactions with their states
+    // and friction history, clock, energy books, published values, pending events, engines
+    // with parameters and internal state) to `path` atomically; CheckpointError if it cannot
+    // (the scene is unchanged). `extra` members (Python engines' state) are added as given.
+    void save(const std::string& path, const CheckpointWriter* extra = nullptr);
+    CheckpointWriter checkpoint();
+    // Replaces the whole scene by the checkpoint's. `engines`: the engine objects to restore
+    // into, one per saved engine and of the same type (Python makes them so that it keeps its
+    // wrappers); empty: created from the registry (a checkpoint with Python engines then
+    // fails). Validates everything before it changes anything: on CheckpointError the scene
+    // is as it was.
+    void restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> engines = {});
+    // Types, labels and roles of the engines saved in a checkpoint.
+    struct SavedEngine {
+        std::string type, label, role;
+    };
+    static std::vector<SavedEngine> savedEngines(const Checkpoint& c);
+
     // Published name of an engine: its label, or its registry name.
     static std::string labelOf(const Engine& e);
 

@@ -6,6 +6,7 @@
 #include <boost/python/numpy.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "core/Errors.hpp"
@@ -20,6 +21,7 @@ namespace {
 PyObject* gParameterError = nullptr;
 PyObject* gInstabilityError = nullptr;
 PyObject* gStateError = nullptr;
+PyObject* gCheckpointError = nullptr;
 
 PyObject* newException(const char* name, PyObject* base) {
     std::string qual = std::string("mesolith._mesolith.") + name;
@@ -431,6 +433,70 @@ void setState(Scene& s, long k, int state) {
     s.invalidate();
 }
 
+
+// ---- checkpoints ----------------------------------------------------------------------
+
+std::shared_ptr<Checkpoint> readCheckpoint(const std::string& path) {
+    return std::make_shared<Checkpoint>(Checkpoint::fromFile(path));
+}
+
+// From a bytes object (tests and fuzzing).
+std::shared_ptr<Checkpoint> checkpointFromBytes(bp::object data) {
+    char* p = nullptr;
+    Py_ssize_t n = 0;
+    if (PyBytes_AsStringAndSize(data.ptr(), &p, &n) != 0) bp::throw_error_already_set();
+    return std::make_shared<Checkpoint>(Checkpoint::fromBytes(std::string(p, std::size_t(n)), "checkpoint bytes"));
+}
+
+bp::list checkpointEngines(const Checkpoint& c) {
+    bp::list l;
+    for (auto& e : Scene::savedEngines(c)) {
+        bp::dict d;
+        d["type"] = e.type;
+        d["label"] = e.label;
+        d["role"] = e.role;
+        l.append(d);
+    }
+    return l;
+}
+
+bp::list checkpointNames(const Checkpoint& c) {
+    bp::list l;
+    for (auto& n : c.names()) l.append(n);
+    return l;
+}
+
+// A float64 member as a NumPy array (a copy).
+np::ndarray checkpointReals(const Checkpoint& c, const std::string& name) {
+    const auto v = c.get<double>(name);
+    np::ndarray a = np::empty(bp::make_tuple(long(v.size())), np::dtype::get_builtin<double>());
+    if (!v.empty()) std::memcpy(a.get_data(), v.data(), v.size() * sizeof(double));
+    return a;
+}
+
+// extra: {member name: 1-D float64 array} (Python engines' state), saved beside the scene.
+void sceneSave(Scene& s, const std::string& path, bp::dict extra) {
+    CheckpointWriter w;
+    bp::list keys = extra.keys();
+    for (long k = 0; k < bp::len(keys); ++k) {
+        const std::string name = bp::extract<std::string>(keys[k]);
+        np::ndarray a = np::from_object(extra[keys[k]], np::dtype::get_builtin<double>(), 1, 1,
+                                        np::ndarray::C_CONTIGUOUS);
+        const double* d = reinterpret_cast<const double*>(a.get_data());
+        w.copy(name, std::vector<double>(d, d + bp::len(a)));
+    }
+    s.save(path, &w);
+}
+
+void sceneRestore(Scene& s, const Checkpoint& c, bp::list engines) {
+    std::vector<std::shared_ptr<Engine>> v;
+    for (long k = 0; k < bp::len(engines); ++k) {
+        bp::extract<std::shared_ptr<Engine>> e(engines[k]);
+        if (!e.check()) throw ParameterError("restore: engines[" + std::to_string(k) + "] is not an engine");
+        v.push_back(e());
+    }
+    s.restore(c, v);
+}
 }  // namespace
 
 BOOST_PYTHON_MODULE(_mesolith) {
@@ -442,6 +508,18 @@ BOOST_PYTHON_MODULE(_mesolith) {
     bp::register_exception_translator<InstabilityError>(
         [](const InstabilityError& e) { translate(gInstabilityError, e); });
     bp::register_exception_translator<StateError>([](const StateError& e) { translate(gStateError, e); });
+    // Registered after StateError, so that it is tried first.
+    gCheckpointError = newException("CheckpointError", gStateError);
+    bp::register_exception_translator<CheckpointError>(
+        [](const CheckpointError& e) { translate(gCheckpointError, e); });
+
+    bp::class_<Checkpoint, std::shared_ptr<Checkpoint>, boost::noncopyable>("Checkpoint", bp::no_init)
+        .def("engines", checkpointEngines)
+        .def("names", checkpointNames)
+        .def("has", &Checkpoint::has)
+        .def("reals", checkpointReals);
+    bp::def("read_checkpoint", readCheckpoint);
+    bp::def("checkpoint_from_bytes", checkpointFromBytes);
 
     bp::def("registered_engines", registeredEngines);
     bp::def("engine_info", engineInfo);
@@ -483,5 +561,7 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("timing", timing)
         .def("reset_timing", &Scene::resetTiming)
         .def("energy", energy)
-        .def("published", published);
+        .def("published", published)
+        .def("save", sceneSave)
+        .def("restore", sceneRestore);
 }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/Checkpoint.hpp"
 #include "core/Errors.hpp"
 #include "core/Reduce.hpp"
 #include "core/Scene.hpp"
@@ -204,6 +205,16 @@ void ViscousBase::addForces(Scene& s) {
     }
     lastPower_ = dot(v, tmp2_);
     havePower_ = true;
+}
+
+void ViscousBase::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    w.integer(pre + "have_power", havePower_);
+    w.real(pre + "last_power", lastPower_);
+}
+
+void ViscousBase::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    havePower_ = c.integer(pre + "have_power") != 0;
+    lastPower_ = c.real(pre + "last_power");
 }
 
 }  // namespace mesolith

@@ -20,6 +20,8 @@ class ViscousBase : public Engine {
     void implicitKick(Scene& s, double h) override;
     void addForces(Scene& s) override;
     void action(Scene&) override {}
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
 
     // Last solve: iterations, solver used (0 fixed point, 1 conjugate gradients), Gershgorin
     // bound of the fixed-point iteration's contraction factor.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/Checkpoint.hpp"
 #include "core/Errors.hpp"
 #include "core/Reduce.hpp"
 #include "core/Scene.hpp"
@@ -142,5 +143,17 @@ void Verlet::checkEnergy(Scene& s) {
 }
 
 MESOLITH_REGISTER_ENGINE(Verlet);
+
+void Verlet::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    w.integer(pre + "have_balance0", haveBalance0_);
+    w.real(pre + "balance0", balance0_);
+    w.real(pre + "scale0", scale0_);
+}
+
+void Verlet::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    haveBalance0_ = c.integer(pre + "have_balance0") != 0;
+    balance0_ = c.real(pre + "balance0");
+    scale0_ = c.real(pre + "scale0");
+}
 
 }  // namespace mesolith

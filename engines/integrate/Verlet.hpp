@@ -9,6 +9,8 @@ class Verlet : public EngineT<Verlet> {
     static constexpr const char* kName = "integrate.Verlet";
     static void declare(Declaration<Verlet>& d);
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
 
     long energy_check_every = 100;
     double energy_growth = 1.0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/Checkpoint.hpp"
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
 
@@ -47,8 +48,9 @@ void StressLoad::prepare(Scene& s) {
     unit_ = {direction[0] / norm, direction[1] / norm};
     for (long id : bodies) s.bodies.checkId(id, std::string(kName) + ".bodies");
     if (bodies.empty()) throw ParameterError(std::string(kName) + ".bodies is empty: give the ids of the loaded bodies");
-    loadedLength_ = length;
-    if (loadedLength_ == 0.0) {
+    if (keepLength_) {
+        keepLength_ = false;  // restored from a checkpoint: keep the original run's length
+    } else if ((loadedLength_ = length) == 0.0) {
         // Extent across the direction, plus one diameter.
         const double tx = -unit_[1], ty = unit_[0];
         double lo = HUGE_VAL, hi = -HUGE_VAL, dsum = 0.0;
@@ -90,5 +92,23 @@ void StressLoad::action(Scene& s) {
 }
 
 MESOLITH_REGISTER_ENGINE(StressLoad);
+
+void StressLoad::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    w.copy(pre + "unit", std::vector<double>{unit_[0], unit_[1]});
+    w.real(pre + "loaded_length", loadedLength_);
+    w.copy(pre + "last_pos", lastPos_);
+    w.real(pre + "last_force", lastForce_);
+    w.integer(pre + "primed", primed_);
+}
+
+void StressLoad::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    const auto u = c.get<double>(pre + "unit", 2);
+    unit_ = {u[0], u[1]};
+    loadedLength_ = c.real(pre + "loaded_length");
+    c.read(pre + "last_pos", lastPos_);
+    lastForce_ = c.real(pre + "last_force");
+    primed_ = c.integer(pre + "primed") != 0;
+    keepLength_ = loadedLength_ > 0;  // the length of the original run, not of the restored shape
+}
 
 }  // namespace mesolith

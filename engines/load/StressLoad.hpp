@@ -14,6 +14,8 @@ class StressLoad : public EngineT<StressLoad> {
     static void declare(Declaration<StressLoad>& d);
     void prepare(Scene& s) override;
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
     // sigma(t) = sigma0 + rate min(t, hold_after) + amplitude sin(2 pi t / period)
     double stressAt(double t) const;
 
@@ -27,6 +29,7 @@ class StressLoad : public EngineT<StressLoad> {
     std::vector<double> lastPos_;  // positions at the last evaluation, for the work
     double lastForce_ = 0.0;       // force per body at the last evaluation
     bool primed_ = false;
+    bool keepLength_ = false;      // set by loadState
 };
 
 }  // namespace mesolith

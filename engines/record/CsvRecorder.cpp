@@ -3,6 +3,9 @@
 #include <cerrno>
 #include <cstring>
 
+#include <unistd.h>
+
+#include "core/Checkpoint.hpp"
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
 
@@ -58,6 +61,7 @@ static double lookup(const Scene& s, const std::map<std::string, double>& energy
 
 void CsvRecorder::action(Scene& s) {
     const auto energy = s.energySummary();
+    if (!file_ && resumeOffset_ >= 0 && openPath_ == path) resume();
     if (!file_ || openPath_ != path) {
         if (file_) std::fclose(file_);
         resolved_ = columns.empty() ? available(s) : std::vector<std::string>(columns.begin(), columns.end());
@@ -90,6 +94,47 @@ void CsvRecorder::action(Scene& s) {
             throw StateError(std::string(kName) + ": flush of '" + path + "' failed: " + std::strerror(errno));
         rowsSinceFlush_ = 0;
     }
+}
+
+// A checkpoint records how far the file was written (flushed and synced first). A restarted
+// run cuts the file back to that length at its first row, so the rows a killed run wrote
+// after the checkpoint are replaced, neither duplicated nor lost.
+void CsvRecorder::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    long offset = resumeOffset_;
+    if (file_) {
+        if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0)
+            throw CheckpointError(std::string(kName) + ": flush of '" + openPath_ + "' failed: " + std::strerror(errno));
+        rowsSinceFlush_ = 0;
+        offset = std::ftell(file_);
+    }
+    w.integer(pre + "offset", offset);
+    w.text(pre + "open_path", openPath_);
+    w.texts(pre + "columns", resolved_);
+}
+
+void CsvRecorder::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    resumeOffset_ = long(c.integer(pre + "offset"));
+    if (resumeOffset_ < -1) c.fail(std::string(kName) + ": bad file offset");
+    openPath_ = c.text(pre + "open_path");
+    resolved_ = c.texts(pre + "columns");
+}
+
+void CsvRecorder::resume() {
+    file_ = std::fopen(path.c_str(), "r+");
+    if (!file_)
+        throw StateError(std::string(kName) + ": cannot reopen '" + path + "' to continue after a restart: " +
+                         std::strerror(errno) + " (the rows up to the checkpoint must be there; set path to start a new file)");
+    std::fseek(file_, 0, SEEK_END);
+    const long size = std::ftell(file_);
+    if (size < resumeOffset_) {
+        std::fclose(file_);
+        file_ = nullptr;
+        throw StateError(std::string(kName) + ": '" + path + "' has " + std::to_string(size) + " bytes, fewer than the " +
+                         std::to_string(resumeOffset_) + " written at the checkpoint: not the file of this run");
+    }
+    if (::ftruncate(::fileno(file_), resumeOffset_) != 0 || std::fseek(file_, resumeOffset_, SEEK_SET) != 0)
+        throw StateError(std::string(kName) + ": cannot cut '" + path + "' back to the checkpoint: " + std::strerror(errno));
+    resumeOffset_ = -1;
 }
 
 MESOLITH_REGISTER_ENGINE(CsvRecorder);

@@ -15,6 +15,8 @@ class CsvRecorder : public EngineT<CsvRecorder> {
     ~CsvRecorder() override;
     void prepare(Scene& s) override;
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
     // Writes pending rows to disk (also called when the engine is destroyed).
     void flush() override;
     // Available column names at the current state of the scene.
@@ -29,6 +31,8 @@ class CsvRecorder : public EngineT<CsvRecorder> {
     std::string openPath_;
     std::vector<std::string> resolved_;
     long rowsSinceFlush_ = 0;
+    long resumeOffset_ = -1;  // after a restart: the file length at the checkpoint
+    void resume();
 };
 
 }  // namespace mesolith

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "core/Checkpoint.hpp"
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
 
@@ -189,6 +190,114 @@ void EventCatalog::write() const {
                      mechName[m.mechanism], m.energy, m.x, m.y, of[k]);
     }
     closeAndRename(f, micro_path);
+}
+
+void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    std::vector<int64_t> step, quake;
+    std::vector<double> time, energy, x, y;
+    std::vector<int32_t> link, bi, bj;
+    std::vector<uint8_t> mech;
+    for (auto& m : micro_) {
+        step.push_back(m.step);
+        time.push_back(m.time);
+        link.push_back(m.link);
+        bi.push_back(m.i);
+        bj.push_back(m.j);
+        mech.push_back(m.mechanism);
+        energy.push_back(m.energy);
+        x.push_back(m.x);
+        y.push_back(m.y);
+        quake.push_back(m.quake);
+    }
+    w.copy(pre + "micro/step", step);
+    w.copy(pre + "micro/time", time);
+    w.copy(pre + "micro/link", link);
+    w.copy(pre + "micro/i", bi);
+    w.copy(pre + "micro/j", bj);
+    w.copy(pre + "micro/mechanism", mech);
+    w.copy(pre + "micro/energy", energy);
+    w.copy(pre + "micro/x", x);
+    w.copy(pre + "micro/y", y);
+    w.copy(pre + "micro/quake", quake);
+    std::vector<int64_t> first, last, microStart{0}, microIdx, bodyStart{0};
+    std::vector<double> t0, t1;
+    std::vector<int32_t> bodies;
+    std::vector<uint8_t> open;
+    for (auto& q : quakes_) {
+        first.push_back(q.firstStep);
+        last.push_back(q.lastStep);
+        t0.push_back(q.t0);
+        t1.push_back(q.t1);
+        open.push_back(q.open);
+        microIdx.insert(microIdx.end(), q.micro.begin(), q.micro.end());
+        microStart.push_back(int64_t(microIdx.size()));
+        bodies.insert(bodies.end(), q.bodies.begin(), q.bodies.end());
+        bodyStart.push_back(int64_t(bodies.size()));
+    }
+    w.copy(pre + "quake/first_step", first);
+    w.copy(pre + "quake/last_step", last);
+    w.copy(pre + "quake/t0", t0);
+    w.copy(pre + "quake/t1", t1);
+    w.copy(pre + "quake/open", open);
+    w.copy(pre + "quake/micro_start", microStart);
+    w.copy(pre + "quake/micro", microIdx);
+    w.copy(pre + "quake/body_start", bodyStart);
+    w.copy(pre + "quake/bodies", bodies);
+    w.copy(pre + "open", std::vector<int64_t>(open_.begin(), open_.end()));
+    w.integer(pre + "consumed", int64_t(consumed_));
+    w.integer(pre + "dirty", dirty_);
+}
+
+void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    const std::string what = std::string(kName) + ": ";
+    const auto step = c.get<int64_t>(pre + "micro/step");
+    const uint64_t nm = step.size();
+    const auto time = c.get<double>(pre + "micro/time", nm);
+    const auto link = c.get<int32_t>(pre + "micro/link", nm);
+    const auto bi = c.get<int32_t>(pre + "micro/i", nm), bj = c.get<int32_t>(pre + "micro/j", nm);
+    const auto mech = c.get<uint8_t>(pre + "micro/mechanism", nm);
+    const auto energy = c.get<double>(pre + "micro/energy", nm);
+    const auto x = c.get<double>(pre + "micro/x", nm), y = c.get<double>(pre + "micro/y", nm);
+    const auto quake = c.get<int64_t>(pre + "micro/quake", nm);
+    const auto first = c.get<int64_t>(pre + "quake/first_step");
+    const uint64_t nq = first.size();
+    const auto last = c.get<int64_t>(pre + "quake/last_step", nq);
+    const auto t0 = c.get<double>(pre + "quake/t0", nq), t1 = c.get<double>(pre + "quake/t1", nq);
+    const auto open = c.get<uint8_t>(pre + "quake/open", nq);
+    const auto microStart = c.get<int64_t>(pre + "quake/micro_start", nq + 1);
+    const auto microIdx = c.get<int64_t>(pre + "quake/micro");
+    const auto bodyStart = c.get<int64_t>(pre + "quake/body_start", nq + 1);
+    const auto bodies = c.get<int32_t>(pre + "quake/bodies");
+    const auto openList = c.get<int64_t>(pre + "open");
+    const int64_t consumed = c.integer(pre + "consumed");
+    auto csrOk = [](const std::vector<int64_t>& start, std::size_t n) {
+        if (start.front() != 0 || uint64_t(start.back()) != n) return false;
+        for (std::size_t k = 1; k < start.size(); ++k)
+            if (start[k] < start[k - 1]) return false;
+        return true;
+    };
+    if (!csrOk(microStart, microIdx.size()) || !csrOk(bodyStart, bodies.size())) c.fail(what + "bad earthquake lists");
+    for (int64_t k : microIdx)
+        if (k < 0 || uint64_t(k) >= nm) c.fail(what + "micro-event index out of range");
+    for (int64_t q : openList)
+        if (q < 0 || uint64_t(q) >= nq) c.fail(what + "open earthquake index out of range");
+    for (uint8_t m : mech)
+        if (m > 2) c.fail(what + "unknown mechanism");
+    if (consumed < 0) c.fail(what + "bad event position");
+    micro_.clear();
+    for (uint64_t k = 0; k < nm; ++k)
+        micro_.push_back(Micro{long(step[k]), time[k], link[k], bi[k], bj[k], mech[k], energy[k], x[k], y[k],
+                               long(quake[k])});
+    quakes_.clear();
+    for (uint64_t q = 0; q < nq; ++q) {
+        Quake Q{long(first[q]), long(last[q]), t0[q], t1[q], {}, {}, open[q] != 0};
+        Q.micro.assign(microIdx.begin() + microStart[q], microIdx.begin() + microStart[q + 1]);
+        Q.bodies.assign(bodies.begin() + bodyStart[q], bodies.begin() + bodyStart[q + 1]);
+        quakes_.push_back(std::move(Q));
+    }
+    open_.assign(openList.begin(), openList.end());
+    consumed_ = std::size_t(consumed);
+    dirty_ = c.integer(pre + "dirty") != 0;
 }
 
 MESOLITH_REGISTER_ENGINE(EventCatalog);

@@ -16,6 +16,8 @@ class EventCatalog : public EngineT<EventCatalog> {
     static void declare(Declaration<EventCatalog>& d);
     void prepare(Scene& s) override;
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
     void flush() override;
 
     std::string path, micro_path;

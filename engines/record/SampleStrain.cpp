@@ -1,5 +1,6 @@
 #include "SampleStrain.hpp"
 
+#include "core/Checkpoint.hpp"
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
 
@@ -46,5 +47,15 @@ void SampleStrain::action(Scene& s) {
 }
 
 MESOLITH_REGISTER_ENGINE(SampleStrain);
+
+void SampleStrain::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    w.real(pre + "h0", h0_);
+    w.real(pre + "w0", w0_);
+}
+
+void SampleStrain::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    h0_ = c.real(pre + "h0");
+    w0_ = c.real(pre + "w0");
+}
 
 }  // namespace mesolith

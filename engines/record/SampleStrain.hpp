@@ -10,6 +10,8 @@ class SampleStrain : public EngineT<SampleStrain> {
     static void declare(Declaration<SampleStrain>& d);
     void prepare(Scene& s) override;
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
 
     IdList top, bottom, left, right;
 

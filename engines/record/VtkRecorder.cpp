@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/Checkpoint.hpp"
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
 
@@ -175,6 +176,29 @@ void VtkRecorder::writeCollection() const {
     std::error_code ec;
     fs::rename(tmp, path, ec);
     if (ec) throw StateError("record.VTK: cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+}
+
+void VtkRecorder::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    std::vector<double> times;
+    std::vector<std::string> particles, links;
+    for (auto& f : frames_) {
+        times.push_back(f.time);
+        particles.push_back(f.particles);
+        links.push_back(f.links);
+    }
+    w.copy(pre + "times", times);
+    w.texts(pre + "particles", particles);
+    w.texts(pre + "links", links);
+}
+
+// The frames written before the checkpoint stay in the collection; numbering goes on from
+// there (a killed run's later frames are overwritten).
+void VtkRecorder::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    const auto times = c.get<double>(pre + "times");
+    const auto particles = c.texts(pre + "particles"), links = c.texts(pre + "links");
+    if (particles.size() != times.size() || links.size() != times.size()) c.fail(std::string(kName) + ": bad frame list");
+    frames_.clear();
+    for (std::size_t k = 0; k < times.size(); ++k) frames_.push_back(Frame{times[k], particles[k], links[k]});
 }
 
 MESOLITH_REGISTER_ENGINE(VtkRecorder);

@@ -14,6 +14,8 @@ class VtkRecorder : public EngineT<VtkRecorder> {
     static void declare(Declaration<VtkRecorder>& d);
     void prepare(Scene& s) override;
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
     // Writes one frame now (also used by scripts for a final frame).
     void writeFrame(const Scene& s);
 

@@ -29,6 +29,7 @@ except ImportError as _e:  # pragma: no cover - a clear message instead of a bar
 ParameterError = _mesolith.ParameterError
 InstabilityError = _mesolith.InstabilityError
 StateError = _mesolith.StateError
+CheckpointError = _mesolith.CheckpointError
 
 from .calibration import calibrate, moduli  # noqa: E402
 from .scene import Scene, LinkState  # noqa: E402
@@ -50,6 +51,6 @@ from .stability import critical_dt  # noqa: E402
 
 __all__ = [
     "Scene", "LinkState", "PyEngine", "calibrate", "moduli", "lattice", "analysis", "defects", "seismic", "integrate", "bond",
-    "load", "damping", "record", "fracture", "friction", "contact", "ParameterError", "InstabilityError", "StateError", "output_dir",
+    "load", "damping", "record", "fracture", "friction", "contact", "ParameterError", "InstabilityError", "StateError", "CheckpointError", "output_dir",
     "engine_names", "engine_class", "critical_dt", "presets",
 ]

@@ -1,6 +1,7 @@
 """The Python scene: bodies and interactions as NumPy views, the engine list, run()."""
 import enum
 import math
+import os
 import sys
 
 import numpy as np
@@ -308,6 +309,63 @@ class Scene:
         except ImportError:  # pragma: no cover
             return None
         return tqdm(total=total, unit="step", leave=False)
+
+    # -- checkpoint and restart ---------------------------------------------------------
+    def save(self, path):
+        """Writes a checkpoint of everything a run needs to continue bit for bit: bodies,
+        interactions with their states and friction history, clock, energy books, published
+        values, pending events, and the engines with their parameters and internal state
+        (recorders' file positions, the catalog's open earthquakes, ...). The file is an .npz
+        archive (numpy.load reads it), written atomically: on failure (folder not writable,
+        disk full) ml.CheckpointError is raised, the previous file at `path` is untouched and
+        the scene is unchanged, so it can be saved elsewhere.
+
+        Python engines are saved by label; one that defines checkpoint_state() (a dict of
+        float arrays) gets it back through restore_state(dict) on load (doc/checkpoint.md)."""
+        from .engines import PyEngine
+        extra = {}
+        for k, e in enumerate(self._engines):
+            if isinstance(e, PyEngine) and hasattr(e, "checkpoint_state"):
+                for key, v in dict(e.checkpoint_state()).items():
+                    a = np.ascontiguousarray(np.asarray(v, dtype=np.float64).ravel())
+                    extra["engines/%d/python/%s" % (k, key)] = a
+        self._s.save(os.fspath(path), extra)
+
+    @classmethod
+    def load(cls, path, python_engines=None):
+        """A scene restored from a checkpoint written by save(). A run continued from it gives
+        bitwise the results of the run that was saved. python_engines: the Python engines of
+        the saved scene (new instances), keyed by their label or by their index in the engine
+        list. A corrupt, truncated or foreign file raises ml.CheckpointError naming the file
+        and what is wrong."""
+        from .engines import PyEngine, engine_class
+        ck = _mesolith.read_checkpoint(os.fspath(path))
+        given = dict(python_engines or {})
+        objs = []
+        for k, e in enumerate(ck.engines()):
+            if e["type"] == "python":
+                obj = given.get(e["label"]) if e["label"] in given else given.get(k)
+                if obj is None:
+                    raise _mesolith.CheckpointError(
+                        "%s: engine %d is a Python engine (label %r); pass a new instance with "
+                        "Scene.load(path, python_engines={%r: MyEngine(...)})" % (path, k, e["label"], e["label"] or k))
+                if not isinstance(obj, PyEngine):
+                    raise _mesolith.ParameterError("python_engines[%r] must be a ml.PyEngine" % (e["label"] or k))
+            else:
+                if e["type"] not in _mesolith.registered_engines():
+                    raise _mesolith.CheckpointError("%s: engine %d has unknown type %r" % (path, k, e["type"]))
+                obj = engine_class(e["type"])()
+            objs.append(obj)
+        scene = cls()
+        scene._s.restore(ck, objs)
+        scene._engines = objs
+        for k, e in enumerate(objs):
+            if hasattr(e, "_attach"):
+                e._attach(scene)
+            if isinstance(e, PyEngine) and hasattr(e, "restore_state"):
+                pre = "engines/%d/python/" % k
+                e.restore_state({n[len(pre):]: ck.reals(n) for n in ck.names() if n.startswith(pre)})
+        return scene
 
     # -- results ----------------------------------------------------------------------
     def energy(self):

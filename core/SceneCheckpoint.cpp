@@ -1,0 +1,273 @@
+// Scene::save / Scene::restore: the scene as checkpoint members (doc/checkpoint.md lists them).
+#include <cmath>
+
+#include "Scene.hpp"
+
+namespace mesolith {
+
+namespace {
+
+std::string enginePrefix(std::size_t k) { return "engines/" + std::to_string(k) + "/"; }
+
+void saveParam(CheckpointWriter& w, const std::string& name, const ParamInfo& p, const Value& v) {
+    switch (p.type) {
+        case ParamType::Real: w.real(name, std::get<double>(v)); break;
+        case ParamType::Integer: w.integer(name, std::get<long>(v)); break;
+        case ParamType::Boolean: w.copy(name, std::vector<uint8_t>{uint8_t(std::get<bool>(v))}); break;
+        case ParamType::String: w.text(name, std::get<std::string>(v)); break;
+        case ParamType::Vector2: {
+            const Vec2& a = std::get<Vec2>(v);
+            w.copy(name, std::vector<double>{a[0], a[1]});
+            break;
+        }
+        case ParamType::Ids: {
+            const IdList& ids = std::get<IdList>(v);
+            w.copy(name, std::vector<int64_t>(ids.begin(), ids.end()));
+            break;
+        }
+        case ParamType::Strings: w.texts(name, std::get<StringList>(v)); break;
+    }
+}
+
+Value loadParam(const Checkpoint& c, const std::string& name, const ParamInfo& p) {
+    switch (p.type) {
+        case ParamType::Real: return c.real(name);
+        case ParamType::Integer: return long(c.integer(name));
+        case ParamType::Boolean: {
+            const auto v = c.get<uint8_t>(name, 1);
+            if (v[0] > 1) c.fail("member '" + name + "' is not a boolean");
+            return bool(v[0]);
+        }
+        case ParamType::String: return c.text(name);
+        case ParamType::Vector2: {
+            const auto v = c.get<double>(name, 2);
+            return Vec2{v[0], v[1]};
+        }
+        case ParamType::Ids: {
+            const auto v = c.get<int64_t>(name);
+            return IdList(v.begin(), v.end());
+        }
+        case ParamType::Strings: return c.texts(name);
+    }
+    return 0.0;
+}
+
+bool finite(double x) { return std::isfinite(x); }
+bool positive(double x) { return x > 0 && std::isfinite(x); }
+
+void checkBodies(const Checkpoint& c, const BodyStore& b) {
+    for (std::size_t k = 0; k < b.size(); ++k) {
+        auto bad = [&](const char* what) { c.fail("body " + std::to_string(k) + ": " + what); };
+        if (!positive(b.mass[k]) || !positive(b.inertia[k]) || !positive(b.radius[k]))
+            bad("mass, inertia and radius must be positive and finite");
+        if (!finite(b.pos[2 * k]) || !finite(b.pos[2 * k + 1]) || !finite(b.theta[k]))
+            bad("non-finite position or rotation (was the checkpoint saved after a blow-up?)");
+        if (!finite(b.vel[2 * k]) || !finite(b.vel[2 * k + 1]) || !finite(b.omega[k]))
+            bad("non-finite velocity (was the checkpoint saved after a blow-up?)");
+        if (b.flags[k] > BlockAll) bad("unknown flag bits");
+    }
+}
+
+void checkLinks(const Checkpoint& c, const InteractionStore& s, std::size_t nBodies) {
+    for (std::size_t k = 0; k < s.size(); ++k) {
+        auto bad = [&](const std::string& what) { c.fail("link " + std::to_string(k) + ": " + what); };
+        if (s.i[k] < 0 || s.j[k] < 0 || std::size_t(s.i[k]) >= nBodies || std::size_t(s.j[k]) >= nBodies ||
+            s.i[k] == s.j[k])
+            bad("body ids " + std::to_string(s.i[k]) + ", " + std::to_string(s.j[k]) + " are not two bodies of 0.." +
+                std::to_string(long(nBodies) - 1));
+        if (s.state[k] > uint8_t(LinkState::Departing)) bad("unknown state");
+        if (s.kind[k] > uint8_t(LinkKind::Contact)) bad("unknown kind");
+        if (s.slipValid[k] > 1) bad("bad slip flag");
+        if (!positive(s.L0[k]) || !finite(s.armI[k]) || !finite(s.armJ[k])) bad("bad length or arms");
+        for (double x : {s.Kr[k], s.Ks[k], s.Km[k], s.mu_s[k], s.mu_d[k]})
+            if (!(x >= 0) || !finite(x)) bad("stiffness or friction coefficient negative or not finite");
+        for (double x : {s.Fr0[k], s.Fs0[k], s.M0[k]})
+            if (!(x > 0)) bad("strength not positive");
+        if (!(s.Kt[k] == s.Kt[k]) || std::isinf(s.Kt[k])) bad("bad friction spring stiffness");
+        for (int a = 0; a < 2; ++a)
+            if (!finite(s.n0[2 * k + a]) || !finite(s.theta0[2 * k + a])) bad("bad anchor");
+        if (!finite(s.us0[k])) bad("bad friction spring offset");
+    }
+}
+
+}  // namespace
+
+CheckpointWriter Scene::checkpoint() {
+    CheckpointWriter w;
+    w.text("mesolith/format", kCheckpointFormat);
+    w.integer("mesolith/version", kCheckpointVersion);
+    w.real("scene/time", time);
+    w.real("scene/dt", dt_);
+    w.real("scene/time_base", timeBase_);
+    w.integer("scene/step", step);
+    w.integer("scene/step_base", stepBase_);
+    w.integer("scene/reevaluate_forces", reevaluateForces);
+    w.integer("scene/forces_valid", forcesValid_);
+    w.table("energy/strain", energy.strain);
+    w.table("energy/work", energy.work);
+    w.table("energy/dissipated", energy.dissipated);
+    w.real("energy/released", energy.released);
+    w.table("published", published);
+
+    std::vector<int64_t> evStep;
+    std::vector<double> evTime, evEnergy, evX, evY;
+    std::vector<int32_t> evLink, evI, evJ;
+    std::vector<uint8_t> evKind, evFrom, evTo;
+    for (auto& e : events) {
+        evStep.push_back(e.step);
+        evTime.push_back(e.time);
+        evLink.push_back(e.link);
+        evI.push_back(e.i);
+        evJ.push_back(e.j);
+        evKind.push_back(e.kind);
+        evFrom.push_back(e.from);
+        evTo.push_back(e.to);
+        evEnergy.push_back(e.energy);
+        evX.push_back(e.x);
+        evY.push_back(e.y);
+    }
+    w.integer("events/count", int64_t(events.size()));
+    w.copy("events/step", evStep);
+    w.copy("events/time", evTime);
+    w.copy("events/link", evLink);
+    w.copy("events/i", evI);
+    w.copy("events/j", evJ);
+    w.copy("events/kind", evKind);
+    w.copy("events/from", evFrom);
+    w.copy("events/to", evTo);
+    w.copy("events/energy", evEnergy);
+    w.copy("events/x", evX);
+    w.copy("events/y", evY);
+
+    w.integer("bodies/count", int64_t(bodies.size()));
+    bodies.forEachColumn([&](const char* n, auto& col, std::size_t cols) { w.view(std::string("bodies/") + n, col, cols); });
+    w.integer("links/count", int64_t(interactions.size()));
+    interactions.forEachColumn(
+        [&](const char* n, auto& col, std::size_t cols) { w.view(std::string("links/") + n, col, cols); });
+
+    w.integer("engines/count", int64_t(engines.size()));
+    for (std::size_t k = 0; k < engines.size(); ++k) {
+        Engine& e = *engines[k];
+        const std::string pre = enginePrefix(k);
+        w.text(pre + "type", e.info().name);
+        w.text(pre + "role", roleName(e.info().role));
+        for (auto& p : e.info().params) saveParam(w, pre + "param/" + p.name, p, p.get(e));
+        e.saveState(*this, w, pre + "state/");
+    }
+    return w;
+}
+
+void Scene::save(const std::string& path, const CheckpointWriter* extra) {
+    CheckpointWriter w = checkpoint();
+    if (extra) w.merge(*extra);
+    w.write(path);
+}
+
+std::vector<Scene::SavedEngine> Scene::savedEngines(const Checkpoint& c) {
+    const int64_t n = c.integer("engines/count");
+    if (n < 0 || n > 100000) c.fail("bad engine count " + std::to_string(n));
+    std::vector<SavedEngine> out;
+    for (int64_t k = 0; k < n; ++k) {
+        const std::string pre = enginePrefix(std::size_t(k));
+        SavedEngine s{c.text(pre + "type"), "", c.text(pre + "role")};
+        if (c.has(pre + "param/label")) s.label = c.text(pre + "param/label");
+        out.push_back(s);
+    }
+    return out;
+}
+
+void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> given) {
+    // Everything goes into a fresh scene first; *this changes only when all of it is read.
+    Scene fresh;
+    const int64_t nb = c.integer("bodies/count"), nl = c.integer("links/count"), ne = c.integer("events/count");
+    if (nb < 0 || nl < 0 || ne < 0) c.fail("negative count");
+    fresh.bodies.forEachColumn([&](const char* n, auto& col, std::size_t cols) {
+        c.read(std::string("bodies/") + n, col, uint64_t(nb), cols);
+    });
+    checkBodies(c, fresh.bodies);
+    fresh.interactions.forEachColumn([&](const char* n, auto& col, std::size_t cols) {
+        c.read(std::string("links/") + n, col, uint64_t(nl), cols);
+    });
+    checkLinks(c, fresh.interactions, fresh.bodies.size());
+    fresh.interactions.topologyVersion = interactions.topologyVersion + 1;
+
+    const auto evStep = c.get<int64_t>("events/step", uint64_t(ne));
+    const auto evTime = c.get<double>("events/time", uint64_t(ne));
+    const auto evLink = c.get<int32_t>("events/link", uint64_t(ne));
+    const auto evI = c.get<int32_t>("events/i", uint64_t(ne));
+    const auto evJ = c.get<int32_t>("events/j", uint64_t(ne));
+    const auto evKind = c.get<uint8_t>("events/kind", uint64_t(ne));
+    const auto evFrom = c.get<uint8_t>("events/from", uint64_t(ne));
+    const auto evTo = c.get<uint8_t>("events/to", uint64_t(ne));
+    const auto evEnergy = c.get<double>("events/energy", uint64_t(ne));
+    const auto evX = c.get<double>("events/x", uint64_t(ne));
+    const auto evY = c.get<double>("events/y", uint64_t(ne));
+    for (int64_t k = 0; k < ne; ++k) {
+        if (evKind[k] > uint8_t(EventKind::Touch) || evFrom[k] > 3 || evTo[k] > 3)
+            c.fail("event " + std::to_string(k) + " has an unknown kind or state");
+        fresh.events.push_back(LinkEvent{long(evStep[k]), evTime[k], evLink[k], evI[k], evJ[k], evKind[k], evFrom[k],
+                                         evTo[k], evEnergy[k], evX[k], evY[k]});
+    }
+
+    fresh.dt_ = c.real("scene/dt");
+    fresh.time = c.real("scene/time");
+    fresh.timeBase_ = c.real("scene/time_base");
+    fresh.step = long(c.integer("scene/step"));
+    fresh.stepBase_ = long(c.integer("scene/step_base"));
+    if (!positive(fresh.dt_) || !finite(fresh.time) || !finite(fresh.timeBase_) || fresh.step < 0 ||
+        fresh.stepBase_ < 0 || fresh.stepBase_ > fresh.step)
+        c.fail("bad clock (dt, time or step)");
+    fresh.reevaluateForces = c.integer("scene/reevaluate_forces") != 0;
+    fresh.forcesValid_ = c.integer("scene/forces_valid") != 0;
+    fresh.energy.strain = c.table("energy/strain");
+    fresh.energy.work = c.table("energy/work");
+    fresh.energy.dissipated = c.table("energy/dissipated");
+    fresh.energy.released = c.real("energy/released");
+    fresh.published = c.table("published");
+
+    const auto saved = savedEngines(c);
+    if (!given.empty() && given.size() != saved.size())
+        c.fail(std::to_string(saved.size()) + " engines saved, " + std::to_string(given.size()) + " given");
+    for (std::size_t k = 0; k < saved.size(); ++k) {
+        const std::string pre = enginePrefix(k);
+        std::shared_ptr<Engine> e;
+        if (given.empty()) {
+            if (saved[k].type == "python")
+                c.fail("engine " + std::to_string(k) + " ('" + saved[k].label +
+                       "') is a Python engine; restore it from Python (Scene.load with python_engines)");
+            try {
+                e = EngineRegistry::instance().create(saved[k].type);
+            } catch (const ParameterError&) {
+                c.fail("engine " + std::to_string(k) + " has unknown type '" + saved[k].type + "'");
+            }
+        } else {
+            e = given[k];
+            if (!e) c.fail("engine " + std::to_string(k) + " is missing");
+        }
+        if (e->info().name != saved[k].type || std::string(roleName(e->info().role)) != saved[k].role)
+            c.fail("engine " + std::to_string(k) + " was a " + saved[k].type + " (" + saved[k].role + "), given a " +
+                   e->info().name + " (" + roleName(e->info().role) + ")");
+        const std::string ppre = pre + "param/";
+        for (auto& name : c.names())
+            if (name.compare(0, ppre.size(), ppre) == 0 && !e->info().find(name.substr(ppre.size())))
+                c.fail("engine " + std::to_string(k) + " (" + saved[k].type + ") has no parameter '" +
+                       name.substr(ppre.size()) + "'");
+        for (auto& p : e->info().params) {
+            if (!c.has(ppre + p.name)) continue;  // saved by an older mesolith: the default
+            const Value v = loadParam(c, ppre + p.name, p);
+            try {
+                p.validate(saved[k].type, v);
+            } catch (const ParameterError& err) {
+                c.fail(std::string("engine ") + std::to_string(k) + ": " + err.what());
+            }
+            e->set(p.name, v);
+        }
+        e->loadState(fresh, c, pre + "state/");
+        e->needsPrepare = true;
+        fresh.engines.push_back(e);
+    }
+    fresh.checkEngineList();
+    *this = std::move(fresh);
+}
+
+}  // namespace mesolith
