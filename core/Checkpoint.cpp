@@ -19,6 +19,7 @@ constexpr uint32_t kLocalSig = 0x04034b50, kCentralSig = 0x02014b50, kEndSig = 0
 constexpr uint16_t kVersion = 45;  // 4.5: ZIP64
 constexpr uint16_t kDosDate = (0 << 9) | (1 << 5) | 1, kDosTime = 0;
 constexpr uint32_t kMax32 = 0xFFFFFFFFu;
+constexpr uint16_t kPaddingId = 0xD935;  // an extra field readers skip: alignment padding
 
 const std::array<uint32_t, 256>& crcTable() {
     static const std::array<uint32_t, 256> table = [] {
@@ -174,13 +175,19 @@ void CheckpointWriter::emit(Sink& sink) const {
         put32(h, crc);
         put32(h, kMax32);  // sizes in the ZIP64 extra field
         put32(h, kMax32);
+        // A padding field after the ZIP64 one puts the array data 64-byte aligned in the file
+        // (the .npy header is a multiple of 64 bytes), so a reader may map it in place.
+        const uint64_t pad = (64 - (sink.offset + 30 + name.size() + 20 + 4) % 64) % 64;
         put16(h, uint16_t(name.size()));
-        put16(h, 20);
+        put16(h, uint16_t(20 + 4 + pad));
         h += name;
         put16(h, 0x0001);
         put16(h, 16);
         put64(h, size);
         put64(h, size);
+        put16(h, kPaddingId);
+        put16(h, uint16_t(pad));
+        h.append(pad, '\0');
         h += header;
         sink.put(h.data(), h.size());
         sink.put(e.data, e.size);

@@ -84,6 +84,11 @@ class CheckpointWriter {
         if (cols > 1) shape.push_back(cols);
         add(name, DTypeOf<T>::value, shape, buf->data(), buf->size(), buf);
     }
+    // Raw bytes of `size` bytes as type t and shape (copied).
+    void rawCopy(const std::string& name, DType t, std::vector<uint64_t> shape, const char* data, std::size_t size) {
+        auto buf = std::make_shared<std::string>(data, size);
+        add(name, t, std::move(shape), buf->data(), buf->size(), buf);
+    }
     void real(const std::string& name, double x) { copy(name, std::vector<double>{x}); }
     void integer(const std::string& name, int64_t x) { copy(name, std::vector<int64_t>{x}); }
     void text(const std::string& name, const std::string& s);
@@ -144,6 +149,8 @@ class Checkpoint {
     std::vector<std::string> names() const;
     const std::string& source() const { return what_; }
     const Array& array(const std::string& name) const;
+    // The raw little-endian bytes of an array (a.size of them).
+    const char* raw(const Array& a) const { return buf_.data() + a.offset; }
 
     // Reads member `name` into out. rows: the expected number of rows (kAny: any); cols: the
     // expected second dimension (1: a 1-D array).

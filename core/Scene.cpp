@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 #include "Errors.hpp"
 
@@ -102,6 +103,12 @@ void Scene::advance(long steps) {
             if (role == Role::State && linksChanged_ && reevaluateForces) pending = true;
         }
         if (pending) computeForces();
+        if (!pendingSave_.empty()) {
+            const std::string path = std::move(pendingSave_);
+            pendingSave_.clear();
+            save(path);
+            if (pendingSaveDone_) std::exchange(pendingSaveDone_, {})();
+        }
     }
 }
 

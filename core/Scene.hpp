@@ -10,6 +10,7 @@
 //      next non-state engine (the paper's t- -> t+ update), unless reevaluateForces is off.
 #pragma once
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -122,6 +123,12 @@ class Scene {
     // fails). Validates everything before it changes anything: on CheckpointError the scene
     // is as it was.
     void restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> engines = {});
+    // Asks for a checkpoint at the end of the current step, after every engine ran (so that
+    // the restart begins exactly at the next step); `done` runs after it was written.
+    void requestSave(const std::string& path, std::function<void()> done = {}) {
+        pendingSave_ = path;
+        pendingSaveDone_ = std::move(done);
+    }
     // Types, labels and roles of the engines saved in a checkpoint.
     struct SavedEngine {
         std::string type, label, role;
@@ -141,7 +148,9 @@ class Scene {
     bool forcesValid_ = false;
     bool linksChanged_ = false;
     Adjacency adjacency_;
-    double nestedSeconds_ = 0.0;  // wall time of engine calls so far, for exclusive timing
+    double nestedSeconds_ = 0.0;
+    std::string pendingSave_;
+    std::function<void()> pendingSaveDone_;  // wall time of engine calls so far, for exclusive timing
 };
 
 template <class F>

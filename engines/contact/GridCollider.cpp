@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/Checkpoint.hpp"
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
 
@@ -167,6 +168,17 @@ void GridCollider::action(Scene& s) {
     }
     s.published["contact.found"] = double(found);
     s.published["contact.removed"] = double(removed);
+}
+
+// The counts so far (published), so that a restarted run goes on counting.
+void GridCollider::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    w.integer(pre + "found", found);
+    w.integer(pre + "removed", removed);
+}
+
+void GridCollider::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    found = long(c.integer(pre + "found"));
+    removed = long(c.integer(pre + "removed"));
 }
 
 MESOLITH_REGISTER_ENGINE(GridCollider);

@@ -13,6 +13,8 @@ class GridCollider : public EngineT<GridCollider> {
     static constexpr const char* kName = "contact.Grid";
     static void declare(Declaration<GridCollider>& d);
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
 
     double margin = 0.1;
     double Kr = 0.0, Ks = -1.0, mu_s = -1.0, mu_d = -1.0;

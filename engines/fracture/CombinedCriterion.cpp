@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/Checkpoint.hpp"
 #include "core/LinkGeometry.hpp"
 #include "core/Scene.hpp"
 
@@ -82,6 +83,17 @@ void CombinedCriterion::action(Scene& s) {
     s.published["fracture.broken_tension"] = double(broken_tension);
     s.published["fracture.broken_shear"] = double(broken_shear);
     if (changed) s.markLinksChanged();
+}
+
+// The counts so far (published), so that a restarted run goes on counting.
+void CombinedCriterion::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    w.integer(pre + "broken_tension", broken_tension);
+    w.integer(pre + "broken_shear", broken_shear);
+}
+
+void CombinedCriterion::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    broken_tension = long(c.integer(pre + "broken_tension"));
+    broken_shear = long(c.integer(pre + "broken_shear"));
 }
 
 MESOLITH_REGISTER_ENGINE(CombinedCriterion);

@@ -10,6 +10,8 @@ class CombinedCriterion : public EngineT<CombinedCriterion> {
     static constexpr const char* kName = "fracture.Combined";
     static void declare(Declaration<CombinedCriterion>& d);
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
 
     // |Vt| at or below this counts as a vanished tangential velocity (rule a: A -> C instead of B).
     double vt_tol = 1e-9;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/Checkpoint.hpp"
 #include "core/LinkGeometry.hpp"
 #include "core/Scene.hpp"
 
@@ -105,6 +106,21 @@ void FrictionStates::action(Scene& s) {
     s.published["friction.departs"] = double(departs);
     s.published["friction.touches"] = double(touches);
     if (changed) s.markLinksChanged();
+}
+
+// The counts so far (published), so that a restarted run goes on counting.
+void FrictionStates::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
+    w.integer(pre + "slips", slips);
+    w.integer(pre + "locks", locks);
+    w.integer(pre + "departs", departs);
+    w.integer(pre + "touches", touches);
+}
+
+void FrictionStates::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
+    slips = long(c.integer(pre + "slips"));
+    locks = long(c.integer(pre + "locks"));
+    departs = long(c.integer(pre + "departs"));
+    touches = long(c.integer(pre + "touches"));
 }
 
 MESOLITH_REGISTER_ENGINE(FrictionStates);

@@ -9,6 +9,8 @@ class FrictionStates : public EngineT<FrictionStates> {
     static constexpr const char* kName = "friction.States";
     static void declare(Declaration<FrictionStates>& d);
     void action(Scene& s) override;
+    void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
+    void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
 
     double vt_tol = 1e-9;
     bool log_all = false;

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "core/Checkpoint.hpp"
@@ -102,10 +103,17 @@ void CsvRecorder::action(Scene& s) {
 void CsvRecorder::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
     long offset = resumeOffset_;
     if (file_) {
-        if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0)
-            throw CheckpointError(std::string(kName) + ": flush of '" + openPath_ + "' failed: " + std::strerror(errno));
         rowsSinceFlush_ = 0;
-        offset = std::ftell(file_);
+        if (std::fflush(file_) == 0 && (::fsync(::fileno(file_)) == 0 || errno == EINVAL)) {
+            offset = std::ftell(file_);
+        } else {
+            // The file could not take its last rows (disk full: the run already raised a
+            // StateError for it). The checkpoint still saves the scene, with the length that is
+            // on disk; the rows that did not reach it are lost.
+            struct stat st;
+            offset = ::fstat(::fileno(file_), &st) == 0 ? long(st.st_size) : 0;
+            std::clearerr(file_);
+        }
     }
     w.integer(pre + "offset", offset);
     w.text(pre + "open_path", openPath_);

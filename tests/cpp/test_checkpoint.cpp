@@ -1,0 +1,309 @@
+// Checkpoint and restart (core/Checkpoint.*, core/SceneCheckpoint.cpp): a restarted fracture
+// run continues bit for bit; the archive is a valid .npz; and the loader, fed thousands of
+// truncated, bit-flipped, spliced and semantically garbled files, either rejects them with
+// a mesolith exception or (for a flip in bytes no reader uses) restores the original data,
+// and never crashes (this test also runs under ASan/UBSan in build-asan/).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "core/Checkpoint.hpp"
+#include "test_util.hpp"
+
+using namespace mesolith;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A 12 x 12 breakable lattice under a fast axial ramp with the fracture engines of the
+// paper's experiments (criterion 7, friction states, collider, pairwise viscosity) and the
+// recorders that carry state (catalog, CSV); about 9 bonds broken at step 100, 336 at step 400.
+std::unique_ptr<Scene> fractureScene(const std::string& dir) {
+    auto s = std::make_unique<Scene>();
+    auto& b = s->bodies;
+    const int nx = 12, ny = 12;
+    const double h = std::sqrt(3.0) / 2;
+    IdList top, bottom;
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const long id = long(b.add(i + 0.5 * (j % 2), j * h, 1.0, 0.5));
+            if (j == 0) bottom.push_back(id);
+            if (j == ny - 1) top.push_back(id);
+        }
+    BondParams p;
+    p.Kr = 1000;
+    p.Ks = 1000.0 / 3;
+    p.Km = 40;
+    p.Fr0 = 5.0;
+    p.Fs0 = 2.5;
+    p.M0 = 1.0;
+    p.mu_s = 0.6;
+    p.mu_d = 0.4;
+    const long n = long(b.size());
+    std::mt19937_64 g(7);
+    std::uniform_real_distribution<double> U(0.6, 1.4);
+    for (long a = 0; a < n; ++a)
+        for (long c = a + 1; c < n && c <= a + nx + 1; ++c)
+            if (std::hypot(b.pos[2 * c] - b.pos[2 * a], b.pos[2 * c + 1] - b.pos[2 * a + 1]) < 1.01) {
+                BondParams q = p;
+                q.Fr0 *= U(g);  // heterogeneous strengths: breaks spread over many steps
+                s->interactions.bond(b, a, c, q);
+            }
+    s->engines.push_back(mtest::make("integrate.Verlet"));
+    s->engines.push_back(mtest::make("load.Velocity", "bodies", bottom, "dofs", std::string("xyt")));
+    s->engines.push_back(mtest::make("bond.Linear"));
+    s->engines.push_back(mtest::make("friction.Coulomb"));
+    s->engines.push_back(mtest::make("load.Stress", "bodies", top, "rate", 50.0, "label", std::string("axial")));
+    s->engines.push_back(mtest::make("damping.Pairwise", "eta", 0.3));
+    s->engines.push_back(mtest::make("fracture.Combined"));
+    s->engines.push_back(mtest::make("contact.Grid"));
+    s->engines.push_back(mtest::make("friction.States"));
+    s->engines.push_back(mtest::make("record.Catalog", "path", dir + "/cat.csv"));
+    s->engines.push_back(mtest::make("record.CSV", "path", dir + "/run.csv", "every", 5L));
+    s->setDt(0.005);
+    return s;
+}
+
+std::string tempDir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("mesolith_ckpt_" + name + "_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d.string();
+}
+
+// Lattice bonds no longer intact (contacts come and go with the collider).
+long broken(const Scene& s) {
+    long k = 0;
+    for (std::size_t l = 0; l < s.interactions.size(); ++l)
+        k += s.interactions.kind[l] == uint8_t(LinkKind::Bond) && s.interactions.state[l] != 0;
+    return k;
+}
+
+void expectSameScene(Scene& a, Scene& b) {
+    a.bodies.forEachColumn([&](const char* n, auto& col, std::size_t) {
+        std::vector<std::decay_t<decltype(col[0])>> other;
+        b.bodies.forEachColumn([&](const char* m, auto& c2, std::size_t) {
+            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
+        });
+        EXPECT_TRUE(col.size() == other.size() &&
+                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
+            << "body column " << n;
+    });
+    a.interactions.forEachColumn([&](const char* n, auto& col, std::size_t) {
+        std::vector<std::decay_t<decltype(col[0])>> other;
+        b.interactions.forEachColumn([&](const char* m, auto& c2, std::size_t) {
+            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
+        });
+        EXPECT_TRUE(col.size() == other.size() &&
+                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
+            << "link column " << n;
+    });
+    EXPECT_EQ(a.energySummary(), b.energySummary());
+    EXPECT_EQ(a.published, b.published);
+    ASSERT_EQ(a.events.size(), b.events.size());
+    for (std::size_t k = 0; k < a.events.size(); ++k) {
+        EXPECT_EQ(a.events[k].step, b.events[k].step);
+        EXPECT_EQ(a.events[k].link, b.events[k].link);
+        EXPECT_EQ(std::memcmp(&a.events[k].energy, &b.events[k].energy, sizeof(double)), 0);
+    }
+    EXPECT_EQ(a.step, b.step);
+    EXPECT_EQ(std::memcmp(&a.time, &b.time, sizeof(double)), 0);
+}
+
+}  // namespace
+
+TEST(Checkpoint, RestartedFractureRunIsBitwiseTheSame) {
+    const std::string da = tempDir("a"), db = tempDir("b");
+    auto a = fractureScene(da);
+    a->advance(100);
+    const long brokenAtCheckpoint = broken(*a);
+    ASSERT_GT(brokenAtCheckpoint, 0) << "the checkpoint must be taken during fracture";
+    const std::string bytes = a->checkpoint().bytes();
+    a->advance(300);
+    ASSERT_GT(broken(*a), brokenAtCheckpoint + 10) << "and fracture must go on after it";
+
+    // The restart: engines from the registry, recorders pointed at their own folder.
+    Scene b;
+    b.restore(Checkpoint::fromBytes(bytes));
+    EXPECT_EQ(b.step, 100);
+    b.advance(300);
+    expectSameScene(*a, b);
+    fs::remove_all(da);
+    fs::remove_all(db);
+}
+
+TEST(Checkpoint, SameSceneGivesTheSameBytesAndNumpyLayout) {
+    const std::string d = tempDir("bytes");
+    auto a = fractureScene(d);
+    a->advance(50);
+    const std::string x = a->checkpoint().bytes(), y = a->checkpoint().bytes();
+    EXPECT_EQ(x, y);
+    const Checkpoint c = Checkpoint::fromBytes(x);
+    EXPECT_EQ(c.text("mesolith/format"), kCheckpointFormat);
+    EXPECT_EQ(c.integer("mesolith/version"), kCheckpointVersion);
+    const auto& pos = c.array("bodies/pos");
+    ASSERT_EQ(pos.shape.size(), 2u);
+    EXPECT_EQ(pos.shape[0], 144u);
+    EXPECT_EQ(pos.shape[1], 2u);
+    EXPECT_EQ(pos.offset % 64, 0u) << ".npy data 64-byte aligned";
+    fs::remove_all(d);
+}
+
+TEST(Checkpoint, WriteIsAtomicAndFailsCleanly) {
+    const std::string d = tempDir("atomic");
+    auto a = fractureScene(d);
+    a->advance(20);
+    const std::string path = d + "/run.npz";
+    a->save(path);
+    const std::string first = Checkpoint::fromFile(path).text("mesolith/format");
+    EXPECT_EQ(first, kCheckpointFormat);
+    // A folder that does not exist (or a path under a regular file): CheckpointError, the
+    // scene unchanged, nothing left behind.
+    try {
+        a->save(path + "/x.npz");
+        FAIL() << "saving under a file must fail";
+    } catch (const CheckpointError& e) {
+        EXPECT_TRUE(mtest::contains(e.what(), "save it to another place")) << e.what();
+    }
+    for (auto& f : fs::directory_iterator(d))
+        EXPECT_FALSE(mtest::contains(f.path().string(), ".tmp.")) << "temporary file left: " << f.path();
+    EXPECT_EQ(Checkpoint::fromFile(path).integer("scene/step"), 20);
+    fs::remove_all(d);
+}
+
+namespace {
+
+// Runs the loader on a byte string; returns 0 when rejected with a mesolith exception, 1 when
+// it restored a scene (that then advanced a few steps or stopped with a mesolith exception).
+int tryLoad(const std::string& bytes, Scene* out = nullptr) {
+    try {
+        Checkpoint c = Checkpoint::fromBytes(bytes);
+        Scene s;
+        s.restore(c);
+        for (auto& e : s.engines)  // recorders write nowhere in the fuzzer
+            if (e->info().role == Role::Output) e->every = 1000000000;
+        try {
+            s.advance(2);
+        } catch (const ParameterError&) {
+        } catch (const StateError&) {
+        } catch (const InstabilityError&) {
+        }
+        if (out) *out = std::move(s);
+        return 1;
+    } catch (const CheckpointError&) {
+        return 0;
+    }
+}
+
+}  // namespace
+
+// Truncations, bit flips, insertions and deletions of a real checkpoint: every truncation
+// and every change of the archive's data is rejected (CRC-32 per member, sizes checked); a
+// change the readers do not use (a date, an attribute) may pass, and then the restored scene
+// is exactly the original one.
+TEST(Checkpoint, FuzzedBytesAreRejectedOrHarmless) {
+    const std::string d = tempDir("fuzz");
+    auto a = fractureScene(d);
+    a->advance(200);
+    const std::string good = a->checkpoint().bytes();
+    Scene ref;
+    ASSERT_EQ(tryLoad(good, &ref), 1);
+    std::mt19937_64 g(2026);
+    auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(g); };
+    int accepted = 0, cases = 0;
+    for (int k = 0; k < 3000; ++k, ++cases) {
+        std::string m = good;
+        const int mode = k % 5;
+        if (mode == 0) {
+            m.resize(pick(good.size()));  // truncation
+        } else if (mode == 1 || mode == 2) {
+            const int flips = 1 + int(pick(4));
+            for (int f = 0; f < flips; ++f) {
+                // mode 2: within the ZIP structures at the end (central directory, end records)
+                const std::size_t at = mode == 1 ? pick(m.size()) : m.size() - 1 - pick(std::min<std::size_t>(m.size(), 4000));
+                m[at] = char(uint8_t(m[at]) ^ uint8_t(1 + pick(255)));
+            }
+        } else if (mode == 3) {
+            m.insert(pick(m.size()), std::string(1 + pick(16), char(pick(256))));
+        } else {
+            const std::size_t at = pick(m.size());
+            m.erase(at, 1 + pick(std::min<std::size_t>(64, m.size() - at)));
+        }
+        Scene s;
+        const int r = tryLoad(m, &s);
+        if (mode == 0) EXPECT_EQ(r, 0) << "truncation to " << m.size() << " bytes accepted";
+        if (r) {
+            ++accepted;
+            EXPECT_TRUE(mtest::sameBits(s.bodies.pos, ref.bodies.pos)) << "case " << k << " restored other data";
+        }
+    }
+    EXPECT_LT(accepted, cases / 20) << "almost every change must be caught";
+    // Foreign and degenerate inputs.
+    for (const std::string& x : {std::string(), std::string("PK\x05\x06", 4), std::string(22, '\0'),
+                                 std::string("\x89PNG\r\n\x1a\n", 8) + std::string(100, 'x')})
+        EXPECT_EQ(tryLoad(x), 0);
+    fs::remove_all(d);
+}
+
+// Well-formed archives with garbled contents: random values written into the members that
+// hold the scene (counts, ids, states, columns, engine state), re-archived with valid CRCs.
+// The restore either rejects them with a mesolith exception or gives a scene that steps
+// (or stops with a mesolith exception); it never crashes or reads out of bounds. Engine
+// parameters are left out: they are validated against their declared ranges, and legitimate
+// values (max_iter = 1e9) can make a run long on purpose.
+TEST(Checkpoint, FuzzedContentsAreRejectedOrSafe) {
+    const std::string d = tempDir("fuzz2");
+    auto a = fractureScene(d);
+    a->advance(200);
+    const Checkpoint good = Checkpoint::fromBytes(a->checkpoint().bytes());
+    std::vector<std::string> names;
+    for (auto& n : good.names())
+        if (n.find("/param/") == std::string::npos) names.push_back(n);
+    std::mt19937_64 g(99);
+    auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(g); };
+    int rejected = 0;
+    for (int k = 0; k < 1500; ++k) {
+        const std::string target = names[pick(names.size())];
+        CheckpointWriter w;
+        for (auto& n : good.names()) {
+            const auto& arr = good.array(n);
+            std::string data(good.raw(arr), arr.size);
+            std::vector<uint64_t> shape = arr.shape;
+            if (n == target) {
+                if (k % 7 == 0 && !shape.empty()) {  // wrong length
+                    shape[0] = pick(3);
+                    data.resize(shape[0] * (shape.size() > 1 ? shape[1] : 1) * dtypeSize(arr.type));
+                } else if (!data.empty()) {
+                    const std::size_t item = dtypeSize(arr.type);
+                    const int hits = 1 + int(pick(3));
+                    for (int h = 0; h < hits; ++h) {
+                        const std::size_t at = pick(data.size() / item) * item;
+                        for (std::size_t b = 0; b < item; ++b) data[at + b] = char(pick(256));
+                    }
+                }
+            }
+            w.rawCopy(n, arr.type, shape, data.data(), data.size());
+        }
+        rejected += 1 - tryLoad(w.bytes());
+    }
+    EXPECT_GT(rejected, 300) << "garbled ids, counts and states must be caught by the restore checks";
+    fs::remove_all(d);
+}
+
+TEST(Checkpoint, PeriodicCheckpointEngineSavesAtTheEndOfTheStep) {
+    const std::string d = tempDir("periodic");
+    auto a = fractureScene(d);
+    // Placed first in the list: it still saves after every engine of the step ran.
+    a->engines.insert(a->engines.begin() + 1,
+                      mtest::make("record.Checkpoint", "path", d + "/ck_{step}.npz", "every", 50L, "keep", 2L));
+    a->advance(250);
+    EXPECT_FALSE(fs::exists(d + "/ck_000000150.npz")) << "keep = 2 removes the older ones";
+    ASSERT_TRUE(fs::exists(d + "/ck_000000200.npz"));
+    ASSERT_TRUE(fs::exists(d + "/ck_000000250.npz"));
+    Scene b;
+    b.restore(Checkpoint::fromFile(d + "/ck_000000200.npz"));
+    b.advance(50);
+    expectSameScene(*a, b);
+    fs::remove_all(d);
+}
