@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <utility>
 
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
@@ -106,26 +108,69 @@ void GridCollider::action(Scene& s) {
         ymax = std::max(ymax, b.pos[2 * i + 1]);
         rmax = std::max(rmax, b.radius[i]);
     }
-    const double cell = 2.0 * rmax * (1.0 + margin);
-    // Bound the number of cells: a body flown very far enlarges the box, not the memory.
-    const double area = (xmax - xmin + cell) * (ymax - ymin + cell);
-    double cellSize = cell;
-    if (area / (cell * cell) > 4.0 * double(nb) + 1024.0) cellSize = std::sqrt(area / (4.0 * double(nb) + 1024.0));
-    const long nx = long((xmax - xmin) / cellSize) + 1, ny = long((ymax - ymin) / cellSize) + 1;
-    gridCells = nx * ny;
-    std::vector<int64_t> start(std::size_t(nx * ny) + 1, 0);
-    std::vector<int32_t> items(nb);
-    auto cellOf = [&](std::size_t i) {
-        const long cx = std::min(nx - 1, long((b.pos[2 * i] - xmin) / cellSize));
-        const long cy = std::min(ny - 1, long((b.pos[2 * i + 1] - ymin) / cellSize));
-        return cy * nx + cx;
-    };
-    for (std::size_t i = 0; i < nb; ++i) ++start[cellOf(i) + 1];
-    for (long c = 0; c < nx * ny; ++c) start[c + 1] += start[c];
-    {
-        std::vector<int64_t> fill(start.begin(), start.end() - 1);
-        for (std::size_t i = 0; i < nb; ++i) items[fill[cellOf(i)]++] = int32_t(i);
+    if (!std::isfinite(xmax - xmin) || !std::isfinite(ymax - ymin)) {
+        std::size_t bad = 0;
+        while (bad + 1 < nb && std::isfinite(b.pos[2 * bad]) && std::isfinite(b.pos[2 * bad + 1])) ++bad;
+        std::ostringstream os;
+        os << Scene::labelOf(*this) << ": at step " << s.step << " body " << bad << " is at (" << b.pos[2 * bad] << ", "
+           << b.pos[2 * bad + 1] << "), not a finite position (or the bodies span more than the range of a double); "
+           << "reduce dt, or remove the bodies that fly off";
+        throw InstabilityError(os.str());
     }
+    const double cell = 2.0 * rmax * (1.0 + margin);
+    // Cells of side `cell` over the bounding box: a dense array while it has at most
+    // 4 nb + 1024 cells; beyond that (a body flown far off makes the box huge and nearly empty)
+    // only the occupied cells, sorted by key, so that memory stays O(nb) however far a body
+    // goes and the search keeps its cost. The same cells and visiting order either way.
+    const double cap = 4.0 * double(nb) + 1024.0;
+    const double fx = (xmax - xmin) / cell, fy = (ymax - ymin) / cell;
+    constexpr double kMaxCell = 2147483647.0;  // cell indices clamped to 2^31 - 1 (still exact: distances decide)
+    const bool dense = (std::floor(fx) + 1.0) * (std::floor(fy) + 1.0) <= cap;
+    sparseGrid = !dense;
+    const long nx = long(std::min(fx, kMaxCell)) + 1, ny = long(std::min(fy, kMaxCell)) + 1;
+    auto cellX = [&](std::size_t i) { return long(std::min((b.pos[2 * i] - xmin) / cell, kMaxCell)); };
+    auto cellY = [&](std::size_t i) { return long(std::min((b.pos[2 * i + 1] - ymin) / cell, kMaxCell)); };
+    std::vector<int64_t> start;
+    std::vector<int32_t> items(nb);
+    std::vector<int64_t> keys;  // sparse: key of each occupied cell (cy nx + cx), ascending
+    if (dense) {
+        gridCells = nx * ny;
+        start.assign(std::size_t(nx * ny) + 1, 0);
+        for (std::size_t i = 0; i < nb; ++i) ++start[cellY(i) * nx + cellX(i) + 1];
+        for (long c = 0; c < nx * ny; ++c) start[c + 1] += start[c];
+        std::vector<int64_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t i = 0; i < nb; ++i) items[fill[cellY(i) * nx + cellX(i)]++] = int32_t(i);
+    } else {
+        std::vector<std::pair<int64_t, int32_t>> kb(nb);
+        for (std::size_t i = 0; i < nb; ++i) kb[i] = {int64_t(cellY(i)) * nx + cellX(i), int32_t(i)};
+        std::sort(kb.begin(), kb.end());
+        for (std::size_t p = 0; p < nb; ++p) {
+            if (p == 0 || kb[p].first != kb[p - 1].first) {
+                keys.push_back(kb[p].first);
+                start.push_back(int64_t(p));
+            }
+            items[p] = kb[p].second;
+        }
+        start.push_back(int64_t(nb));
+        gridCells = long(keys.size());
+    }
+    // Range of items in cell (gx, gy): [lo, hi).
+    auto cellRange = [&](long gx, long gy, int64_t& lo, int64_t& hi) {
+        const int64_t key = int64_t(gy) * nx + gx;
+        if (dense) {
+            lo = start[key];
+            hi = start[key + 1];
+            return;
+        }
+        const auto it = std::lower_bound(keys.begin(), keys.end(), key);
+        if (it == keys.end() || *it != key) {
+            lo = hi = 0;
+            return;
+        }
+        const std::size_t c = std::size_t(it - keys.begin());
+        lo = start[c];
+        hi = start[c + 1];
+    };
 
     // Material of a new contact from the first link of either body.
     std::vector<int64_t> firstLink(nb, -1);
@@ -133,12 +178,12 @@ void GridCollider::action(Scene& s) {
     bool added = false;
     for (std::size_t i = 0; i < nb; ++i) {
         if (!cand[i]) continue;
-        const long cx = std::min(nx - 1, long((b.pos[2 * i] - xmin) / cellSize));
-        const long cy = std::min(ny - 1, long((b.pos[2 * i + 1] - ymin) / cellSize));
+        const long cx = cellX(i), cy = cellY(i);
         for (long gy = std::max(0L, cy - 1); gy <= std::min(ny - 1, cy + 1); ++gy)
             for (long gx = std::max(0L, cx - 1); gx <= std::min(nx - 1, cx + 1); ++gx) {
-                const long c = gy * nx + gx;
-                for (int64_t p = start[c]; p < start[c + 1]; ++p) {
+                int64_t lo, hi;
+                cellRange(gx, gy, lo, hi);
+                for (int64_t p = lo; p < hi; ++p) {
                     const std::size_t j = std::size_t(items[p]);
                     if (j == i || (cand[j] && j < i)) continue;  // each candidate pair once
                     const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
@@ -167,6 +212,7 @@ void GridCollider::action(Scene& s) {
     }
     s.published["contact.found"] = double(found);
     s.published["contact.removed"] = double(removed);
+    s.published["contact.grid_cells"] = double(gridCells);
 }
 
 MESOLITH_REGISTER_ENGINE(GridCollider);

@@ -18,7 +18,8 @@ class GridCollider : public EngineT<GridCollider> {
     double Kr = 0.0, Ks = -1.0, mu_s = -1.0, mu_d = -1.0;
     bool always = false;
     long found = 0, removed = 0;
-    long gridCells = 0;  // cells of the last grid
+    long gridCells = 0;       // cells of the last grid (occupied cells when sparse)
+    bool sparseGrid = false;  // the last grid kept only its occupied cells
 
   private:
     std::unordered_set<uint64_t> pairs_;

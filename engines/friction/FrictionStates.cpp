@@ -1,5 +1,6 @@
 #include "FrictionStates.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/LinkGeometry.hpp"
@@ -18,7 +19,11 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "with the spring energy it releases, booked as released energy); (e) B -> D and (f) C -> D when r >= L0; (g) D -> B when "
              "r < L0 and |Vt| > vt_tol; (h) D -> C when r < L0 and |Vt| <= vt_tol (spring anchored at zero). "
              "(The work of sliding friction is booked by friction.Coulomb.) "
-             "Publishes counts 'friction.slips', 'friction.locks', 'friction.departs', 'friction.touches'. "
+             "A locked or sliding contact whose angle psi_i or psi_j to its anchor exceeds pi/2 (a contact that "
+             "rolls) is re-anchored at the current direction with its shear displacement kept, so that the wrap "
+             "of an angle at pi never makes ds jump. "
+             "Publishes counts 'friction.slips', 'friction.locks', 'friction.departs', 'friction.touches', "
+             "'friction.reanchors'. "
              "A change triggers the force re-evaluation of the step.");
     d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
             "|Vt| at or below which the tangential velocity counts as vanished")
@@ -82,7 +87,27 @@ void FrictionStates::action(Scene& s) {
                 }
             }
         }
-        if (to == st) continue;
+        if (to == st) {
+            // A contact that rolls (the two bodies turn in opposite senses, ds nearly constant)
+            // turns psi_i and psi_j without bound; each is wrapped to (-pi, pi], so the sum
+            // a_i psi_i + a_j psi_j would jump by 2 pi a when one of them wraps: a spring
+            // stretched from nothing (an energy of 0.5 Kt (2 pi a)^2 appearing without work).
+            // Re-anchor before that, keeping the shear displacement: ds is unchanged (to
+            // round-off), psi restarts from 0.
+            constexpr double kHalfPi = 1.57079632679489662;
+            if ((st == uint8_t(LinkState::Locked) || st == uint8_t(LinkState::Sliding)) &&
+                std::max(std::fabs(f.psiI), std::fabs(f.psiJ)) > kHalfPi) {
+                const double s = L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+                if (st == uint8_t(LinkState::Locked)) {
+                    L.anchor(b, k, L.us0[k] + s);
+                } else {
+                    L.anchor(b, k, 0.0);
+                    L.slipS[k] -= s;  // the friction work's shear coordinate, on the new anchor
+                }
+                ++reanchors;
+            }
+            continue;
+        }
         L.state[k] = to;
         changed = true;
         switch (ev) {
@@ -104,6 +129,7 @@ void FrictionStates::action(Scene& s) {
     s.published["friction.locks"] = double(locks);
     s.published["friction.departs"] = double(departs);
     s.published["friction.touches"] = double(touches);
+    s.published["friction.reanchors"] = double(reanchors);
     if (changed) s.markLinksChanged();
 }
 

@@ -13,6 +13,7 @@ class FrictionStates : public EngineT<FrictionStates> {
     double vt_tol = 1e-9;
     bool log_all = false;
     long slips = 0, locks = 0, departs = 0, touches = 0;
+    long reanchors = 0;  // rolling contacts re-anchored (see action)
 };
 
 }  // namespace mesolith

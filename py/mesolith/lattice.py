@@ -49,7 +49,7 @@ def _check_pos(name, v, allow_zero=False):
     ok = (v >= 0.0) if allow_zero else (v > 0.0)
     if not ok or not math.isfinite(v):
         raise _mesolith.ParameterError("%s = %r is out of range: allowed %s < inf"
-                                       % (name, v, "0 <=" if allow_zero else "0 <"))
+                                       % (name, v, ("0 <= " if allow_zero else "0 < ") + name))
     return v
 
 
