@@ -19,11 +19,13 @@ void GridCollider::declare(Declaration<GridCollider>& d) {
              "link at all are searched around, and nothing runs while every link of the scene is intact and "
              "every body is linked (unless always = True): an intact elastic scene does not pay for it. The "
              "grid (cell = the largest diameter times (1 + margin)) is rebuilt at each call over the bounding "
-             "box of the bodies, so it grows with particles that fly far. Contacts (never bonds) that have "
+             "box of the bodies, so it grows with particles that fly far: a dense array while it has at most "
+             "4 nb + 1024 cells, beyond that only the occupied cells (memory O(nb) however far a body goes); a "
+             "non-finite position raises InstabilityError naming the body. Contacts (never bonds) that have "
              "separated beyond the margin are removed. Stiffness and friction of new contacts: Kr, Ks, mu_s, "
              "mu_d; the defaults (0 / -1) take those of the first link of either body (the lattice "
              "material). Run it every few steps (`every`) when the margin covers the motion in between. "
-             "Publishes 'contact.found', 'contact.removed' (counts so far).");
+             "Publishes 'contact.found', 'contact.removed' (counts so far) and 'contact.grid_cells' (cells of the last grid).");
     d.param("margin", &GridCollider::margin, 0.1, "1",
             "detection distance beyond contact, as a fraction of the sum of the radii")
         .range(0.0, 10.0);
@@ -101,14 +103,16 @@ void GridCollider::action(Scene& s) {
 
     // Grid over the bounding box.
     double xmin = HUGE_VAL, ymin = HUGE_VAL, xmax = -HUGE_VAL, ymax = -HUGE_VAL, rmax = 0.0;
+    bool finite = true;  // std::min and std::max would pass a NaN by
     for (std::size_t i = 0; i < nb; ++i) {
+        finite = finite && std::isfinite(b.pos[2 * i]) && std::isfinite(b.pos[2 * i + 1]);
         xmin = std::min(xmin, b.pos[2 * i]);
         xmax = std::max(xmax, b.pos[2 * i]);
         ymin = std::min(ymin, b.pos[2 * i + 1]);
         ymax = std::max(ymax, b.pos[2 * i + 1]);
         rmax = std::max(rmax, b.radius[i]);
     }
-    if (!std::isfinite(xmax - xmin) || !std::isfinite(ymax - ymin)) {
+    if (!finite || !std::isfinite(xmax - xmin) || !std::isfinite(ymax - ymin)) {
         std::size_t bad = 0;
         while (bad + 1 < nb && std::isfinite(b.pos[2 * bad]) && std::isfinite(b.pos[2 * bad + 1])) ++bad;
         std::ostringstream os;

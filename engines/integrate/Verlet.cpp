@@ -94,11 +94,19 @@ void Verlet::action(Scene& s) {
         if (!std::isfinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1]) && i < bad) bad = i;
     }
     if (bad < n) {
+        // Name where it started: a body whose position is already non-finite (its velocity went
+        // first), rather than a neighbour that its forces have just reached.
+        for (long i = 0; i < n; ++i)
+            if (!std::isfinite(pos[2 * i] + pos[2 * i + 1])) {
+                bad = i;
+                break;
+            }
         std::ostringstream os;
         os << "integrate.Verlet: at step " << s.step << " (t = " << s.time << ") body " << bad
            << " has a non-finite velocity or position (v = (" << vel[2 * bad] << ", " << vel[2 * bad + 1]
            << "), omega = " << om[bad] << "); the time step dt = " << s.dt()
-           << " is probably above the stability limit: reduce dt (try dt/2), or check the stiffnesses and masses";
+           << " is probably above the stability limit: reduce dt (try dt = " << 0.5 * s.dt()
+           << "; ml.critical_dt(scene) gives the limit), or check the stiffnesses and masses";
         throw InstabilityError(os.str());
     }
     work += supportWork();
@@ -137,7 +145,10 @@ void Verlet::checkEnergy(Scene& s) {
     os << "integrate.Verlet: energy blow-up at step " << s.step << " (t = " << s.time << "): the energy books grew by "
        << (balance - balance0_) << " without work, more than " << energy_growth << " x the energy put in (" << scale
        << "); body " << worst << " has the largest kinetic energy (" << 0.5 * kmax << "). The time step dt = " << s.dt()
-       << " is probably above the stability limit: reduce dt (see ml.critical_dt(scene))";
+       << " is probably above the stability limit: reduce dt (try dt = " << 0.5 * s.dt()
+       << "; ml.critical_dt(scene) gives the limit)";
+    // A run continued from here (after a smaller dt, say) measures growth from this state.
+    haveBalance0_ = false;
     throw InstabilityError(os.str());
 }
 
