@@ -140,6 +140,7 @@ void FrictionStates::saveState(Scene&, CheckpointWriter& w, const std::string& p
     w.integer(pre + "locks", locks);
     w.integer(pre + "departs", departs);
     w.integer(pre + "touches", touches);
+    w.integer(pre + "reanchors", reanchors);
 }
 
 void FrictionStates::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
@@ -147,6 +148,7 @@ void FrictionStates::loadState(Scene&, const Checkpoint& c, const std::string& p
     locks = long(c.integer(pre + "locks"));
     departs = long(c.integer(pre + "departs"));
     touches = long(c.integer(pre + "touches"));
+    reanchors = long(c.integer(pre + "reanchors"));
 }
 
 MESOLITH_REGISTER_ENGINE(FrictionStates);
