@@ -39,10 +39,7 @@ p.add_argument("--amplitude", type=float, default=0.8)
 p.add_argument("--period", type=float, default=5.0)
 p.add_argument("--window", type=float, default=10.0, help="LURR window length (time)")
 p.add_argument("--step", type=float, default=1.0, help="LURR window step (time)")
-p.add_argument("--density", type=float, default=ex.SEISMIC["density"])
-p.add_argument("--gamma", type=float, default=ex.SEISMIC["gamma"])
-p.add_argument("--t-end", type=float, default=400.0)
-p.add_argument("--gap", type=int, default=1, help="record.Catalog gap: largest step gap within one earthquake")
+ex.add_seismic_arguments(p)
 p.add_argument("--max-strain", type=float, default=0.05)
 args = p.parse_args()
 out = ml.output_dir("out/lurr")
@@ -65,8 +62,8 @@ for seed in args.seeds:
     tag = "" if len(args.seeds) == 1 else "_seed%d" % seed
     t0 = time.time()
     res = ex.seismicity_run(out, "lurr" + tag, density=args.density, gamma=args.gamma, seed=seed,
-                            amplitude=args.amplitude, period=args.period, t_max=args.t_end, gap=args.gap,
-                            max_strain=args.max_strain)
+                            amplitude=args.amplitude, period=args.period, max_strain=args.max_strain,
+                            **ex.seismic_options(args))
     wall = time.time() - t0
     run, cat, ser = res["run"], res["catalog"], res["series"]
     t, E, M = cat["start_time"], cat["energy"], cat["M"]

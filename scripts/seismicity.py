@@ -32,20 +32,15 @@ import mesolith.plot as mplot
 
 p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 p.add_argument("--seed", type=int, default=1, help="seed of the fault population")
-p.add_argument("--density", type=float, default=ex.SEISMIC["density"], help="faults per unit area (c)")
-p.add_argument("--gamma", type=float, default=ex.SEISMIC["gamma"], help="length exponent of P(l) ~ l^-gamma")
-p.add_argument("--nx", type=int, default=25)
-p.add_argument("--ny", type=int, default=51)
-p.add_argument("--t-end", type=float, default=400.0)
-p.add_argument("--gap", type=int, default=1, help="record.Catalog gap: largest step gap within one earthquake")
+ex.add_seismic_arguments(p, nx=50, ny=101)
 p.add_argument("--vtk-every", type=int, default=500)
 p.add_argument("--rate-bin", type=float, default=2.0, help="time bin of the event rate (Fig. 10)")
 args = p.parse_args()
 out = ml.output_dir("out/seismicity")
 
 t0 = time.time()
-res = ex.seismicity_run(out, "seismicity", nx=args.nx, ny=args.ny, density=args.density, gamma=args.gamma,
-                        seed=args.seed, t_max=args.t_end, gap=args.gap, vtk_every=args.vtk_every)
+res = ex.seismicity_run(out, "seismicity", density=args.density, gamma=args.gamma, seed=args.seed,
+                        vtk_every=args.vtk_every, **ex.seismic_options(args))
 wall = time.time() - t0
 run, cat, ser = res["run"], res["catalog"], res["series"]
 t, E, M = cat["start_time"], cat["energy"], cat["M"]
@@ -89,6 +84,7 @@ run.update(wall_seconds_total=wall, largest={"time": float(t[big]), "energy": fl
            earthquakes_M_ge_0=int(keep.sum()), slip_only_earthquakes=int(np.sum((cat["tensile"] + cat["shear"]) == 0)),
            magnitude_range=[float(mb.min()), float(mb.max())],
            b={"maxc_plus_0.2": est(fits.maxc), "gof_90": est(fits.gof), "least_squares": est(fits.lsq)})
-ex.write_summary(out, [run], {"model": dict(ex.SEISMIC, density=args.density, gamma=args.gamma, gap=args.gap),
+ex.write_summary(out, [run], {"model": dict(ex.SEISMIC, density=args.density, gamma=args.gamma, gap=args.gap,
+                                            weibull=args.weibull, distance_r0=args.distance),
                               "magnitudes": "M = 2/3 log10(E / e_ref), e_ref the smallest earthquake with a break"})
 print(json.dumps(run, indent=1))

@@ -560,20 +560,51 @@ def wing_measures(br, tips, r0, until_step, radius_r0=3.0, reach_r0=10.0):
 
 # ---- the seismicity model (Fig. 9) ------------------------------------------------------------
 
-# Fault population of the seismicity model: the paper gives P(l) ~ c l^-gamma but no numbers;
-# c = faults per unit area (0.002: 35 faults in the 25 x 51 sample), lengths 2 r0 to 10 r0.
-SEISMIC = dict(density=0.002, gamma=2.0, lmin_r0=2.0, lmax_r0=10.0, lam=0.2, hold_after=10.0)
+# The seismicity model's choices (the paper gives none of these numbers; doc/seismicity.md):
+# fault population P(l) ~ c l^-gamma, c = faults per unit area (0.002: 35 faults in the 25 x 51
+# sample), lengths 2 r0 to 10 r0; bond strengths with Weibull heterogeneity of modulus 2 (None:
+# uniform strengths, the paper's compression tests); earthquakes joined over gap = 3 steps (a
+# crack front crosses one particle in about 3 steps) and within distance_r0 = 1.5 r0 (the
+# neighbouring links, not only those sharing a particle).
+SEISMIC = dict(density=0.002, gamma=2.0, lmin_r0=2.0, lmax_r0=10.0, lam=0.2, hold_after=10.0, weibull=2.0, gap=3,
+               distance_r0=1.5)
+WEIBULL_SEED_OFFSET = 1000003  # the strengths' random stream: seed + this (the faults use seed)
+
+
+def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
+    """The command-line options of the seismicity scripts: the fault population, the strength
+    heterogeneity, the catalog rule, the sample size and the latest end time (defaults: SEISMIC)."""
+    parser.add_argument("--density", type=float, default=SEISMIC["density"], help="faults per unit area (c)")
+    parser.add_argument("--gamma", type=float, default=SEISMIC["gamma"], help="length exponent of P(l) ~ l^-gamma")
+    parser.add_argument("--weibull", type=float, default=SEISMIC["weibull"] or 0.0,
+                        help="Weibull modulus of the bond strengths (0: uniform strengths)")
+    parser.add_argument("--gap", type=int, default=SEISMIC["gap"], help="largest step gap within one earthquake")
+    parser.add_argument("--distance", type=float, default=SEISMIC["distance_r0"],
+                        help="joining distance of micro-events, in r0 (0: they must share a particle)")
+    parser.add_argument("--nx", type=int, default=nx)
+    parser.add_argument("--ny", type=int, default=ny)
+    parser.add_argument("--t-end", type=float, default=400.0)
+    return parser
+
+
+def seismic_options(args):
+    """seismicity_run keyword arguments from add_seismic_arguments' options."""
+    return dict(nx=args.nx, ny=args.ny, weibull=args.weibull or None, gap=args.gap,
+                distance=args.distance * PAPER["r0"], t_max=args.t_end)
 
 
 def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], density=SEISMIC["density"],
                    gamma=SEISMIC["gamma"], lmin_r0=SEISMIC["lmin_r0"], lmax_r0=SEISMIC["lmax_r0"], seed=0,
                    lam=SEISMIC["lam"], hold_after=SEISMIC["hold_after"], amplitude=0.0, period=1.0, t_max=400.0,
-                   vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05, gap=1,
-                   distance=0.0):
+                   vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05,
+                   gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
+                   rate=PAPER["rate"]):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
-    `seed`), sigma1 = 0.2 t (+ amplitude sin(2 pi t / period)), sigma2 = lam sigma1 for
+    `seed`), bond strengths Fr0, Fs0, M0 times Weibull factors of modulus `weibull` and unit
+    mean (defects.weibull, seed + WEIBULL_SEED_OFFSET; None: uniform strengths),
+    sigma1 = rate t (+ amplitude sin(2 pi t / period)), sigma2 = lam sigma1 for
     t < hold_after then constant, record.Catalog (micro-events: breaks and slip onsets; joined
     when sharing a particle or within `distance`, at most `gap` steps apart),
     run to failure (run_to_failure, with max_strain; with a perturbation, the stress-drop rule
@@ -598,8 +629,10 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                                    mu_d=DEFAULTS["mu_d"], rows=DEFAULTS["rows"])
     r0 = PAPER["r0"]
     faults = ml.defects.random_faults(scene, sample, density, gamma, lmin_r0 * r0, lmax_r0 * r0, seed=seed)
-    eng = compression_engines(sample, out=out, name=name, lam=lam, hold_after=hold_after, csv_every=csv_every,
-                              vtk_every=vtk_every, amplitude=amplitude, period=period)
+    if weibull:  # heterogeneous strengths, an independent stream of the same seed
+        ml.defects.weibull(scene, sample.bonds, weibull, seed=WEIBULL_SEED_OFFSET + seed)
+    eng = compression_engines(sample, out=out, name=name, rate=rate, lam=lam, hold_after=hold_after,
+                              csv_every=csv_every, vtk_every=vtk_every, amplitude=amplitude, period=period)
     cpath = os.path.join(out, name + "_catalog.csv")
     eng.append(ml.record.Catalog(path=cpath, micro_path=os.path.join(out, name + "_micro.csv"), gap=gap,
                                  distance=distance))
@@ -614,6 +647,6 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
         cat["M"] = 2.0 / 3.0 * np.log10(E / e_ref)
     run.update(faults=int(len(faults.length)), fault_bonds=int(len(faults.bonds)), bonds=int(len(sample.bonds)),
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
-               density=density, gamma=gamma, nx=nx, ny=ny)
+               density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull)
     return {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,
             "sample": sample, "faults": faults, "snapshots": snaps}

@@ -308,3 +308,75 @@ def poisson_times(n, t_end, seed=0):
     """n event times of a stationary Poisson process on [0, t_end) (sorted uniform times)."""
     rng = np.random.default_rng(seed)
     return np.sort(rng.random(n) * t_end)
+
+
+def rejoin(micro, gap=1, distance=0.0, slips=True):
+    """The earthquakes of a micro-event log (read_catalog of record.Catalog's micro_path) under
+    another joining rule, by record.Catalog's own rule: a micro-event joins the open earthquakes
+    that hold one of its particles (or a micro-event within `distance`) and whose last
+    micro-event is at most `gap` steps before it; one that joins several merges them. Lets a
+    study compare catalog rules without rerunning the simulation. Returns a dict like
+    read_catalog's of the catalog (start_time, end_time, start_step, end_step, x, y, energy,
+    links, tensile, shear, slip; no magnitudes), in the order of the first micro-events."""
+    if gap < 0 or distance < 0:
+        raise _mesolith.ParameterError("gap = %r, distance = %r are out of range: allowed >= 0" % (gap, distance))
+    mech = np.asarray(micro["mechanism"])
+    use = np.ones(mech.size, bool) if slips else (mech != "slip")
+    step = np.asarray(micro["step"])[use]
+    tm = np.asarray(micro["time"], float)[use]
+    bi, bj = np.asarray(micro["i"])[use], np.asarray(micro["j"])[use]
+    x, y = np.asarray(micro["x"], float)[use], np.asarray(micro["y"], float)[use]
+    kind = mech[use]
+    parent = list(range(step.size))  # micro -> earthquake root (union by the oldest)
+    open_q = []   # roots of open earthquakes
+    last = {}     # root -> last step
+    bodies = {}   # root -> set of particles
+    members = {}  # root -> list of micro indices (for the distance rule)
+    d2 = distance * distance
+    for k in range(step.size):
+        s = step[k]
+        open_q = [q for q in open_q if s - last[q] <= gap]
+        hit = []
+        for q in open_q:
+            if bi[k] in bodies[q] or bj[k] in bodies[q]:
+                hit.append(q)
+            elif distance > 0:
+                mm = members[q]
+                if np.any((x[mm] - x[k]) ** 2 + (y[mm] - y[k]) ** 2 <= d2):
+                    hit.append(q)
+        if not hit:
+            q = k
+            last[q], bodies[q], members[q] = s, set(), []
+            open_q.append(q)
+        else:
+            q = hit[0]
+            for h in hit[1:]:
+                bodies[q] |= bodies.pop(h)
+                members[q] += members.pop(h)
+                last[q] = max(last[q], last.pop(h))
+                parent[h] = q
+                open_q.remove(h)
+        parent[k] = q
+        bodies[q].update((int(bi[k]), int(bj[k])))
+        members[q].append(k)
+        last[q] = max(last[q], s)
+    roots = sorted(members, key=lambda r: members[r][0])
+    E = np.asarray(micro["energy"], float)[use]
+    out = {k: [] for k in ("start_time", "end_time", "start_step", "end_step", "x", "y", "energy", "links",
+                           "tensile", "shear", "slip")}
+    for r in roots:
+        mm = np.asarray(members[r])
+        e = E[mm]
+        w = e.sum()
+        out["start_time"].append(tm[mm].min())
+        out["end_time"].append(tm[mm].max())
+        out["start_step"].append(step[mm].min())
+        out["end_step"].append(step[mm].max())
+        out["x"].append(float(np.sum(e * x[mm]) / w) if w > 0 else float(x[mm].mean()))
+        out["y"].append(float(np.sum(e * y[mm]) / w) if w > 0 else float(y[mm].mean()))
+        out["energy"].append(w)
+        out["links"].append(len(set(np.asarray(micro["link"])[use][mm].tolist())))
+        for name in ("tensile", "shear", "slip"):
+            out[name].append(int(np.sum(kind[mm] == name)))
+    ints = ("start_step", "end_step", "links", "tensile", "shear", "slip")
+    return {k: np.asarray(v, np.int64 if k in ints else float) for k, v in out.items()}
