@@ -34,13 +34,15 @@ import mesolith.experiments as ex
 import mesolith.plot as mplot
 
 p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="seeds of the fault population")
+p.add_argument("--seeds", type=int, nargs="+", default=list(range(1, 11)), help="seeds of the fault population")
 p.add_argument("--amplitude", type=float, default=0.8)
 p.add_argument("--period", type=float, default=5.0)
 p.add_argument("--window", type=float, default=10.0, help="LURR window length (time)")
 p.add_argument("--step", type=float, default=1.0, help="LURR window step (time)")
 ex.add_seismic_arguments(p)
 p.add_argument("--max-strain", type=float, default=0.05)
+p.add_argument("--early-fraction", type=float, default=0.6,
+               help="early windows: ending before this fraction of the time of the largest earthquake")
 args = p.parse_args()
 out = ml.output_dir("out/lurr")
 
@@ -88,21 +90,40 @@ for seed in args.seeds:
     # the windows ending within one window length before the largest earthquake (they hold the
     # start of the final cascade), and all windows ending before those
     before = ok & (r.t_end <= t_big) & (r.t_end > t_big - args.window)
-    early = ok & (r.t_end <= t_big - args.window)
+    early_all = ok & (r.t_end <= t_big - args.window)
+    # three phases: early (windows ending before 0.6 t_big, weak seismicity), the approach
+    # (ending from 0.6 t_big to one window before the largest), the final window
+    early = ok & np.isfinite(r.lurr) & (r.t_end <= args.early_fraction * t_big)
+    approach = ok & np.isfinite(r.lurr) & (r.t_end > args.early_fraction * t_big) & (r.t_end <= t_big - args.window)
+    med_e = float(np.median(norm[early])) if early.any() else float("nan")
+    med_a = float(np.median(norm[approach])) if approach.any() else float("nan")
     run.update(wall_seconds_total=wall, amplitude=args.amplitude, period=args.period, window=args.window,
                step=args.step, largest={"time": t_big, "energy": float(E[big]), "M": float(M[big])},
                loading_fraction_of_events=float(up.mean()),
                stationary_expectation_T_plus_over_T_minus=float(np.nanmedian(expected)),
+               lurr_before_final_window={"raw": stats(early_all, r.lurr), "normalised": stats(early_all, norm)},
                lurr_early={"raw": stats(early, r.lurr), "normalised": stats(early, norm)},
+               lurr_approach={"raw": stats(approach, r.lurr), "normalised": stats(approach, norm)},
+               approach_over_early=med_a / med_e if med_e > 0 else None,
                lurr_window_before_largest={"raw": stats(before, r.lurr), "normalised": stats(before, norm)},
                windows=[{"t_end": float(a), "lurr": num(b), "sigma": None if not np.isfinite(c) else float(c),
                          "n_plus": int(d), "n_minus": int(e)}
                         for a, b, c, d, e in zip(r.t_end, r.lurr, r.sigma, r.n_plus, r.n_minus)])
     runs.append(run)
     wb = run["lurr_window_before_largest"]["raw"]
-    print("seed %d: largest at t = %.2f (M %.2f), peak %.2f at t = %.1f; LURR early median %s, before the largest: "
-          "max %s, last %s; %.1f s" % (seed, t_big, M[big], run["peak_axial_stress"], run["time_at_peak"],
-                                        run["lurr_early"]["raw"]["median"], wb["max"], wb["last"], wall), flush=True)
-ex.write_summary(out, runs, {"definition": "LURR = sum sqrt(E+) / sum sqrt(E-), loading by the sign of the applied "
+    print("seed %d: largest at t = %.2f (M %.2f), peak %.2f at t = %.1f; LURR / (T+/T-) median: early %.2f, "
+          "approach %.2f (ratio %.2f); final window: max %s, last %s; %.1f s" % (
+              seed, t_big, M[big], run["peak_axial_stress"], run["time_at_peak"], med_e, med_a, med_a / med_e,
+              wb["max"], wb["last"], wall), flush=True)
+ratios = np.array([r["approach_over_early"] or np.nan for r in runs], float)
+k = int(np.sum(ratios > 1))
+n = int(np.sum(np.isfinite(ratios)))
+from math import comb
+p_sign = sum(comb(n, j) for j in range(k, n + 1)) / 2.0 ** n if n else float("nan")
+early_meds = [r["lurr_early"]["normalised"]["median"] for r in runs]
+print("approach / early median above 1 in %d of %d seeds (one-sided sign test p = %.3f); ratios %s; early medians %s"
+      % (k, n, p_sign, np.round(ratios, 2).tolist(), np.round(np.array(early_meds, float), 2).tolist()))
+ex.write_summary(out, runs, {"approach_over_early": ratios.tolist(), "rises": k, "seeds_with_ratio": n,
+                             "sign_test_p": p_sign, "early_fraction": args.early_fraction,"definition": "LURR = sum sqrt(E+) / sum sqrt(E-), loading by the sign of the applied "
                              "axial stress rate at the earthquake's start time; inf: loading events only",
-                             "seeds": args.seeds, "gap": args.gap})
+                             "seeds": args.seeds, "options": vars(args)})
