@@ -203,3 +203,52 @@ def test_lurr_undefined_windows():
     r = ml.seismic.lurr([0.5, 2.5, 4.5], [1.0, 1.0, 1.0], [True, False, True], window=1.0, step=1.0, t_range=(0, 5))
     assert np.isinf(r.lurr[0]) and np.isnan(r.lurr[1]) and r.lurr[2] == 0.0 and np.isinf(r.lurr[4])
     assert list(r.n_plus) == [1, 0, 0, 0, 1] and list(r.n_minus) == [0, 0, 1, 0, 0]
+
+
+def _micro(rows):
+    """A micro-event log as read_catalog gives it: rows of (step, i, j, mechanism, energy, x, y)."""
+    cols = list(zip(*rows))
+    return {"step": np.array(cols[0]), "time": 0.01 * np.array(cols[0], float), "link": np.arange(len(rows)),
+            "i": np.array(cols[1]), "j": np.array(cols[2]), "mechanism": np.array(cols[3]),
+            "energy": np.array(cols[4], float), "x": np.array(cols[5], float), "y": np.array(cols[6], float)}
+
+
+def test_rejoin_hand_made_sequences():
+    """seismic.rejoin's rule: sharing a particle within `gap` steps joins; a step gap beyond it or
+    no shared particle (beyond `distance`) splits; a micro-event touching two earthquakes merges
+    them."""
+    m = _micro([(1, 0, 1, "tensile", 1.0, 0, 0), (2, 1, 2, "shear", 2.0, 4, 0), (5, 2, 3, "slip", 4.0, 8, 0),
+                (5, 10, 11, "tensile", 8.0, 20, 0)])
+    c = ml.seismic.rejoin(m, gap=1)
+    assert list(c["energy"]) == [3.0, 4.0, 8.0] and list(c["tensile"]) == [1, 0, 1]
+    c = ml.seismic.rejoin(m, gap=3)  # step 5 is 3 after step 2: joins; (10, 11) shares nothing
+    assert list(c["energy"]) == [7.0, 8.0] and list(c["links"]) == [3, 1]
+    c = ml.seismic.rejoin(m, gap=3, distance=12.0)  # (20, 0) is 12 from (8, 0)
+    assert list(c["energy"]) == [15.0]
+    merge = _micro([(1, 0, 1, "tensile", 1.0, 0, 0), (1, 5, 6, "tensile", 1.0, 20, 0), (2, 1, 5, "shear", 1.0, 10, 0)])
+    c = ml.seismic.rejoin(merge, gap=1)
+    assert list(c["energy"]) == [3.0] and c["start_step"][0] == 1 and c["end_step"][0] == 2
+    assert list(ml.seismic.rejoin(m, gap=3, slips=False)["energy"]) == [3.0, 8.0]
+
+
+def test_rejoin_reproduces_the_engine_catalog_and_heterogeneity_loads_the_catalog(tmp_path):
+    """On a 15 x 25 run (about 1 s each) rejoin with the engine's gap and distance gives the
+    engine's catalog (same energies, link counts); and Weibull strength heterogeneity (modulus
+    2) makes the sample fail earlier with many more earthquakes with bond breaks before the
+    peak than uniform strengths (a uniform 15 x 25 sample breaks almost nothing before its
+    runaway: measured 0-5 earthquakes with breaks before the peak, 40-100 with modulus 2)."""
+    import mesolith.experiments as ex
+    pre = {}
+    for w in (None, 2.0):
+        res = ex.seismicity_run(str(tmp_path), "w%s" % w, nx=15, ny=25, density=0.004, seed=3, weibull=w)
+        cat, run = res["catalog"], res["run"]
+        if w:
+            micro = ml.seismic.read_catalog(str(tmp_path / ("w%s_micro.csv" % w)))
+            c = ml.seismic.rejoin(micro, gap=ex.SEISMIC["gap"], distance=ex.SEISMIC["distance_r0"] * ex.PAPER["r0"])
+            assert len(c["energy"]) == len(cat["energy"])
+            assert np.allclose(np.sort(c["energy"]), np.sort(cat["energy"]), rtol=1e-12)
+            assert sorted(c["links"]) == sorted(cat["links"])
+        brk = (cat["tensile"] + cat["shear"]) > 0
+        pre[w] = (int(np.sum(brk & (cat["end_time"] < run["time_at_peak"] - 0.5))), run["peak_axial_stress"])
+    assert pre[2.0][0] >= 20 and pre[2.0][0] >= 5 * max(1, pre[None][0]), pre
+    assert pre[2.0][1] < 0.9 * pre[None][1], pre
