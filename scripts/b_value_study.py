@@ -1,19 +1,22 @@
 """b-values of the seismicity model against the fault density c and the length exponent gamma
 (Wang et al. 2000, Figs. 13-14).
 
-The model of scripts/seismicity.py (25 x 51, sigma1 = 0.2 t, sigma2 = 0.2 sigma1 held after
-t = 10, random faults of P(l) ~ c l^-gamma between 2 r0 and 10 r0), one run per (point, seed).
+The model of scripts/seismicity.py on the paper's 25 x 51 sample (sigma1 = 0.2 t, sigma2 =
+0.2 sigma1 held after t = 10, random faults of P(l) ~ c l^-gamma between 2 r0 and 10 r0, Weibull
+strengths of modulus 2, joining gap 3 and 1.5 r0), one run per (point, seed). Magnitudes on one
+scale for all runs, M = 2/3 log10(E / E_unit). Besides the per-run estimators, 'common': the
+maximum-likelihood b above one mc per series (GOF of the pooled magnitudes of its runs).
 Per run: the Gutenberg-Richter b of the earthquakes with M >= 0 (M = 2/3 log10(E / E_ref),
 see experiments.seismicity_run) by maximum likelihood (Aki-Utsu, Shi-Bolt error) above mc by
 maximum curvature + 0.2 and above mc by goodness of fit (90 %), and by least squares above the
 maximum-curvature mc. Per point: the mean over seeds and its standard error (std / sqrt(n)).
-The c series is at gamma = --gamma-fixed, the gamma series at c = --c-fixed (the point shared
+The c series is at gamma = --gamma, the gamma series at c = --density (the point shared
 by both series is run once).
 
 Writes: b_vs_c.png, b_vs_gamma.png (Figs. 13-14: mean +- standard error over seeds, both MLE
 methods), fmd_c.png and fmd_gamma.png (the pooled FMD per point), runs/<name>_catalog.csv,
 summary.json ({"c": {c: {method: {"per_seed", "mean", "error"}}}, "gamma": {...}, "runs"}).
-Default: 4 densities x 3 seeds + 3 more gammas x 3 seeds = 21 runs, about 2-3 minutes.
+Default: 4 densities x 5 seeds + 3 more gammas x 5 seeds = 35 runs, about 2 minutes.
 
     ./dev run scripts/b_value_study.py --out out/b_value_study [--seeds 1 2 3]
           [--densities 0.001 0.002 0.004 0.008] [--gammas 1.5 2 2.5 3]

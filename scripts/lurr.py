@@ -1,7 +1,7 @@
 """Load/Unload Response Ratio in the seismicity model (Wang et al. 2000, Figs. 15-16).
 
-The model of scripts/seismicity.py (25 x 51, random faults c = 0.002, gamma = 2, sigma2 =
-0.2 sigma1 held after t = 10) with the axial stress sigma1 = 0.2 t + A sin(2 pi t / P), a
+The model of scripts/seismicity.py on 25 x 51 (random faults c = 0.002, gamma = 2, Weibull
+strengths of modulus 2, joining gap 3 and 1.5 r0, sigma2 = 0.2 sigma1 held after t = 10) with the axial stress sigma1 = 0.2 t + A sin(2 pi t / P), a
 small sinusoidal perturbation (load.Stress amplitude, period; default A = 0.8, P = 5: 3 % of
 the peak stress, a period of about 3 wave transits of the sample, slow enough for the sample
 to follow). Each earthquake is classified as loading or unloading by the sign of the applied
@@ -16,8 +16,10 @@ One run per --seeds (the fault population), files tagged _seed<N> when there are
 Writes: lurr*.csv (series), lurr*_catalog.csv, lurr*_micro.csv, lurr*.png (Fig. 15),
 mt*.png (Fig. 16: M-t with the applied axial stress), lurr_windows*.csv, summary.json (per
 run: per window t_end, LURR, sigma, n+, n-; statistics of the windows ending within one
-window length before the largest earthquake and of all earlier ones). About 15 s for the
-default 3 seeds.
+window length before the largest earthquake and of all earlier ones). Phases per seed: early (windows ending
+before --early-fraction of the time of the largest earthquake), approach (from there to one
+window before it), final window; the ratio of the approach and early medians and a sign test
+over the seeds. About 35 s for the default 10 seeds.
 
     ./dev run scripts/lurr.py --out out/lurr [--seeds 1 2 3] [--amplitude 0.8] [--period 5]
                               [--window 10] [--step 1]

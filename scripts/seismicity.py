@@ -1,12 +1,13 @@
 """The seismicity model of Wang et al. (2000), Figs. 9-12: a sample with random faults under
 increasing axial load and confining pressure; its earthquakes.
 
-The paper's 25 x 51 lattice and strengths (see scripts/uniaxial.py) with random faults
+A 50 x 101 sample (4 times the paper's 25 x 51; --nx, --ny) of the paper's lattice and
+bond law, bond strengths with Weibull heterogeneity of modulus 2 (--weibull; 0: uniform), random faults
 (mesolith.defects.random_faults: uniform positions and directions, lengths P(l) ~ c l^-gamma
-between 2 r0 and 10 r0, c = 0.002 faults per unit area by default: 35 faults), sigma1 = 0.2 t,
+between 2 r0 and 10 r0, c = 0.002 faults per unit area by default: 139 faults), sigma1 = 0.2 t,
 sigma2 = 0.2 sigma1 for t < 10 then constant (experiments.compression_engines lam=0.2,
-hold_after=10). record.Catalog joins the micro-events (bond breaks, slip onsets) sharing a
-particle in successive steps into earthquakes; M = 2/3 log10(E / E_ref) (eq. 12), E_ref the
+hold_after=10). record.Catalog joins the micro-events (bond breaks, slip onsets) within
+1.5 r0 and 3 steps (--distance, --gap) into earthquakes; M = 2/3 log10(E / E_ref) (eq. 12), E_ref the
 energy of the smallest earthquake with a bond break (see experiments.seismicity_run). The run
 stops as run_to_failure does (stress below half its peak, 5 % shortening, or --t-end).
 
@@ -14,7 +15,7 @@ Writes: seismicity.csv (time series), seismicity_catalog.csv, seismicity_micro.c
 faults.png (Fig. 9: the sample with its faults), failure.png (stages), rate.png (Fig. 10),
 energy.png (Fig. 11: cumulative energy and Benioff strain), mt.png (Fig. 12: M-t with the
 axial stress), fmd.png (frequency-magnitude distribution with b three ways), vtk/ frames,
-summary.json. About 5 s of simulation for the default (25 x 51) on one core.
+summary.json. About 25 s for the default (50 x 101) on one core (see doc/seismicity.md)
 
     ./dev run scripts/seismicity.py --out out/seismicity [--seed 1] [--density 0.002] [--gamma 2]
                                     [--nx 25 --ny 51] [--vtk-every 500]
