@@ -1,12 +1,13 @@
 """The seismicity model of Wang et al. (2000), Figs. 9-12: a sample with random faults under
 increasing axial load and confining pressure; its earthquakes.
 
-The paper's 25 x 51 lattice and strengths (see scripts/uniaxial.py) with random faults
+A 50 x 101 sample (4 times the paper's 25 x 51; --nx, --ny) of the paper's lattice and
+bond law, bond strengths with Weibull heterogeneity of modulus 2 (--weibull; 0: uniform), random faults
 (mesolith.defects.random_faults: uniform positions and directions, lengths P(l) ~ c l^-gamma
-between 2 r0 and 10 r0, c = 0.002 faults per unit area by default: 35 faults), sigma1 = 0.2 t,
+between 2 r0 and 10 r0, c = 0.002 faults per unit area by default: 139 faults), sigma1 = 0.2 t,
 sigma2 = 0.2 sigma1 for t < 10 then constant (experiments.compression_engines lam=0.2,
-hold_after=10). record.Catalog joins the micro-events (bond breaks, slip onsets) sharing a
-particle in successive steps into earthquakes; M = 2/3 log10(E / E_ref) (eq. 12), E_ref the
+hold_after=10). record.Catalog joins the micro-events (bond breaks, slip onsets) within
+1.5 r0 and 3 steps (--distance, --gap) into earthquakes; M = 2/3 log10(E / E_ref) (eq. 12), E_ref the
 energy of the smallest earthquake with a bond break (see experiments.seismicity_run). The run
 stops as run_to_failure does (stress below half its peak, 5 % shortening, or --t-end).
 
@@ -14,7 +15,7 @@ Writes: seismicity.csv (time series), seismicity_catalog.csv, seismicity_micro.c
 faults.png (Fig. 9: the sample with its faults), failure.png (stages), rate.png (Fig. 10),
 energy.png (Fig. 11: cumulative energy and Benioff strain), mt.png (Fig. 12: M-t with the
 axial stress), fmd.png (frequency-magnitude distribution with b three ways), vtk/ frames,
-summary.json. About 5 s of simulation for the default (25 x 51) on one core.
+summary.json. About 25 s for the default (50 x 101) on one core (see doc/seismicity.md)
 
     ./dev run scripts/seismicity.py --out out/seismicity [--seed 1] [--density 0.002] [--gamma 2]
                                     [--nx 25 --ny 51] [--vtk-every 500]
@@ -32,20 +33,15 @@ import mesolith.plot as mplot
 
 p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 p.add_argument("--seed", type=int, default=1, help="seed of the fault population")
-p.add_argument("--density", type=float, default=ex.SEISMIC["density"], help="faults per unit area (c)")
-p.add_argument("--gamma", type=float, default=ex.SEISMIC["gamma"], help="length exponent of P(l) ~ l^-gamma")
-p.add_argument("--nx", type=int, default=25)
-p.add_argument("--ny", type=int, default=51)
-p.add_argument("--t-end", type=float, default=400.0)
-p.add_argument("--gap", type=int, default=1, help="record.Catalog gap: largest step gap within one earthquake")
+ex.add_seismic_arguments(p, nx=50, ny=101)
 p.add_argument("--vtk-every", type=int, default=500)
 p.add_argument("--rate-bin", type=float, default=2.0, help="time bin of the event rate (Fig. 10)")
 args = p.parse_args()
 out = ml.output_dir("out/seismicity")
 
 t0 = time.time()
-res = ex.seismicity_run(out, "seismicity", nx=args.nx, ny=args.ny, density=args.density, gamma=args.gamma,
-                        seed=args.seed, t_max=args.t_end, gap=args.gap, vtk_every=args.vtk_every)
+res = ex.seismicity_run(out, "seismicity", density=args.density, gamma=args.gamma, seed=args.seed,
+                        vtk_every=args.vtk_every, **ex.seismic_options(args))
 wall = time.time() - t0
 run, cat, ser = res["run"], res["catalog"], res["series"]
 t, E, M = cat["start_time"], cat["energy"], cat["M"]
@@ -89,6 +85,7 @@ run.update(wall_seconds_total=wall, largest={"time": float(t[big]), "energy": fl
            earthquakes_M_ge_0=int(keep.sum()), slip_only_earthquakes=int(np.sum((cat["tensile"] + cat["shear"]) == 0)),
            magnitude_range=[float(mb.min()), float(mb.max())],
            b={"maxc_plus_0.2": est(fits.maxc), "gof_90": est(fits.gof), "least_squares": est(fits.lsq)})
-ex.write_summary(out, [run], {"model": dict(ex.SEISMIC, density=args.density, gamma=args.gamma, gap=args.gap),
+ex.write_summary(out, [run], {"model": dict(ex.SEISMIC, density=args.density, gamma=args.gamma, gap=args.gap,
+                                            weibull=args.weibull, distance_r0=args.distance),
                               "magnitudes": "M = 2/3 log10(E / e_ref), e_ref the smallest earthquake with a break"})
 print(json.dumps(run, indent=1))
