@@ -1,6 +1,7 @@
 #include "Checkpoint.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
@@ -21,17 +22,22 @@ constexpr uint16_t kDosDate = (0 << 9) | (1 << 5) | 1, kDosTime = 0;
 constexpr uint32_t kMax32 = 0xFFFFFFFFu;
 constexpr uint16_t kPaddingId = 0xD935;  // an extra field readers skip: alignment padding
 
-const std::array<uint32_t, 256>& crcTable() {
-    static const std::array<uint32_t, 256> table = [] {
-        std::array<uint32_t, 256> t{};
+// CRC-32 (ISO 3309, as ZIP uses it) by slicing-by-8: eight tables, eight bytes per step
+// (about 5x the byte-at-a-time loop; checkpoints of a million particles are ~750 MB).
+using CrcTables = std::array<std::array<uint32_t, 256>, 8>;
+const CrcTables& crcTables() {
+    static const CrcTables t = [] {
+        CrcTables t{};
         for (uint32_t n = 0; n < 256; ++n) {
             uint32_t c = n;
             for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-            t[n] = c;
+            t[0][n] = c;
         }
+        for (uint32_t n = 0; n < 256; ++n)
+            for (int k = 1; k < 8; ++k) t[k][n] = (t[k - 1][n] >> 8) ^ t[0][t[k - 1][n] & 0xFF];
         return t;
     }();
-    return table;
+    return t;
 }
 
 void put16(std::string& s, uint16_t v) {
@@ -104,10 +110,15 @@ const char* dtypeDescr(DType t) {
 }
 
 uint32_t crc32(const void* data, std::size_t n, uint32_t crc) {
-    const auto& t = crcTable();
+    const auto& t = crcTables();
     const auto* p = static_cast<const unsigned char*>(data);
     crc = ~crc;
-    for (std::size_t k = 0; k < n; ++k) crc = t[(crc ^ p[k]) & 0xFF] ^ (crc >> 8);
+    for (; n >= 8; n -= 8, p += 8) {
+        const uint32_t lo = (uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24) ^ crc;
+        crc = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^ t[3][p[4]] ^
+              t[2][p[5]] ^ t[1][p[6]] ^ t[0][p[7]];
+    }
+    for (; n > 0; --n, ++p) crc = t[0][(crc ^ *p) & 0xFF] ^ (crc >> 8);
     return ~crc;
 }
 
@@ -291,7 +302,13 @@ void Checkpoint::fail(const std::string& msg) const { throw CheckpointError(what
 Checkpoint Checkpoint::fromFile(const std::string& path) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) throw CheckpointError("cannot open checkpoint '" + path + "': " + std::strerror(errno));
+    struct stat st;
+    if (::fstat(::fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+        std::fclose(f);
+        throw CheckpointError("cannot read checkpoint '" + path + "': not a regular file");
+    }
     std::string buf;
+    buf.reserve(std::size_t(st.st_size));
     char chunk[1 << 16];
     std::size_t n;
     while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) buf.append(chunk, n);
