@@ -25,7 +25,7 @@ void ContactViscosity::declare(Declaration<ContactViscosity>& d) {
     declareSolver(d);
 }
 
-void ContactViscosity::collect(const Scene& s) {
+void ContactViscosity::collect(Scene& s) {
     const InteractionStore& L = s.interactions;
     const BodyStore& b = s.bodies;
     active_.clear();

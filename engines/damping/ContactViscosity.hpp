@@ -15,7 +15,7 @@ class ContactViscosity : public EngineT<ContactViscosity, ViscousBase> {
     double eta_n = 0.6, eta_t = 0.6;
 
   protected:
-    void collect(const Scene& s) override;
+    void collect(Scene& s) override;
     void apply(const Scene& s, const std::vector<double>& v, std::vector<double>& out) const override;
     double gershgorin(const Scene& s, double h) const override;
 

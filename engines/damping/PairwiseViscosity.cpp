@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/Reduce.hpp"
 #include "core/Scene.hpp"
 
 namespace mesolith {
@@ -26,45 +27,110 @@ void PairwiseViscosity::declare(Declaration<PairwiseViscosity>& d) {
     declareSolver(d);
 }
 
-void PairwiseViscosity::collect(const Scene& s) {
+void PairwiseViscosity::collect(Scene& s) {
     const InteractionStore& L = s.interactions;
     const BodyStore& b = s.bodies;
-    active_.clear();
-    degree_.assign(b.size(), 0);
+    const long nb = long(b.size());
+    count_.assign(nb, 0);
     if (eta == 0.0) return;
-    for (std::size_t k = 0; k < L.size(); ++k) {
-        const uint8_t st = L.state[k];
-        bool on = st == uint8_t(LinkState::Intact);
-        if (!on && (st == uint8_t(LinkState::Sliding) || st == uint8_t(LinkState::Locked))) {
-            const long i = L.i[k], j = L.j[k];
-            const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
-            on = dx * dx + dy * dy < L.L0[k] * L.L0[k];
+    // Per body, the links acted on in the adjacency's (increasing) order, in the body's slots of
+    // the adjacency: (first_[i], count_[i]).
+    const Adjacency& adj = s.adjacency();
+    first_ = adj.start.data();
+    other_.resize(adj.link.size());
+    const double* pos = b.pos.data();
+#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
+    for (long i = 0; i < nb; ++i) {
+        int64_t q = adj.start[i];
+        for (int64_t p = adj.start[i]; p < adj.start[i + 1]; ++p) {
+            const int32_t k = adj.link[p];
+            const uint8_t st = L.state[k];
+            const long li = L.i[k], lj = L.j[k];
+            bool on = st == uint8_t(LinkState::Intact);
+            if (!on && (st == uint8_t(LinkState::Sliding) || st == uint8_t(LinkState::Locked))) {
+                const double dx = pos[2 * lj] - pos[2 * li], dy = pos[2 * lj + 1] - pos[2 * li + 1];
+                on = dx * dx + dy * dy < L.L0[k] * L.L0[k];
+            }
+            if (on) other_[q++] = 3 * int32_t(adj.side[p] ? li : lj);
         }
-        if (!on) continue;
-        active_.push_back(int32_t(k));
-        ++degree_[L.i[k]];
-        ++degree_[L.j[k]];
+        count_[i] = int32_t(q - adj.start[i]);
     }
 }
 
+// (C x) of body i, gathered: the terms of its links in increasing link index, from 0, as a serial
+// loop over the links adds them (+eta (x_i - x_j) on i, -eta (x_i - x_j) on j). The term on j is
+// written eta (x_j - x_i): the same bits, since a - b = -(b - a) exactly in IEEE arithmetic
+// (up to the sign of a zero, which cannot show in a sum that starts from +0).
+#define MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)                    \
+    double c0 = 0.0, c1 = 0.0;                                    \
+    {                                                             \
+        const int32_t* o_ = &other_[first_[i]];                   \
+        const double xi0 = x[3 * (i)], xi1 = x[3 * (i) + 1];      \
+        for (int32_t p = 0, e = count_[i]; p < e; ++p) {          \
+            c0 += eta * (xi0 - x[o_[p]]);                         \
+            c1 += eta * (xi1 - x[o_[p] + 1]);                     \
+        }                                                         \
+    }
+
 void PairwiseViscosity::apply(const Scene& s, const std::vector<double>& v, std::vector<double>& out) const {
-    // Serial over the active links in increasing index: a fixed summation order.
-    out.assign(v.size(), 0.0);
-    const InteractionStore& L = s.interactions;
-    for (int32_t k : active_) {
-        const long i = L.i[k], j = L.j[k];
-        const double dvx = eta * (v[3 * i] - v[3 * j]), dvy = eta * (v[3 * i + 1] - v[3 * j + 1]);
-        out[3 * i] += dvx;
-        out[3 * i + 1] += dvy;
-        out[3 * j] -= dvx;
-        out[3 * j + 1] -= dvy;
+    const long nb = long(s.bodies.size());
+    out.resize(v.size());
+    const double* x = v.data();
+#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
+    for (long i = 0; i < nb; ++i) {
+        MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)
+        out[3 * i] = c0;
+        out[3 * i + 1] = c1;
+        out[3 * i + 2] = 0.0;
     }
 }
+
+void PairwiseViscosity::sweep(const Scene& s, double h, const std::vector<double>& mass,
+                              const std::vector<uint8_t>& freeDof, const std::vector<double>& vh,
+                              const std::vector<double>& F, const std::vector<double>& xv, std::vector<double>& xn,
+                              double& delta, double& scale) {
+    // apply() and the update of ViscousBase::sweep fused per body, the same expressions. C has no
+    // spin rows, so a spin keeps the value of the trial x = vh + h F/m that the iteration starts
+    // from (vh + h (F - 0)/m is the same number): it is copied, and counts in the scale only.
+    const long nb = long(s.bodies.size());
+    xn.resize(xv.size());
+    const double* x = xv.data();
+    double dm = 0.0, am = 0.0;
+    int nan = 0;
+#pragma omp parallel for schedule(static) if (nb >= kParallelMin) reduction(max : dm, am) reduction(| : nan)
+    for (long i = 0; i < nb; ++i) {
+        MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)
+        for (int c = 0; c < 2; ++c) {
+            const long k = 3 * i + c;
+            if (!freeDof[k]) {
+                xn[k] = x[k];
+                continue;
+            }
+            const double v = vh[k] + h * (F[k] - (c ? c1 : c0)) / mass[k];
+            const double d = std::fabs(v - x[k]), a = std::fabs(v);
+            nan |= !(d == d) || !(a == a);
+            dm = d > dm ? d : dm;
+            am = a > am ? a : am;
+            xn[k] = v;
+        }
+        const long k = 3 * i + 2;
+        xn[k] = x[k];
+        if (freeDof[k]) {
+            const double a = std::fabs(x[k]);
+            nan |= !(a == a);
+            am = a > am ? a : am;
+        }
+    }
+    delta = nan ? NAN : dm;
+    scale = nan ? NAN : am;
+}
+
+#undef MESOLITH_PAIRWISE_GATHER
 
 double PairwiseViscosity::gershgorin(const Scene& s, double h) const {
     double g = 0.0;
-    for (std::size_t i = 0; i < degree_.size(); ++i) {
-        const double gi = h * 2.0 * eta * degree_[i] / s.bodies.mass[i];
+    for (std::size_t i = 0; i < count_.size(); ++i) {
+        const double gi = h * 2.0 * eta * double(count_[i]) / s.bodies.mass[i];
         if (gi > g) g = gi;
     }
     return g;

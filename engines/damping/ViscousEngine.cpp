@@ -43,27 +43,43 @@ void ViscousBase::failFixedPoint(const Scene& s) const {
     throw InstabilityError(os.str());
 }
 
+void ViscousBase::sweep(const Scene& s, double h, const std::vector<double>& mass, const std::vector<uint8_t>& freeDof,
+                        const std::vector<double>& vh, const std::vector<double>& F, const std::vector<double>& x,
+                        std::vector<double>& xn, double& delta, double& scale) {
+    std::vector<double>& cx = tmp_;
+    apply(s, x, cx);
+    const std::size_t n = x.size();
+    xn.resize(n);
+    double dm = 0.0, am = 0.0;
+    bool nan = false;
+    for (std::size_t k = 0; k < n; ++k) {
+        if (!freeDof[k]) {
+            xn[k] = x[k];
+            continue;
+        }
+        const double v = vh[k] + h * (F[k] - cx[k]) / mass[k];
+        const double d = std::fabs(v - x[k]), a = std::fabs(v);
+        nan |= !(d == d) || !(a == a);
+        dm = d > dm ? d : dm;
+        am = a > am ? a : am;
+        xn[k] = v;
+    }
+    delta = nan ? NAN : dm;
+    scale = nan ? NAN : am;
+}
+
 bool ViscousBase::solveFixedPoint(const Scene& s, double h, const std::vector<double>& mass,
                                   const std::vector<uint8_t>& freeDof, const std::vector<double>& vh,
                                   const std::vector<double>& F, std::vector<double>& x) {
     // The paper's iteration: x <- v_half + h/m (F - C x), from the trial x = v_half + h F/m.
-    std::vector<double>& cx = tmp_;
-    const std::size_t n = x.size();
     double lastDelta = HUGE_VAL;
     int growing = 0;
     fpDiverged_ = false;
     for (long it = 1; it <= max_iter; ++it) {
-        apply(s, x, cx);
         double delta = 0.0, scale = 0.0;
-        for (std::size_t k = 0; k < n; ++k) {
-            if (!freeDof[k]) continue;
-            const double xn = vh[k] + h * (F[k] - cx[k]) / mass[k];
-            // Maxima that keep a NaN (caught below), without a libm call per term.
-            const double d = std::fabs(xn - x[k]), a = std::fabs(xn);
-            if (!(d <= delta)) delta = d;
-            if (!(a <= scale)) scale = a;
-            x[k] = xn;
-        }
+        // Maxima over the dofs (exact, so in any order); NaN when any term is NaN (caught below).
+        sweep(s, h, mass, freeDof, vh, F, x, xn_, delta, scale);
+        x.swap(xn_);
         lastIterations = it;
         fpChange_ = scale > 0 ? delta / scale : delta;
         // Relative to the largest velocity, so that a body at rest does not divide by zero.

@@ -30,11 +30,18 @@ class ViscousBase : public Engine {
   protected:
     // Selects the links the engine acts on at the current positions (called once per solve
     // and per explicit evaluation).
-    virtual void collect(const Scene& s) = 0;
+    virtual void collect(Scene& s) = 0;
     // out = C v for generalized velocities v = (vx, vy, omega) per body.
     virtual void apply(const Scene& s, const std::vector<double>& v, std::vector<double>& out) const = 0;
     // An upper bound of max_i (h / m_i) sum_j |C_ij| over the free degrees of freedom.
     virtual double gershgorin(const Scene& s, double h) const = 0;
+    // One sweep of the fixed-point iteration: xn_k = vh_k + h (F_k - (C x)_k) / m_k on the free
+    // dofs (the others keep x_k); delta = max |xn_k - x_k| and scale = max |xn_k| over the free
+    // dofs, both NaN when any term is. The default calls apply() and loops over the dofs; an
+    // engine may fuse the two (the same bits: C x summed in the same order).
+    virtual void sweep(const Scene& s, double h, const std::vector<double>& mass, const std::vector<uint8_t>& freeDof,
+                       const std::vector<double>& vh, const std::vector<double>& F, const std::vector<double>& x,
+                       std::vector<double>& xn, double& delta, double& scale);
 
     template <class E>
     static void declareSolver(Declaration<E>& d);
@@ -50,7 +57,7 @@ class ViscousBase : public Engine {
     double fpChange_ = 0.0;    // relative change max|dv| / max|v| at its last iteration
     double lastPower_ = 0.0;
     bool havePower_ = false;
-    std::vector<double> tmp_, tmp2_;
+    std::vector<double> tmp_, tmp2_, xn_;
     std::vector<double> mass_, vh_, F_, x_, start_;
     std::vector<uint8_t> freeDof_;
 };
