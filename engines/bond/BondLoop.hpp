@@ -12,8 +12,10 @@
 
 namespace mesolith {
 
-// kernel(L, k, dx, dy, theta_i, theta_j) -> BondResult for intact link k.
-template <class Kernel>
+// kernel(L, k, dx, dy, theta_i, theta_j) -> BondResult for intact link k. kShearEnergy,
+// kBendEnergy = false: the kernel's energy_s (energy_m) is +0 for every link and is not summed
+// (a sum from +0 of +0 terms is +0: the same bits).
+template <bool kShearEnergy = true, bool kBendEnergy = true, class Kernel>
 void bondLoop(Scene& s, std::vector<double>& scratch, std::vector<double>& partial, Kernel&& kernel) {
     const BodyStore& b = s.bodies;
     InteractionStore& L = s.interactions;
@@ -43,8 +45,8 @@ void bondLoop(Scene& s, std::vector<double>& scratch, std::vector<double>& parti
             out[2] = o.ti;
             out[3] = o.tj;
             er += o.energy_r;
-            es += o.energy_s;
-            em += o.energy_m;
+            if constexpr (kShearEnergy) es += o.energy_s;
+            if constexpr (kBendEnergy) em += o.energy_m;
             L.force[3 * k] = o.Fr;
             L.force[3 * k + 1] = o.Fs;
             L.force[3 * k + 2] = o.M;

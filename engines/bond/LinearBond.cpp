@@ -21,15 +21,54 @@ void LinearBond::declare(Declaration<LinearBond>& d) {
              "Each particle takes the moment a_k Fs of the shear force (a_k = r0/2 in the lattice) besides "
              "+-M. Forces are the exact gradient of the strain energy, which goes to the ledger as "
              "strain['radial'], strain['shear'], strain['bending']. Link forces are computed per link, then "
-             "gathered per body in a fixed order: results do not depend on the thread count.");
+             "gathered per body in a fixed order: results do not depend on the thread count. A scene without shear "
+             "(Ks = 0 on every intact link) or without bending (Km = 0) runs a kernel without that physics, "
+             "chosen once per step: the same bits on the bodies, the energies and the links' (Fr, Fs, M); with "
+             "neither, the bond angles are not computed at all (central forces, rotations kept) and the links "
+             "record ds = dtheta = 0 in geom (as bond.Central).");
+    d.param("reduced", &LinearBond::reduced, true, "",
+            "use the reduced kernels where the scene has no shear or no bending (False: always the general "
+            "kernel, for tests and timing)");
 }
 
+namespace {
+template <bool kShear, bool kBend>
+void linearLoop(Scene& s, std::vector<double>& link, std::vector<double>& partial) {
+    bondLoop<kShear, kBend>(s, link, partial,
+                            [](const InteractionStore& L, long k, double dx, double dy, double thI, double thJ) {
+                                double psiI = 0.0, psiJ = 0.0;
+                                if constexpr (kShear || kBend)
+                                    bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], thI - L.theta0[2 * k],
+                                               thJ - L.theta0[2 * k + 1], psiI, psiJ);
+                                return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, L.L0[k], L.armI[k],
+                                                                        L.armJ[k], L.Kr[k], L.Ks[k], L.Km[k]);
+                            });
+}
+}  // namespace
+
 void LinearBond::action(Scene& s) {
-    bondLoop(s, link_, partial_, [](const InteractionStore& L, long k, double dx, double dy, double thI, double thJ) {
-        double psiI, psiJ;
-        bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], thI - L.theta0[2 * k], thJ - L.theta0[2 * k + 1], psiI, psiJ);
-        return linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI[k], L.armJ[k], L.Kr[k], L.Ks[k], L.Km[k]);
-    });
+    // The physics the scene has: a shear (bending) stiffness on some intact link. Checked every
+    // step (the stiffness columns can be changed at any time), in blocks that stop at the first
+    // block holding both: in a scene with shear and bending that is the first block or so.
+    const InteractionStore& L = s.interactions;
+    const long nl = long(L.size());
+    const uint8_t* st = L.state.data();
+    const double* Ks = L.Ks.data();
+    const double* Km = L.Km.data();
+    int shear = !reduced, bend = !reduced;
+    for (long k0 = 0; k0 < nl && !(shear & bend); k0 += 256) {
+        const long k1 = std::min(nl, k0 + 256);
+        for (long k = k0; k < k1; ++k) {
+            const int in = st[k] == uint8_t(LinkState::Intact);
+            shear |= in & (Ks[k] != 0.0);
+            bend |= in & (Km[k] != 0.0);
+        }
+    }
+    lastVariant = shear + 2 * bend;
+    if (shear && bend) linearLoop<true, true>(s, link_, partial_);
+    else if (shear) linearLoop<true, false>(s, link_, partial_);
+    else if (bend) linearLoop<false, true>(s, link_, partial_);
+    else linearLoop<false, false>(s, link_, partial_);
 }
 
 MESOLITH_REGISTER_ENGINE(LinearBond);

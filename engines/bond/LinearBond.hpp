@@ -49,6 +49,53 @@ inline BondResult linearBondFromAngles(double dx, double dy, double psiI, double
     return o;
 }
 
+// The kernel without the physics a scene does not have (bond.Linear picks it once per step
+// when every intact link has Ks = 0 (kShear = false) or Km = 0 (kBend = false)). The forces on
+// the bodies, their moments and the energy sums are the same bits as linearBondFromAngles with
+// those stiffnesses: a term that is zero there (+0 or -0) is left out, and a sum that starts
+// from +0 is not changed by adding a zero. The stored Fs = Ks ds and M = Km dtheta keep their
+// product (the sign of their zero). energy_s (energy_m) is returned as +0 and must not be summed
+// (bondLoop<kShear, kBend>). With neither shear nor bending, psiI and psiJ are not needed (the
+// caller skips the angles): ds and dtheta are returned as 0, Fs and M as +0, as bond.Central.
+template <bool kShear, bool kBend>
+inline BondResult linearBondVariant(double dx, double dy, double psiI, double psiJ, double L0, double ai, double aj,
+                                    double Kr, double Ks, double Km) {
+    if constexpr (kShear && kBend) {
+        return linearBondFromAngles(dx, dy, psiI, psiJ, L0, ai, aj, Kr, Ks, Km);
+    } else {
+        BondResult o{};
+        const double r = std::sqrt(dx * dx + dy * dy);
+        o.dr = r - L0;
+        o.Fr = Kr * o.dr;
+        const double inv = 1.0 / r;
+        const double nx = dx * inv, ny = dy * inv;
+        if constexpr (!kShear && !kBend) {
+            (void)psiI, (void)psiJ, (void)ai, (void)aj, (void)Ks, (void)Km;
+            o.fjx = -o.Fr * nx;
+            o.fjy = -o.Fr * ny;
+        } else {
+            o.ds = ai * psiI + aj * psiJ;
+            o.dtheta = psiI - psiJ;
+            o.Fs = Ks * o.ds;
+            o.M = Km * o.dtheta;
+            if constexpr (kShear) {  // no bending: M = +-0
+                linkForceOnJ(o.Fr, o.Fs, ai + aj, r, nx, ny, o.fjx, o.fjy);
+                o.ti = o.Fs * ai;
+                o.tj = o.Fs * aj;
+                o.energy_s = 0.5 * Ks * o.ds * o.ds;
+            } else {  // no shear: Fs = +-0
+                o.fjx = -o.Fr * nx;
+                o.fjy = -o.Fr * ny;
+                o.ti = o.M;
+                o.tj = -o.M;
+                o.energy_m = 0.5 * Km * o.dtheta * o.dtheta;
+            }
+        }
+        o.energy_r = 0.5 * Kr * o.dr * o.dr;
+        return o;
+    }
+}
+
 // The same with the reference directions given as unit vectors (uix, uiy), (ujx, ujy): the
 // bodies' reference directions of the link rotated by theta_i and theta_j.
 inline BondResult linearBond(double dx, double dy, double uix, double uiy, double ujx, double ujy, double L0,
@@ -63,6 +110,10 @@ class LinearBond : public EngineT<LinearBond> {
     static constexpr const char* kName = "bond.Linear";
     static void declare(Declaration<LinearBond>& d);
     void action(Scene& s) override;
+
+    bool reduced = true;
+    // Kernel variant of the last step: 1 shear, 2 bending (3 = the general kernel).
+    int lastVariant = 3;
 
   private:
     std::vector<double> link_;     // per link (fjx, fjy, ti, tj)

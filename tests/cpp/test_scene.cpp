@@ -12,6 +12,7 @@
 #include "core/Errors.hpp"
 #include "core/Reduce.hpp"
 #include "core/Scene.hpp"
+#include "engines/bond/LinearBond.hpp"
 #include "test_util.hpp"
 
 using namespace mesolith;
@@ -607,5 +608,103 @@ TEST(Determinism, ThreadCountDoesNotChangeBits) {
     b->advance(40);
     ASSERT_FALSE(mtest::sameBits(start, a->bodies.pos));  // it moved
     EXPECT_GT(a->energySummary().at("dissipated_damping"), 0.0);
+    expectSameBits(*a, *b);
+}
+
+namespace {
+// lattice(nx, ny) with every link's shear and bending stiffness replaced, and bond.Linear with
+// the reduced kernels allowed or not.
+std::unique_ptr<Scene> latticeWith(int nx, int ny, double Ks, double Km, bool reduced) {
+    auto s = lattice(nx, ny);
+    for (std::size_t k = 0; k < s->interactions.size(); ++k) {
+        s->interactions.Ks[k] = Ks;
+        s->interactions.Km[k] = Km;
+    }
+    s->engines[1] = mtest::make("bond.Linear", "reduced", reduced);
+    return s;
+}
+}  // namespace
+
+// bond.Linear's kernels without shear (Ks = 0), without bending (Km = 0) or without either give
+// the same bits on the bodies, in the energy ledger and in the links' forces as the general
+// kernel (with neither, geom's ds and dtheta are recorded as 0 and Fs, M as +0).
+TEST(BondVariants, ReducedKernelsGiveTheGeneralKernelsBits) {
+    struct Case { double Ks, Km; int variant; };
+    for (const Case c : {Case{1000.0 / 3, 0.0, 1}, Case{0.0, 40.0, 2}, Case{0.0, 0.0, 0}}) {
+        SCOPED_TRACE(testing::Message() << "Ks " << c.Ks << " Km " << c.Km);
+        auto a = latticeWith(30, 30, c.Ks, c.Km, true), b = latticeWith(30, 30, c.Ks, c.Km, false);
+        a->advance(200);
+        b->advance(200);
+        EXPECT_EQ(dynamic_cast<mesolith::LinearBond&>(*a->engines[1]).lastVariant, c.variant);
+        EXPECT_EQ(dynamic_cast<mesolith::LinearBond&>(*b->engines[1]).lastVariant, 3);
+        EXPECT_TRUE(mtest::sameBits(a->bodies.pos, b->bodies.pos));
+        EXPECT_TRUE(mtest::sameBits(a->bodies.vel, b->bodies.vel));
+        EXPECT_TRUE(mtest::sameBits(a->bodies.theta, b->bodies.theta));
+        EXPECT_TRUE(mtest::sameBits(a->bodies.omega, b->bodies.omega));
+        EXPECT_TRUE(mtest::sameBits(a->bodies.force, b->bodies.force));
+        EXPECT_TRUE(mtest::sameBits(a->bodies.torque, b->bodies.torque));
+        const auto ea = a->energySummary(), eb = b->energySummary();
+        for (auto& [k, v] : ea) EXPECT_EQ(std::memcmp(&v, &eb.at(k), sizeof v), 0) << k;
+        const auto& La = a->interactions;
+        const auto& Lb = b->interactions;
+        if (c.variant) {
+            EXPECT_TRUE(mtest::sameBits(La.force, Lb.force));
+            EXPECT_TRUE(mtest::sameBits(La.geom, Lb.geom));
+        } else {
+            for (std::size_t k = 0; k < La.size(); ++k) {
+                ASSERT_EQ(std::memcmp(&La.force[3 * k], &Lb.force[3 * k], 8), 0);  // Fr
+                ASSERT_EQ(std::memcmp(&La.geom[3 * k], &Lb.geom[3 * k], 8), 0);    // dr
+                ASSERT_EQ(La.force[3 * k + 1], 0.0);
+                ASSERT_EQ(La.force[3 * k + 2], 0.0);
+                ASSERT_EQ(La.geom[3 * k + 1], 0.0);
+            }
+        }
+        ASSERT_FALSE(mtest::sameBits(a->bodies.pos, latticeWith(30, 30, c.Ks, c.Km, true)->bodies.pos));  // it moved
+    }
+    // One intact link with bending makes the general kernel run.
+    auto a = latticeWith(10, 10, 1000.0 / 3, 0.0, true);
+    a->interactions.Km[7] = 40.0;
+    a->advance(1);
+    EXPECT_EQ(dynamic_cast<mesolith::LinearBond&>(*a->engines[1]).lastVariant, 3);
+}
+
+// The fracture engines (criterion, friction, collider, friction states) and the implicit
+// pairwise viscosity (its C x gathered per body over the adjacency, in parallel above
+// kParallelMin bodies) on a 100 x 100 lattice whose bonds break: the same bits and the same link
+// states with 1 and 2 OpenMP threads.
+TEST(Determinism, FractureAndViscosityDoNotDependOnThreadCount) {
+    auto make = [] {
+        auto s = lattice(100, 100);
+        auto& L = s->interactions;
+        for (std::size_t k = 0; k < L.size(); ++k) {
+            L.Fr0[k] = 12.0;
+            L.Fs0[k] = 6.0;
+            L.M0[k] = 4.0;
+            L.mu_s[k] = 0.6;
+            L.mu_d[k] = 0.5;
+            L.Kt[k] = L.Ks[k];
+        }
+        s->engines.erase(s->engines.begin() + 3);  // no Cundall damping: the viscosity instead
+        s->engines.insert(s->engines.begin() + 2, mtest::make("friction.Coulomb"));
+        s->engines.push_back(mtest::make("damping.Pairwise", "eta", 0.5));
+        s->engines.push_back(mtest::make("fracture.Combined"));
+        s->engines.push_back(mtest::make("contact.Grid"));
+        s->engines.push_back(mtest::make("friction.States"));
+        return s;
+    };
+    mtest::ThreadGuard guard;
+    omp_set_num_threads(1);
+    auto a = make();
+    ASSERT_GT(long(a->bodies.size()), mesolith::kParallelMin);
+    a->advance(30);
+    omp_set_num_threads(2);
+    auto b = make();
+    b->advance(30);
+    long broken = 0;
+    for (uint8_t st : a->interactions.state) broken += st != 0;
+    EXPECT_GT(broken, 100) << broken;
+    EXPECT_GT(a->energySummary().at("dissipated_viscous"), 0.0);
+    EXPECT_TRUE(a->interactions.state == b->interactions.state);
+    EXPECT_TRUE(a->interactions.i == b->interactions.i);
     expectSameBits(*a, *b);
 }
