@@ -1,5 +1,6 @@
 #include "CombinedCriterion.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/LinkGeometry.hpp"
@@ -29,12 +30,38 @@ void CombinedCriterion::declare(Declaration<CombinedCriterion>& d) {
 }
 
 void CombinedCriterion::action(Scene& s) {
-    InteractionStore& L = s.interactions;
-    const BodyStore& b = s.bodies;
+    const InteractionStore& L = s.interactions;
     const std::size_t n = L.size();
     bool changed = false;
-    // Serial scan: breaks are rare, and the order of events must not depend on threads.
-    for (std::size_t k = 0; k < n; ++k) {
+    // Serial scan: breaks are rare, and the order of events must not depend on threads. First a
+    // branch-free pass over a block of links that only asks whether any intact link of the block
+    // meets the criterion (the same expression, so the same decision; breaking a link changes no
+    // other link's forces), then the block again, link by link, where one does.
+    const uint8_t* st = L.state.data();
+    const double* F = L.force.data();
+    const double* Fr0 = L.Fr0.data();
+    const double* Fs0 = L.Fs0.data();
+    const double* M0 = L.M0.data();
+    constexpr std::size_t kBlock = 64;
+    for (std::size_t k0 = 0; k0 < n; k0 += kBlock) {
+        const std::size_t k1 = std::min(n, k0 + kBlock);
+        int hit = 0;
+        for (std::size_t k = k0; k < k1; ++k) {
+            const double c = criterion(F[3 * k], F[3 * k + 1], F[3 * k + 2], Fr0[k], Fs0[k], M0[k]);
+            hit |= (st[k] == uint8_t(LinkState::Intact)) & !(c < 1.0);
+        }
+        if (hit) changed |= breakBlock(s, k0, k1);
+    }
+    s.published["fracture.broken_tension"] = double(broken_tension);
+    s.published["fracture.broken_shear"] = double(broken_shear);
+    if (changed) s.markLinksChanged();
+}
+
+bool CombinedCriterion::breakBlock(Scene& s, std::size_t k0, std::size_t k1) {
+    InteractionStore& L = s.interactions;
+    const BodyStore& b = s.bodies;
+    bool changed = false;
+    for (std::size_t k = k0; k < k1; ++k) {
         if (L.state[k] != uint8_t(LinkState::Intact)) continue;
         const double Fr = L.force[3 * k], Fs = L.force[3 * k + 1], M = L.force[3 * k + 2];
         if (criterion(Fr, Fs, M, L.Fr0[k], L.Fs0[k], L.M0[k]) < 1.0) continue;
@@ -79,9 +106,7 @@ void CombinedCriterion::action(Scene& s) {
         s.addEvent(k, ev, uint8_t(LinkState::Intact), to, released);
         changed = true;
     }
-    s.published["fracture.broken_tension"] = double(broken_tension);
-    s.published["fracture.broken_shear"] = double(broken_shear);
-    if (changed) s.markLinksChanged();
+    return changed;
 }
 
 MESOLITH_REGISTER_ENGINE(CombinedCriterion);

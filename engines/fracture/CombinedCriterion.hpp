@@ -1,6 +1,9 @@
 // The combined fracture criterion of Wang et al. (2000), eq. 7, and the transitions of an
 // intact link on breaking, rules (a) and (b).
 #pragma once
+#include <cmath>
+#include <cstddef>
+
 #include "core/Engine.hpp"
 
 namespace mesolith {
@@ -14,6 +17,10 @@ class CombinedCriterion : public EngineT<CombinedCriterion> {
     // |Vt| at or below this counts as a vanished tangential velocity (rule a: A -> C instead of B).
     double vt_tol = 1e-9;
     long broken_tension = 0, broken_shear = 0;  // counts so far
+
+  private:
+    // Breaks the intact links of [k0, k1) that meet the criterion, in order; true if any.
+    bool breakBlock(Scene& s, std::size_t k0, std::size_t k1);
 };
 
 // The criterion value Fr/Fr0 + |Fs|/Fs0 + |M|/M0 (Fr > 0 in tension); the link breaks at >= 1.
