@@ -106,7 +106,10 @@ void PairwiseViscosity::sweep(const Scene& s, double h, const std::vector<double
                 xn[k] = x[k];
                 continue;
             }
-            const double v = vh[k] + h * (F[k] - (c ? c1 : c0)) / mass[k];
+            // y / m, written y where m = 1 (the unit masses of the lattice samples): the same number,
+            // without the division's latency.
+            const double y = h * (F[k] - (c ? c1 : c0)), m = mass[k];
+            const double v = vh[k] + (m == 1.0 ? y : y / m);
             const double d = std::fabs(v - x[k]), a = std::fabs(v);
             nan |= !(d == d) || !(a == a);
             dm = d > dm ? d : dm;
