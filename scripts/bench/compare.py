@@ -291,6 +291,28 @@ def measure(args):
         groups.append(("L", "throughput", ["mesolith-1t", "mesolith-2t"] + (["lammps-A"] if "lammps" in peers else [])))
     if not args.no_fracture:
         groups.append(("S", "fracture", ["mesolith-1t"] + (["yade-j1"] if "yade" in peers else [])))
+    if args.fracture_only:
+        # Only the fracture case, again: its runs replace those of the stored JSON, the rest is kept.
+        groups = [("S", "fracture", ["mesolith-1t"] + (["yade-j1"] if "yade" in peers else []))]
+        with open(args.json) as f:
+            data = json.load(f)
+        data["runs"] = [r for r in data["runs"] if r.get("case") != "fracture"]
+        data["fracture_measured"] = dict(started=time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+                                         reps=args.reps)
+        for size, case, variants in groups:
+            for rep in range(args.reps):
+                for v in (variants if rep % 2 == 0 else variants[::-1]):
+                    rec = runners[v](size, case)
+                    rec.update(size=size, nx=SIZES[size][0], ny=SIZES[size][1], case=case, rep=rep)
+                    data["runs"].append(rec)
+                    print("%s %-12s rep %d: %s ps/s  load %s  foreign %.2f cores" % (
+                        time.strftime("%H:%M:%S"), v, rep, fmt_e(rec.get("particle_steps_per_s")),
+                        rec["loadavg_before"], rec["foreign_cores"]), flush=True)
+                    save(args.json, data)
+        data["fracture_measured"]["finished"] = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
+        save(args.json, data)
+        shutil.rmtree(tmp, ignore_errors=True)
+        return data
     data = dict(started=time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), host=platform.node(),
                 cpu=cpu_model(), ncpu=os.cpu_count(), reps=args.reps, peers=peers, runs=[], baselines={})
     print("peers found:", peers, flush=True)
@@ -487,6 +509,10 @@ def write_report(data, md_path, png_path, json_rel, cmd):
     fr_y = runs_of(data, "S", "fracture", "yade-j1")
     if fr_m:
         w("## Fracture case L(25,51)\n")
+        fm = data.get("fracture_measured")
+        if fm:
+            w("Measured separately (`compare.py --fracture-only --reps %d`, %s to %s; the rest of the page is from "
+              "the run above).\n" % (fm["reps"], fm["started"], fm.get("finished", "?")))
         w("| program | particle-steps/s median [min - max] | mesolith / this | steps to the stop | peak stress "
           "| broken bonds | load avg |")
         w("|---|---|---|---|---|---|---|")
@@ -714,6 +740,8 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--no-big", action="store_true", help="leave out L(700,1400)")
     ap.add_argument("--no-fracture", action="store_true")
+    ap.add_argument("--fracture-only", action="store_true",
+                    help="measure only the fracture case; its runs replace those in --json, the rest is kept")
     ap.add_argument("--skip", nargs="*", default=[], help="peers to leave out: yade esys lammps")
     ap.add_argument("--steps-scale", type=float, default=1.0, help="scale all timed steps (smoke tests only)")
     ap.add_argument("--idle-wait", type=float, default=60.0, help="wait at most this long for an idle machine per run")
