@@ -12,6 +12,7 @@ import os
 import statistics
 import subprocess
 import sys
+import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -20,6 +21,8 @@ p.add_argument("--b", required=True, help="build directory B")
 p.add_argument("--reps", type=int, default=6)
 p.add_argument("--script", default=os.path.join(here, "lattice.py"),
                help="benchmark script printing a JSON object with particle_steps_per_s and timing as its last line")
+p.add_argument("--json", help="also write the summary here (doc/performance.md lists results/ab_*.json)")
+p.add_argument("--note", default="", help="what A and B are, for the report")
 p.add_argument("rest", nargs=argparse.REMAINDER)
 a = p.parse_args()
 rest = a.rest[1:] if a.rest[:1] == ["--"] else a.rest
@@ -39,7 +42,9 @@ for r in range(a.reps):
         print("%s %-12s %8.3f M/s  %s" % (key, getattr(a, key), d["particle_steps_per_s"] / 1e6,
                                          d.get("hash", "")), flush=True)
 ratios = [y["particle_steps_per_s"] / x["particle_steps_per_s"] for x, y in zip(res["a"], res["b"])]
-summary = {"args": rest, "reps": a.reps, "ratio_b_over_a_median": statistics.median(ratios), "ratios": ratios}
+summary = {"date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), "note": a.note,
+           "script": os.path.relpath(a.script, os.path.join(here, "..", "..")) if a.script.startswith("/work") else a.script,
+           "loadavg_end": os.getloadavg()[0], "args": rest, "reps": a.reps, "ratio_b_over_a_median": statistics.median(ratios), "ratios": ratios}
 for key in ("a", "b"):
     runs = res[key]
     summary[key] = {
@@ -50,3 +55,6 @@ for key in ("a", "b"):
         "steps": runs[0]["steps"],
     }
 print(json.dumps(summary))
+if a.json:
+    with open(a.json, "w") as f:
+        json.dump(summary, f, indent=1)

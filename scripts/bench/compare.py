@@ -535,6 +535,28 @@ def write_report(data, md_path, png_path, json_rel, cmd):
           "(contact.Grid), the friction states and the failure check every 100 steps in Python; YADE's includes "
           "a PyRunner every 100 steps.\n")
 
+    # ---- A/B runs of two builds (scripts/bench/ab.py --json results/ab_*.json)
+    import glob
+    abs_ = sorted(glob.glob(os.path.join(HERE, "results", "ab_*.json")))
+    if abs_:
+        w("### Side by side: two builds (scripts/bench/ab.py)\n")
+        w("Each row: the same case run with build A and build B alternately (A B B A ...), one thread; medians of "
+          "particle-steps/s and the median of the pair ratios B / A; the engine seconds are medians over the runs.\n")
+        w("| file | case (arguments) | A, B | A median | B median | B / A (median of pairs) | pairs | engines that "
+          "changed most (s, A -> B) |")
+        w("|---|---|---|---|---|---|---|---|")
+        for f in abs_:
+            with open(f) as fh:
+                ab = json.load(fh)
+            ta, tb = ab["a"]["timing_median_s"], ab["b"]["timing_median_s"]
+            ch = sorted(ta, key=lambda e: -abs(ta[e] - tb.get(e, 0.0)))[:3]
+            w("| %s | `%s %s` | %s | %s | %s | **%.3f** | %d | %s |" % (
+                os.path.basename(f), ab.get("script", "lattice.py"), " ".join(ab["args"]), ab.get("note", ""),
+                M(ab["a"]["particle_steps_per_s_median"]), M(ab["b"]["particle_steps_per_s_median"]),
+                ab["ratio_b_over_a_median"], len(ab["ratios"]),
+                ", ".join("%s %.3f -> %.3f" % (e, ta[e], tb.get(e, 0.0)) for e in ch)))
+        w("")
+
     # ---- timing split
     w("## Where the time goes (mesolith, 1 thread, engine timers)\n")
     w("Seconds of each engine from the JSON `timing` of the median run, as a share of the timed stepping, and "
