@@ -291,6 +291,28 @@ def measure(args):
         groups.append(("L", "throughput", ["mesolith-1t", "mesolith-2t"] + (["lammps-A"] if "lammps" in peers else [])))
     if not args.no_fracture:
         groups.append(("S", "fracture", ["mesolith-1t"] + (["yade-j1"] if "yade" in peers else [])))
+    if args.fracture_only:
+        # Only the fracture case, again: its runs replace those of the stored JSON, the rest is kept.
+        groups = [("S", "fracture", ["mesolith-1t"] + (["yade-j1"] if "yade" in peers else []))]
+        with open(args.json) as f:
+            data = json.load(f)
+        data["runs"] = [r for r in data["runs"] if r.get("case") != "fracture"]
+        data["fracture_measured"] = dict(started=time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+                                         reps=args.reps)
+        for size, case, variants in groups:
+            for rep in range(args.reps):
+                for v in (variants if rep % 2 == 0 else variants[::-1]):
+                    rec = runners[v](size, case)
+                    rec.update(size=size, nx=SIZES[size][0], ny=SIZES[size][1], case=case, rep=rep)
+                    data["runs"].append(rec)
+                    print("%s %-12s rep %d: %s ps/s  load %s  foreign %.2f cores" % (
+                        time.strftime("%H:%M:%S"), v, rep, fmt_e(rec.get("particle_steps_per_s")),
+                        rec["loadavg_before"], rec["foreign_cores"]), flush=True)
+                    save(args.json, data)
+        data["fracture_measured"]["finished"] = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
+        save(args.json, data)
+        shutil.rmtree(tmp, ignore_errors=True)
+        return data
     data = dict(started=time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), host=platform.node(),
                 cpu=cpu_model(), ncpu=os.cpu_count(), reps=args.reps, peers=peers, runs=[], baselines={})
     print("peers found:", peers, flush=True)
@@ -487,6 +509,10 @@ def write_report(data, md_path, png_path, json_rel, cmd):
     fr_y = runs_of(data, "S", "fracture", "yade-j1")
     if fr_m:
         w("## Fracture case L(25,51)\n")
+        fm = data.get("fracture_measured")
+        if fm:
+            w("Measured separately (`compare.py --fracture-only --reps %d`, %s to %s; the rest of the page is from "
+              "the run above).\n" % (fm["reps"], fm["started"], fm.get("finished", "?")))
         w("| program | particle-steps/s median [min - max] | mesolith / this | steps to the stop | peak stress "
           "| broken bonds | load avg |")
         w("|---|---|---|---|---|---|---|")
@@ -508,6 +534,28 @@ def write_report(data, md_path, png_path, json_rel, cmd):
           "of merit is per step. mesolith's fracture run includes the combined criterion, the collider "
           "(contact.Grid), the friction states and the failure check every 100 steps in Python; YADE's includes "
           "a PyRunner every 100 steps.\n")
+
+    # ---- A/B runs of two builds (scripts/bench/ab.py --json results/ab_*.json)
+    import glob
+    abs_ = sorted(glob.glob(os.path.join(HERE, "results", "ab_*.json")))
+    if abs_:
+        w("### Side by side: two builds (scripts/bench/ab.py)\n")
+        w("Each row: the same case run with build A and build B alternately (A B B A ...), one thread; medians of "
+          "particle-steps/s and the median of the pair ratios B / A; the engine seconds are medians over the runs.\n")
+        w("| file | case (arguments) | A, B | A median | B median | B / A (median of pairs) | pairs | engines that "
+          "changed most (s, A -> B) |")
+        w("|---|---|---|---|---|---|---|---|")
+        for f in abs_:
+            with open(f) as fh:
+                ab = json.load(fh)
+            ta, tb = ab["a"]["timing_median_s"], ab["b"]["timing_median_s"]
+            ch = sorted(ta, key=lambda e: -abs(ta[e] - tb.get(e, 0.0)))[:3]
+            w("| %s | `%s %s` | %s | %s | %s | **%.3f** | %d | %s |" % (
+                os.path.basename(f), ab.get("script", "lattice.py"), " ".join(ab["args"]), ab.get("note", ""),
+                M(ab["a"]["particle_steps_per_s_median"]), M(ab["b"]["particle_steps_per_s_median"]),
+                ab["ratio_b_over_a_median"], len(ab["ratios"]),
+                ", ".join("%s %.3f -> %.3f" % (e, ta[e], tb.get(e, 0.0)) for e in ch)))
+        w("")
 
     # ---- timing split
     w("## Where the time goes (mesolith, 1 thread, engine timers)\n")
@@ -714,6 +762,8 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--no-big", action="store_true", help="leave out L(700,1400)")
     ap.add_argument("--no-fracture", action="store_true")
+    ap.add_argument("--fracture-only", action="store_true",
+                    help="measure only the fracture case; its runs replace those in --json, the rest is kept")
     ap.add_argument("--skip", nargs="*", default=[], help="peers to leave out: yade esys lammps")
     ap.add_argument("--steps-scale", type=float, default=1.0, help="scale all timed steps (smoke tests only)")
     ap.add_argument("--idle-wait", type=float, default=60.0, help="wait at most this long for an idle machine per run")
