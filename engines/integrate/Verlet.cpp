@@ -65,13 +65,16 @@ void Verlet::action(Scene& s) {
     };
     double work = supportWork();
 
-    // v += dt/2 a on the free degrees of freedom.
+    // v += dt/2 a on the free degrees of freedom. Computed for every dof and kept by a select
+    // (not a branch), so the loop vectorises; the same bits as the branchy form.
     auto halfKick = [&](long i) {
         const uint32_t fi = fl[i];
         const double im = 1.0 / m[i];
-        if (!(fi & BlockX)) vel[2 * i] += h * f[2 * i] * im;
-        if (!(fi & BlockY)) vel[2 * i + 1] += h * f[2 * i + 1] * im;
-        if (!(fi & BlockRotation)) om[i] += h * tq[i] / I[i];
+        const double vx = vel[2 * i] + h * f[2 * i] * im, vy = vel[2 * i + 1] + h * f[2 * i + 1] * im;
+        const double w = om[i] + h * tq[i] / I[i];
+        vel[2 * i] = (fi & BlockX) ? vel[2 * i] : vx;
+        vel[2 * i + 1] = (fi & BlockY) ? vel[2 * i + 1] : vy;
+        om[i] = (fi & BlockRotation) ? om[i] : w;
     };
 
     // Half kick with a(t+), then drift (eq. 8).

@@ -22,6 +22,7 @@ Choices the paper leaves open (see doc/experiments.md for what they change):
   the compacted debris can take load again later); the peak is the maximum before that.
 """
 import json
+import math
 import os
 import time
 
@@ -68,7 +69,7 @@ def paper_sample(scene, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], rows=DEFAULTS[
 
 def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_after=10.0, eta=0.6, fracture=True,
                         csv_every=10, vtk_every=0, platens=DEFAULTS["platens"], vtk_name=None, amplitude=0.0,
-                        period=1.0):
+                        period=1.0, stress_every=None):
     """Engines of the paper's compression test: sigma1 = rate t on top and bottom; with lam > 0
     a confining pressure sigma2 = lam sigma1 on the sides for t < hold_after, then constant
     (Figs. 7-8); pairwise viscosity eta (eq. 11); with fracture, criterion (7), the friction
@@ -76,7 +77,10 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     (load.Velocity on x), "free" leaves them free. Writes <out>/<name>.csv every csv_every
     steps and, with vtk_every, VTK frames <out>/vtk/<vtk_name or name>*.vtp and .pvd.
     amplitude, period: a sinusoidal perturbation amplitude sin(2 pi t / period) added to the
-    axial stress (the loading and unloading of the LURR study, Figs. 15-16)."""
+    axial stress (the loading and unloading of the LURR study, Figs. 15-16).
+    stress_every: interval of record.VirialStress (an output: no effect on the run), by default
+    gcd(csv_every, 10), the steps where the CSV and run_to_failure (check_every = 10) read it;
+    every step it would cost about a seventh of a step of the paper's run."""
     if platens not in ("rough", "free"):
         raise _mesolith.ParameterError("platens = %r is out of range: allowed 'rough' or 'free'" % (platens,))
     ml = _ml()
@@ -103,7 +107,7 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     if fracture:
         e += [ml.fracture.Combined(), ml.contact.Grid(), ml.friction.States()]
     e += [ml.record.SampleStrain(top=sample.top, bottom=sample.bottom, left=sample.left, right=sample.right),
-          ml.record.VirialStress()]
+          ml.record.VirialStress(every=int(stress_every or math.gcd(int(csv_every), 10)))]
     if out is not None:
         cols = ["time", "step", "axial.stress", "stress.axial", "stress.xx", "strain.axial", "strain.lateral"]
         if lam > 0:
@@ -163,6 +167,12 @@ def run_to_failure(scene, t_max=400.0, drop=0.5, max_strain=0.05, check_every=10
             return True
         return s.time >= t_max - 0.5 * s.dt
 
+    for e in scene.engines:  # the measured stress must be current at every check
+        if getattr(e, "_type", "") == "record.VirialStress" and (check_every % e.every or scene.step % e.every):
+            raise _mesolith.ParameterError(
+                "run_to_failure: check_every = %d (from step %d) does not fall on the steps of record.VirialStress "
+                "(every = %d): allowed check_every a multiple of it, starting at a multiple of it"
+                % (check_every, scene.step, e.every))
     t0 = time.time()
     step0 = scene.step
     scene.run(until=done, check_every=check_every, progress=progress)
