@@ -550,8 +550,8 @@ void Checkpoint::parse() {
     if (!has("mesolith/format") || text("mesolith/format") != kCheckpointFormat)
         fail("not a mesolith checkpoint (no 'mesolith/format' member)");
     const int64_t v = integer("mesolith/version");
-    if (v != kCheckpointVersion)
-        fail("format version " + std::to_string(v) + " is not supported by this mesolith (it reads version " +
+    if (v < 1 || v > kCheckpointVersion)
+        fail("format version " + std::to_string(v) + " is not supported by this mesolith (it reads versions 1 to " +
              std::to_string(kCheckpointVersion) + ")");
 }
 

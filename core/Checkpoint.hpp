@@ -33,7 +33,9 @@ class CheckpointError : public StateError {
     using StateError::StateError;
 };
 
-constexpr int64_t kCheckpointVersion = 1;
+// 2: link parameters as a material table (materials/*) and a per-link index (links/material);
+// theta0 and the friction history may have 0 rows (not yet needed). Version 1 files are read too.
+constexpr int64_t kCheckpointVersion = 2;
 constexpr const char* kCheckpointFormat = "mesolith-checkpoint";
 
 // Element types of the arrays (little-endian).

@@ -1,6 +1,7 @@
 #include "InteractionStore.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "BodyStore.hpp"
 #include "Errors.hpp"
@@ -17,6 +18,20 @@ static void checkStrength(const char* name, double s) {
                                        " is out of range: allowed 0 < " + name + " <= inf");
 }
 
+Material Material::from(const BondParams& p) {
+    Material m;
+    m.Kr = p.Kr;
+    m.Ks = p.Ks;
+    m.Km = p.Km;
+    m.Fr0 = p.Fr0;
+    m.Fs0 = p.Fs0;
+    m.M0 = p.M0;
+    m.mu_s = p.mu_s;
+    m.mu_d = p.mu_d;
+    m.Kt = p.Kt >= 0 ? p.Kt : (p.Ks > 0 ? p.Ks : p.Kr);
+    return m;
+}
+
 namespace {
 void checkParams(const BondParams& p) {
     checkStiffness("Kr", p.Kr);
@@ -30,7 +45,176 @@ void checkParams(const BondParams& p) {
     if (p.Kt >= 0) checkStiffness("Kt", p.Kt);
     if (std::isnan(p.Kt)) throw ParameterError("Kt must not be NaN");
 }
+std::string bits(const Material& m) { return std::string(reinterpret_cast<const char*>(&m), sizeof(Material)); }
 }  // namespace
+
+void checkMaterial(const Material& m) {
+    checkStiffness("Kr", m.Kr);
+    checkStiffness("Ks", m.Ks);
+    checkStiffness("Km", m.Km);
+    checkStrength("Fr0", m.Fr0);
+    checkStrength("Fs0", m.Fs0);
+    checkStrength("M0", m.M0);
+    checkStiffness("mu_s", m.mu_s);
+    checkStiffness("mu_d", m.mu_d);
+    if (std::isnan(m.Kt)) throw ParameterError("Kt must not be NaN");
+    if (std::isinf(m.Kt)) throw ParameterError("Kt = " + std::to_string(m.Kt) + " is out of range: allowed a finite Kt");
+}
+
+int32_t InteractionStore::intern(const Material& m) {
+    if (last_ >= 0 && std::size_t(last_) < materials.size() &&
+        std::memcmp(&materials[last_], &m, sizeof(Material)) == 0)
+        return last_;
+    if (!indexValid_) {
+        index_.clear();
+        for (std::size_t k = 0; k < materials.size(); ++k) index_.emplace(bits(materials[k]), int32_t(k));
+        indexValid_ = true;
+    }
+    auto it = index_.find(bits(m));
+    if (it != index_.end()) return last_ = it->second;
+    if (materials.size() >= std::size_t(INT32_MAX)) throw ParameterError("too many distinct link materials");
+    materials.push_back(m);
+    const int32_t k = int32_t(materials.size() - 1);
+    index_.emplace(bits(m), k);
+    return last_ = k;
+}
+
+void InteractionStore::setMaterials(std::vector<Material> m) {
+    materials = std::move(m);
+    index_.clear();
+    indexValid_ = false;
+    last_ = -1;
+}
+
+void InteractionStore::pruneMaterials() {
+    std::vector<int32_t> remap(materials.size(), -1);
+    for (int32_t m : material) remap[m] = 0;
+    int32_t n = 0;
+    for (auto& r : remap)
+        if (r == 0) r = n++;
+    if (std::size_t(n) == materials.size()) return;
+    std::vector<Material> kept(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < materials.size(); ++k)
+        if (remap[k] >= 0) kept[remap[k]] = materials[k];
+    for (auto& m : material) m = remap[m];
+    setMaterials(std::move(kept));
+}
+
+std::vector<double> InteractionStore::materialColumn(const char* name) const {
+    for (auto& f : kMaterialFields)
+        if (std::strcmp(f.name, name) == 0) {
+            std::vector<double> out(materials.size());
+            for (std::size_t k = 0; k < materials.size(); ++k) out[k] = materials[k].*(f.member);
+            return out;
+        }
+    throw ParameterError(std::string("unknown material parameter '") + name + "'");
+}
+
+static double Material::*fieldOf(const std::string& name) {
+    for (auto& f : kMaterialFields)
+        if (name == f.name) return f.member;
+    std::string all;
+    for (auto& f : kMaterialFields) all += std::string(all.empty() ? "" : ", ") + f.name;
+    throw ParameterError("unknown link parameter '" + name + "'; parameters: " + all);
+}
+
+std::vector<double> InteractionStore::paramColumn(const std::string& name) const {
+    const auto mem = fieldOf(name);
+    std::vector<double> out(size());
+    for (std::size_t k = 0; k < size(); ++k) out[k] = materials[material[k]].*mem;
+    return out;
+}
+
+void InteractionStore::setParam(const std::string& name, const int64_t* ids, std::size_t n, const double* values,
+                                std::size_t nValues) {
+    const auto mem = fieldOf(name);
+    if (nValues != 1 && nValues != n)
+        throw ParameterError(name + ": " + std::to_string(nValues) + " values given for " + std::to_string(n) + " links");
+    if (!ids && n != size())
+        throw ParameterError(name + ": " + std::to_string(n) + " values given for " + std::to_string(size()) + " links");
+    // Validate everything first: nothing changes on a bad value or id.
+    for (std::size_t q = 0; q < n; ++q) {
+        const long k = ids ? long(ids[q]) : long(q);
+        if (k < 0 || std::size_t(k) >= size())
+            throw ParameterError(name + ": link id " + std::to_string(k) + " is out of range 0.." +
+                                 std::to_string(long(size()) - 1));
+        Material m = mat(std::size_t(k));
+        m.*mem = values[nValues == 1 ? 0 : q];
+        checkMaterial(m);
+    }
+    for (std::size_t q = 0; q < n; ++q) {
+        const std::size_t k = ids ? std::size_t(ids[q]) : q;
+        Material m = mat(k);
+        m.*mem = values[nValues == 1 ? 0 : q];
+        material[k] = intern(m);
+    }
+    pruneMaterials();
+    index_.clear();
+    indexValid_ = false;
+}
+
+void InteractionStore::setParam(std::size_t k, double Material::*member, double value) {
+    if (k >= size()) throw ParameterError("link id " + std::to_string(k) + " is out of range");
+    Material m = mat(k);
+    m.*member = value;
+    checkMaterial(m);
+    material[k] = intern(m);
+}
+
+void InteractionStore::ensureHistory() {
+    if (hasHistory() || size() == 0) return;
+    us0.assign(size(), 0.0);
+    vt.assign(size(), 0.0);
+    slipS.assign(size(), 0.0);
+    slipF.assign(size(), 0.0);
+    slipValid.assign(size(), 0);
+}
+
+void InteractionStore::ensureTheta0() {
+    if (!theta0.empty() || size() == 0) return;
+    theta0.assign(2 * size(), 0.0);
+}
+
+void InteractionStore::reserve(std::size_t n) {
+    for (auto* v : {&i, &j, &material}) v->reserve(n);
+    for (auto* v : {&state, &kind}) v->reserve(n);
+    for (auto* v : {&L0, &armI, &armJ}) v->reserve(n);
+    n0.reserve(2 * n);
+    if (!theta0.empty()) theta0.reserve(2 * n);
+    force.reserve(3 * n);
+    geom.reserve(3 * n);
+    if (hasHistory()) {
+        for (auto* v : {&us0, &vt, &slipS, &slipF}) v->reserve(n);
+        slipValid.reserve(n);
+    }
+}
+
+void InteractionStore::pushLink(long a, long c, double len, double ai, double aj, int32_t m) {
+    const bool hist = hasHistory(), th = !theta0.empty();
+    i.push_back(int32_t(a));
+    j.push_back(int32_t(c));
+    state.push_back(uint8_t(LinkState::Intact));
+    kind.push_back(uint8_t(LinkKind::Bond));
+    L0.push_back(len);
+    armI.push_back(ai);
+    armJ.push_back(aj);
+    for (int k = 0; k < 2; ++k) {
+        n0.push_back(0.0);
+        if (th) theta0.push_back(0.0);
+    }
+    material.push_back(m);
+    if (hist) {
+        us0.push_back(0.0);
+        vt.push_back(0.0);
+        slipS.push_back(0.0);
+        slipF.push_back(0.0);
+        slipValid.push_back(0);
+    }
+    for (int k = 0; k < 3; ++k) {
+        force.push_back(0.0);
+        geom.push_back(0.0);
+    }
+}
 
 std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const BondParams& p, double len) {
     b.checkId(a, "bond i");
@@ -45,35 +229,7 @@ std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const Bon
     // Contact-point arms in proportion to the radii (equal halves for equal particles).
     const double ra = b.radius[a], rc = b.radius[c];
     const double ai = len * ra / (ra + rc), aj = len - ai;
-    i.push_back(int32_t(a));
-    j.push_back(int32_t(c));
-    state.push_back(uint8_t(LinkState::Intact));
-    kind.push_back(uint8_t(LinkKind::Bond));
-    L0.push_back(len);
-    armI.push_back(ai);
-    armJ.push_back(aj);
-    for (int k = 0; k < 2; ++k) {
-        n0.push_back(0.0);
-        theta0.push_back(0.0);
-    }
-    Kr.push_back(p.Kr);
-    Ks.push_back(p.Ks);
-    Km.push_back(p.Km);
-    Fr0.push_back(p.Fr0);
-    Fs0.push_back(p.Fs0);
-    M0.push_back(p.M0);
-    mu_s.push_back(p.mu_s);
-    Kt.push_back(p.Kt >= 0 ? p.Kt : (p.Ks > 0 ? p.Ks : p.Kr));
-    mu_d.push_back(p.mu_d);
-    us0.push_back(0.0);
-    vt.push_back(0.0);
-    slipS.push_back(0.0);
-    slipF.push_back(0.0);
-    slipValid.push_back(0);
-    for (int k = 0; k < 3; ++k) {
-        force.push_back(0.0);
-        geom.push_back(0.0);
-    }
+    pushLink(a, c, len, ai, aj, intern(Material::from(p)));
     anchor(b, size() - 1, 0.0);
     ++topologyVersion;
     return size() - 1;
@@ -83,6 +239,7 @@ std::size_t InteractionStore::contact(const BodyStore& b, long a, long c, const 
     b.checkId(a, "contact i");
     b.checkId(c, "contact j");
     const std::size_t k = bond(b, a, c, p, b.radius[a] + b.radius[c]);
+    ensureHistory();
     kind[k] = uint8_t(LinkKind::Contact);
     state[k] = uint8_t(LinkState::Departing);
     return k;
@@ -94,13 +251,20 @@ void InteractionStore::anchor(const BodyStore& b, std::size_t k, double us) {
     const double r = std::hypot(dx, dy);
     n0[2 * k] = dx / r;
     n0[2 * k + 1] = dy / r;
-    theta0[2 * k] = b.theta[a];
-    theta0[2 * k + 1] = b.theta[c];
-    us0[k] = us;
+    const double ta = b.theta[a], tc = b.theta[c];
+    // +0 is what an empty theta0 means (not -0: theta - (-0) differs from theta - (+0) at -0).
+    if (theta0.empty() && !(ta == 0.0 && !std::signbit(ta) && tc == 0.0 && !std::signbit(tc))) ensureTheta0();
+    if (!theta0.empty()) {
+        theta0[2 * k] = ta;
+        theta0[2 * k + 1] = tc;
+    }
+    if (!hasHistory() && !(us == 0.0 && !std::signbit(us))) ensureHistory();
+    if (hasHistory()) us0[k] = us;
 }
 
 template <class T>
 static void compact(std::vector<T>& v, const std::vector<uint8_t>& drop, int width) {
+    if (v.empty()) return;  // a lazy column not in use
     std::size_t w = 0;
     for (std::size_t k = 0; k < drop.size(); ++k) {
         if (drop[k]) continue;
@@ -114,10 +278,11 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     if (drop.size() != size()) throw ParameterError("remove: flag array size does not match the links");
     compact(i, drop, 1);
     compact(j, drop, 1);
+    compact(material, drop, 1);
     compact(state, drop, 1);
     compact(kind, drop, 1);
     compact(slipValid, drop, 1);
-    for (auto* v : {&L0, &armI, &armJ, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &slipS, &slipF}) compact(*v, drop, 1);
+    for (auto* v : {&L0, &armI, &armJ, &us0, &vt, &slipS, &slipF}) compact(*v, drop, 1);
     for (auto* v : {&n0, &theta0}) compact(*v, drop, 2);
     for (auto* v : {&force, &geom}) compact(*v, drop, 3);
     ++topologyVersion;
@@ -126,11 +291,12 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
 void InteractionStore::clear() {
     i.clear();
     j.clear();
+    material.clear();
     state.clear();
     kind.clear();
     slipValid.clear();
-    for (auto* v : {&L0, &armI, &armJ, &n0, &theta0, &Kr, &Ks, &Km, &Fr0, &Fs0, &M0, &mu_s, &mu_d, &Kt, &us0, &vt, &slipS, &slipF, &force, &geom})
-        v->clear();
+    for (auto* v : {&L0, &armI, &armJ, &n0, &theta0, &us0, &vt, &slipS, &slipF, &force, &geom}) v->clear();
+    setMaterials({});
     ++topologyVersion;
 }
 

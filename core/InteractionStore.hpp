@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace mesolith {
@@ -35,6 +36,32 @@ struct BondParams {
     double Kt = -1.0;                     // friction spring stiffness; < 0: Ks, or Kr where Ks = 0
 };
 
+// The parameters of a link, shared by all links made with the same values: the store keeps a
+// table of distinct materials and a material index per link (a lattice of one sample has one
+// material; heterogeneous strengths get one material per distinct set of values). Kt is
+// resolved (never < 0). Nine doubles, no padding: equality is equality of the bits.
+struct Material {
+    double Kr = 0.0, Ks = 0.0, Km = 0.0;
+    double Fr0 = HUGE_VAL, Fs0 = HUGE_VAL, M0 = HUGE_VAL;
+    double mu_s = 0.0, mu_d = 0.0;
+    double Kt = 0.0;
+    static Material from(const BondParams& p);
+};
+static_assert(sizeof(Material) == 9 * sizeof(double), "Material must have no padding");
+
+// The material parameters by name, in the order of the checkpoint members and the Python API.
+struct MaterialField {
+    const char* name;
+    double Material::*member;
+};
+constexpr MaterialField kMaterialFields[] = {
+    {"Kr", &Material::Kr},   {"Ks", &Material::Ks},     {"Km", &Material::Km},
+    {"Fr0", &Material::Fr0}, {"Fs0", &Material::Fs0},   {"M0", &Material::M0},
+    {"mu_s", &Material::mu_s}, {"mu_d", &Material::mu_d}, {"Kt", &Material::Kt}};
+// Throws ParameterError naming the parameter when a value is out of range (negative or
+// non-finite stiffness or friction coefficient, non-positive strength, NaN or infinite Kt).
+void checkMaterial(const Material& m);
+
 class InteractionStore {
   public:
     std::vector<int32_t> i, j;         // the two bodies
@@ -42,15 +69,18 @@ class InteractionStore {
     std::vector<double> L0;            // equilibrium length
     std::vector<double> armI, armJ;    // contact-point arms a_i, a_j
     std::vector<double> n0;            // bond direction at the anchor (world frame), 2 per link
-    std::vector<double> theta0;        // theta_i, theta_j at the anchor, 2 per link
-    std::vector<double> Kr, Ks, Km;    // stiffnesses
-    std::vector<double> Fr0, Fs0, M0;  // strengths
+    // theta_i, theta_j at the anchor, 2 per link. Empty while every link's is +0 (a lattice of
+    // unrotated bodies): theta - (+0) is theta, bit for bit, so theta0I(k) = +0 then. Filled
+    // (materialized) by the first link anchored at another value.
+    std::vector<double> theta0;
+    std::vector<int32_t> material;     // index into materials, per link
+    std::vector<Material> materials;   // the distinct link parameters (stiffnesses, strengths, friction)
     std::vector<double> force;         // last (Fr, Fs, M) per link: Fr > 0 in tension
     std::vector<double> geom;          // last (dr, ds, dtheta) per link
     std::vector<uint8_t> kind;         // LinkKind
-    std::vector<double> mu_s, mu_d;    // friction coefficients
-    std::vector<double> Kt;            // tangential stiffness of the static friction spring (state C)
-    // Static friction (state C): the shear spring is anchored when the link locks: the
+    // Friction history, used only by links that are not intact (states B, C, D). Empty (all
+    // zero) until a link leaves state A or a contact is made (ensureHistory()); then one value
+    // per link. Static friction (state C): the shear spring is anchored when the link locks: the
     // reference directions are reset to the current bond direction and us0 holds the shear
     // displacement carried over, so ds = us0 + a_i psi_i + a_j psi_j (doc/model.md).
     std::vector<double> us0;
@@ -62,8 +92,16 @@ class InteractionStore {
     std::vector<uint8_t> slipValid;
 
     std::size_t size() const { return i.size(); }
-    // Calls f(name, column, values per link) for every column (checkpoints save and load them
-    // all through this one list).
+    const Material& mat(std::size_t k) const { return materials[material[k]]; }
+    double theta0I(std::size_t k) const { return theta0.empty() ? 0.0 : theta0[2 * k]; }
+    double theta0J(std::size_t k) const { return theta0.empty() ? 0.0 : theta0[2 * k + 1]; }
+    bool hasHistory() const { return !us0.empty(); }
+    // Gives every link its friction history (zeros) if the store has none yet.
+    void ensureHistory();
+    void ensureTheta0();
+    // Calls f(name, column, values per link) for every per-link column (checkpoints save and
+    // load them all through this one list; us0 ... slip_valid and theta0 may be empty, see
+    // above). The material table is saved by forEachMaterialColumn.
     template <class F>
     void forEachColumn(F&& f) {
         f("i", i, 1);
@@ -75,23 +113,33 @@ class InteractionStore {
         f("arm_j", armJ, 1);
         f("n0", n0, 2);
         f("theta0", theta0, 2);
-        f("Kr", Kr, 1);
-        f("Ks", Ks, 1);
-        f("Km", Km, 1);
-        f("Fr0", Fr0, 1);
-        f("Fs0", Fs0, 1);
-        f("M0", M0, 1);
+        f("material", material, 1);
         f("force", force, 3);
         f("geom", geom, 3);
-        f("mu_s", mu_s, 1);
-        f("mu_d", mu_d, 1);
-        f("Kt", Kt, 1);
         f("us0", us0, 1);
         f("vt", vt, 1);
         f("slip_s", slipS, 1);
         f("slip_f", slipF, 1);
         f("slip_valid", slipValid, 1);
     }
+    // The column `name` of the material table as one value per material.
+    std::vector<double> materialColumn(const char* name) const;
+    // One value per link of the material parameter `name` (Kr, Ks, ..., Kt).
+    std::vector<double> paramColumn(const std::string& name) const;
+    // Sets parameter `name` of links ids[0..n) to values[0..n) (n_values = 1: the same value
+    // for all; ids = nullptr: links 0..n-1). The links get the materials with those values
+    // (found or added); unused materials are dropped. ParameterError naming the parameter on a
+    // bad name, value or link id; nothing changes then.
+    void setParam(const std::string& name, const int64_t* ids, std::size_t n, const double* values,
+                  std::size_t nValues);
+    void setParam(std::size_t k, double Material::*member, double value);
+    // The index of a material with exactly these values (added if there is none).
+    int32_t intern(const Material& m);
+    // Replaces the material table (checkpoint load); links keep their indices.
+    void setMaterials(std::vector<Material> m);
+    // Drops materials no link uses (keeps the order of the others).
+    void pruneMaterials();
+
     // Bonds bodies a and b in their current configuration (equilibrium length = current
     // distance unless L0 > 0 is given). Throws ParameterError on bad ids, a != b violated,
     // negative or NaN stiffness, non-positive strength.
@@ -105,10 +153,19 @@ class InteractionStore {
     // Removes the links whose flag is set (keeps the order of the others).
     void remove(const std::vector<uint8_t>& drop);
     void clear();
+    // Room for n links in every column (no reallocation while bonding a lattice).
+    void reserve(std::size_t n);
 
     // Incremented on every change of the set of links (add, remove, compaction), so that
     // engines can rebuild what they derive from it (adjacency lists).
     uint64_t topologyVersion = 0;
+
+  private:
+    void pushLink(long a, long c, double len, double ai, double aj, int32_t m);
+    // Bits of a material -> its index (built on demand, dropped after bulk changes).
+    std::unordered_map<std::string, int32_t> index_;
+    bool indexValid_ = false;
+    int32_t last_ = -1;  // the material of the last intern() (lattices: all the same)
 };
 
 // Body -> links adjacency in CSR form, with the sign of the link force for that body

@@ -57,7 +57,7 @@ inline LinkFrame linkFrame(const BodyStore& b, const InteractionStore& L, std::s
     f.r = std::sqrt(f.dx * f.dx + f.dy * f.dy);
     f.nx = f.dx / f.r;
     f.ny = f.dy / f.r;
-    bondAngles(f.dx, f.dy, L.n0[2 * k], L.n0[2 * k + 1], b.theta[i] - L.theta0[2 * k], b.theta[j] - L.theta0[2 * k + 1],
+    bondAngles(f.dx, f.dy, L.n0[2 * k], L.n0[2 * k + 1], b.theta[i] - L.theta0I(k), b.theta[j] - L.theta0J(k),
                f.psiI, f.psiJ);
     return f;
 }

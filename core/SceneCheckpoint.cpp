@@ -77,17 +77,32 @@ void checkLinks(const Checkpoint& c, const InteractionStore& s, std::size_t nBod
                 std::to_string(long(nBodies) - 1));
         if (s.state[k] > uint8_t(LinkState::Departing)) bad("unknown state");
         if (s.kind[k] > uint8_t(LinkKind::Contact)) bad("unknown kind");
-        if (s.slipValid[k] > 1) bad("bad slip flag");
+        if (s.hasHistory() && s.slipValid[k] > 1) bad("bad slip flag");
         if (!positive(s.L0[k]) || !finite(s.armI[k]) || !finite(s.armJ[k])) bad("bad length or arms");
-        for (double x : {s.Kr[k], s.Ks[k], s.Km[k], s.mu_s[k], s.mu_d[k]})
-            if (!(x >= 0) || !finite(x)) bad("stiffness or friction coefficient negative or not finite");
-        for (double x : {s.Fr0[k], s.Fs0[k], s.M0[k]})
-            if (!(x > 0)) bad("strength not positive");
-        if (!(s.Kt[k] == s.Kt[k]) || std::isinf(s.Kt[k])) bad("bad friction spring stiffness");
+        if (s.material[k] < 0 || std::size_t(s.material[k]) >= s.materials.size())
+            bad("material " + std::to_string(s.material[k]) + " is not one of 0.." +
+                std::to_string(long(s.materials.size()) - 1));
         for (int a = 0; a < 2; ++a)
-            if (!finite(s.n0[2 * k + a]) || !finite(s.theta0[2 * k + a])) bad("bad anchor");
-        if (!finite(s.us0[k])) bad("bad friction spring offset");
+            if (!finite(s.n0[2 * k + a]) || !finite(s.theta0I(k)) || !finite(s.theta0J(k))) bad("bad anchor");
+        if (s.hasHistory() && !finite(s.us0[k])) bad("bad friction spring offset");
     }
+}
+
+void checkMaterials(const Checkpoint& c, const InteractionStore& s) {
+    for (std::size_t k = 0; k < s.materials.size(); ++k) {
+        const Material& m = s.materials[k];
+        auto bad = [&](const std::string& what) { c.fail("material " + std::to_string(k) + ": " + what); };
+        for (double x : {m.Kr, m.Ks, m.Km, m.mu_s, m.mu_d})
+            if (!(x >= 0) || !finite(x)) bad("stiffness or friction coefficient negative or not finite");
+        for (double x : {m.Fr0, m.Fs0, m.M0})
+            if (!(x > 0)) bad("strength not positive");
+        if (!(m.Kt == m.Kt) || std::isinf(m.Kt)) bad("bad friction spring stiffness");
+    }
+}
+
+// Columns that may be empty (kept only once needed): theta0 (all +0) and the friction history.
+bool lazyColumn(const std::string& n) {
+    return n == "theta0" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid";
 }
 
 }  // namespace
@@ -144,6 +159,8 @@ CheckpointWriter Scene::checkpoint() {
     w.integer("links/count", int64_t(interactions.size()));
     interactions.forEachColumn(
         [&](const char* n, auto& col, std::size_t cols) { w.view(std::string("links/") + n, col, cols); });
+    w.integer("materials/count", int64_t(interactions.materials.size()));
+    for (auto& f : kMaterialFields) w.copy(std::string("materials/") + f.name, interactions.materialColumn(f.name));
 
     w.integer("engines/count", int64_t(engines.size()));
     for (std::size_t k = 0; k < engines.size(); ++k) {
@@ -185,9 +202,45 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
         c.read(std::string("bodies/") + n, col, uint64_t(nb), cols);
     });
     checkBodies(c, fresh.bodies);
-    fresh.interactions.forEachColumn([&](const char* n, auto& col, std::size_t cols) {
-        c.read(std::string("links/") + n, col, uint64_t(nl), cols);
+    InteractionStore& L = fresh.interactions;
+    const bool v1 = c.integer("mesolith/version") == 1;  // parameters per link, every column full
+    L.forEachColumn([&](const char* n, auto& col, std::size_t cols) {
+        const std::string name = std::string("links/") + n;
+        if (v1 && std::string(n) == "material") return;
+        if (lazyColumn(n)) {
+            c.read(name, col, Checkpoint::kAny, cols);
+            if (col.size() != 0 && col.size() != std::size_t(nl) * cols)
+                c.fail("member '" + name + "' has " + std::to_string(col.size() / cols) + " rows, expected 0 or " +
+                       std::to_string(nl));
+        } else {
+            c.read(name, col, uint64_t(nl), cols);
+        }
     });
+    if (L.us0.empty() != L.vt.empty() || L.us0.empty() != L.slipS.empty() || L.us0.empty() != L.slipF.empty() ||
+        L.us0.empty() != L.slipValid.empty())
+        c.fail("the friction history columns (us0, vt, slip_s, slip_f, slip_valid) are not all present or all empty");
+    if (v1) {
+        // Version 1: one value per link of every parameter; the table of the distinct ones.
+        std::vector<std::vector<double>> cols;
+        for (auto& f : kMaterialFields) cols.push_back(c.get<double>(std::string("links/") + f.name, uint64_t(nl)));
+        L.material.resize(std::size_t(nl));
+        for (std::size_t k = 0; k < std::size_t(nl); ++k) {
+            Material m;
+            for (std::size_t q = 0; q < cols.size(); ++q) m.*(kMaterialFields[q].member) = cols[q][k];
+            L.material[k] = L.intern(m);
+        }
+        L.setMaterials(std::vector<Material>(L.materials));  // drops the lookup index
+    } else {
+        const int64_t nm = c.integer("materials/count");
+        if (nm < 0 || nm > INT32_MAX) c.fail("bad material count " + std::to_string(nm));
+        std::vector<Material> mats(static_cast<std::size_t>(nm));
+        for (auto& f : kMaterialFields) {
+            const auto v = c.get<double>(std::string("materials/") + f.name, uint64_t(nm));
+            for (std::size_t k = 0; k < mats.size(); ++k) mats[k].*(f.member) = v[k];
+        }
+        L.setMaterials(std::move(mats));
+    }
+    checkMaterials(c, L);
     checkLinks(c, fresh.interactions, fresh.bodies.size());
     fresh.interactions.topologyVersion = interactions.topologyVersion + 1;
 

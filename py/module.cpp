@@ -256,21 +256,40 @@ np::ndarray linkColumn(bp::object self, const std::string& name) {
     if (name == "force") return view(self, L.force, n, 3);
     if (name == "geom") return view(self, L.geom, n, 3);
     if (name == "L0") return view(self, L.L0, n, 1);
-    if (name == "Kr") return view(self, L.Kr, n, 1);
-    if (name == "Ks") return view(self, L.Ks, n, 1);
-    if (name == "Km") return view(self, L.Km, n, 1);
-    if (name == "Fr0") return view(self, L.Fr0, n, 1);
-    if (name == "Fs0") return view(self, L.Fs0, n, 1);
-    if (name == "M0") return view(self, L.M0, n, 1);
+    if (name == "material") return view(self, L.material, n, 1);
     if (name == "arm_i") return view(self, L.armI, n, 1);
     if (name == "arm_j") return view(self, L.armJ, n, 1);
     if (name == "kind") return view(self, L.kind, n, 1);
-    if (name == "mu_s") return view(self, L.mu_s, n, 1);
-    if (name == "mu_d") return view(self, L.mu_d, n, 1);
-    if (name == "Kt") return view(self, L.Kt, n, 1);
-    if (name == "us0") return view(self, L.us0, n, 1);
-    if (name == "vt") return view(self, L.vt, n, 1);
+    // The friction history exists only once a link is not intact; a script that asks for it
+    // gets it (zeros) as a writable view.
+    if (name == "us0") return L.ensureHistory(), view(self, L.us0, n, 1);
+    if (name == "vt") return L.ensureHistory(), view(self, L.vt, n, 1);
     throw ParameterError("unknown interaction column '" + name + "'");
+}
+
+// One column of the material table (one value per material): Kr, Ks, Km, Fr0, Fs0, M0, mu_s,
+// mu_d, Kt. Python derives the per-link values as table[material] (read-only arrays).
+np::ndarray materialColumn(Scene& s, const std::string& name) {
+    const std::vector<double> v = s.interactions.materialColumn(name.c_str());
+    np::ndarray a = np::empty(bp::make_tuple(long(v.size())), np::dtype::get_builtin<double>());
+    if (!v.empty()) std::memcpy(a.get_data(), v.data(), v.size() * sizeof(double));
+    return a;
+}
+
+long materialCount(Scene& s) { return long(s.interactions.materials.size()); }
+
+// Sets a material parameter of links: ids (int64, or None for all links), values (float64, one
+// or one per link). Validated (ParameterError naming the parameter); nothing changes on error.
+void setLinkParam(Scene& s, const std::string& name, bp::object ids, np::ndarray values) {
+    const double* v = reinterpret_cast<const double*>(values.get_data());
+    const std::size_t nv = std::size_t(bp::len(values));
+    if (ids.is_none()) {
+        s.interactions.setParam(name, nullptr, s.interactions.size(), v, nv);
+    } else {
+        np::ndarray a = bp::extract<np::ndarray>(ids);
+        s.interactions.setParam(name, reinterpret_cast<const int64_t*>(a.get_data()), std::size_t(bp::len(a)), v, nv);
+    }
+    s.invalidate();
 }
 
 long addBody(Scene& s, double x, double y, double mass, double radius, double inertia, double theta) {
@@ -308,11 +327,19 @@ long addContact(Scene& s, long i, long j, double Kr, double Ks, double mu_s, dou
 
 void addBonds(Scene& s, np::ndarray ij, np::ndarray Kr, np::ndarray Ks, np::ndarray Km, np::ndarray Fr0,
               np::ndarray Fs0, np::ndarray M0, np::ndarray mu_s, np::ndarray mu_d) {
-    const long n = long(bp::len(Kr));
+    // ij: (n, 2) int64; every parameter array has n values or 1 (the same for all links).
+    const long n = long(bp::len(ij));
     const long* idx = reinterpret_cast<const long*>(ij.get_data());
-    auto d = [](np::ndarray& a) { return reinterpret_cast<const double*>(a.get_data()); };
-    const double *kr = d(Kr), *ks = d(Ks), *km = d(Km), *fr = d(Fr0), *fs = d(Fs0), *m0 = d(M0), *us = d(mu_s),
-                 *ud = d(mu_d);
+    struct Col {
+        const double* p;
+        long step;
+        double operator[](long k) const { return p[k * step]; }
+    };
+    auto d = [&](np::ndarray& a) {
+        return Col{reinterpret_cast<const double*>(a.get_data()), long(bp::len(a)) == 1 ? 0L : 1L};
+    };
+    const Col kr = d(Kr), ks = d(Ks), km = d(Km), fr = d(Fr0), fs = d(Fs0), m0 = d(M0), us = d(mu_s), ud = d(mu_d);
+    s.interactions.reserve(s.interactions.size() + std::size_t(n));
     for (long k = 0; k < n; ++k)
         s.interactions.bond(s.bodies, idx[2 * k], idx[2 * k + 1],
                             BondParams{kr[k], ks[k], km[k], fr[k], fs[k], m0[k], us[k], ud[k], -1.0});
@@ -428,6 +455,7 @@ void setState(Scene& s, long k, int state) {
         throw ParameterError("interaction id " + std::to_string(k) + " is out of range 0.." +
                              std::to_string(long(s.interactions.size()) - 1));
     if (state < 0 || state > 3) throw ParameterError("state = " + std::to_string(state) + " is out of range: allowed 0..3");
+    if (state != int(LinkState::Intact)) s.interactions.ensureHistory();
     s.interactions.state[k] = uint8_t(state);
     for (int c = 0; c < 3; ++c) s.interactions.force[3 * k + c] = s.interactions.geom[3 * k + c] = 0.0;
     s.invalidate();
@@ -546,6 +574,9 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("add_bodies", addBodies)
         .def("add_bond", addBond)
         .def("add_bonds", addBonds)
+        .def("material_column", materialColumn)
+        .def("material_count", materialCount)
+        .def("set_link_param", setLinkParam)
         .def("add_contact", addContact)
         .def("events", events)
         .def("clear_events", clearEvents)

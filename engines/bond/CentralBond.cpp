@@ -19,7 +19,7 @@ void CentralBond::declare(Declaration<CentralBond>& d) {
 void CentralBond::action(Scene& s) {
     // No shear or bending energies (+0 from centralBond): not summed, the same bits.
     bondLoop<false, false>(s, link_, partial_, [](const InteractionStore& L, long k, double dx, double dy, double, double) {
-        return centralBond(dx, dy, L.L0[k], L.Kr[k]);
+        return centralBond(dx, dy, L.L0[k], L.mat(k).Kr);
     });
 }
 

@@ -34,14 +34,23 @@ void LinearBond::declare(Declaration<LinearBond>& d) {
 namespace {
 template <bool kShear, bool kBend>
 void linearLoop(Scene& s, std::vector<double>& link, std::vector<double>& partial) {
+    // theta0 empty: every link's is +0, and theta - (+0) = theta bit for bit.
+    const double* t0 = s.interactions.theta0.empty() ? nullptr : s.interactions.theta0.data();
+    const Material* mats = s.interactions.materials.data();
+    const int32_t* mat = s.interactions.material.data();
     bondLoop<kShear, kBend>(s, link, partial,
-                            [](const InteractionStore& L, long k, double dx, double dy, double thI, double thJ) {
+                            [=](const InteractionStore& L, long k, double dx, double dy, double thI, double thJ) {
                                 double psiI = 0.0, psiJ = 0.0;
-                                if constexpr (kShear || kBend)
-                                    bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], thI - L.theta0[2 * k],
-                                               thJ - L.theta0[2 * k + 1], psiI, psiJ);
+                                const Material& m = mats[mat[k]];
+                                if constexpr (kShear || kBend) {
+                                    if (t0) {
+                                        thI -= t0[2 * k];
+                                        thJ -= t0[2 * k + 1];
+                                    }
+                                    bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], thI, thJ, psiI, psiJ);
+                                }
                                 return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, L.L0[k], L.armI[k],
-                                                                        L.armJ[k], L.Kr[k], L.Ks[k], L.Km[k]);
+                                                                        L.armJ[k], m.Kr, m.Ks, m.Km);
                             });
 }
 }  // namespace
@@ -53,15 +62,16 @@ void LinearBond::action(Scene& s) {
     const InteractionStore& L = s.interactions;
     const long nl = long(L.size());
     const uint8_t* st = L.state.data();
-    const double* Ks = L.Ks.data();
-    const double* Km = L.Km.data();
+    const int32_t* mat = L.material.data();
+    const Material* mats = L.materials.data();
     int shear = !reduced, bend = !reduced;
     for (long k0 = 0; k0 < nl && !(shear & bend); k0 += 256) {
         const long k1 = std::min(nl, k0 + 256);
         for (long k = k0; k < k1; ++k) {
             const int in = st[k] == uint8_t(LinkState::Intact);
-            shear |= in & (Ks[k] != 0.0);
-            bend |= in & (Km[k] != 0.0);
+            const Material& m = mats[mat[k]];
+            shear |= in & (m.Ks != 0.0);
+            bend |= in & (m.Km != 0.0);
         }
     }
     lastVariant = shear + 2 * bend;

@@ -200,10 +200,10 @@ void GridCollider::action(Scene& s) {
                     if (m < 0 && Kr <= 0)
                         throw ParameterError(Scene::labelOf(*this) +
                                              ".Kr: bodies without links meet; give the contact stiffness Kr > 0");
-                    pr.Kr = Kr > 0 ? Kr : L.Kr[m];
-                    pr.Ks = Ks >= 0 ? Ks : (m >= 0 ? L.Kt[m] : 0.0);
-                    pr.mu_s = mu_s >= 0 ? mu_s : (m >= 0 ? L.mu_s[m] : 0.0);
-                    pr.mu_d = mu_d >= 0 ? mu_d : (m >= 0 ? L.mu_d[m] : 0.0);
+                    pr.Kr = Kr > 0 ? Kr : L.mat(m).Kr;
+                    pr.Ks = Ks >= 0 ? Ks : (m >= 0 ? L.mat(m).Kt : 0.0);
+                    pr.mu_s = mu_s >= 0 ? mu_s : (m >= 0 ? L.mat(m).mu_s : 0.0);
+                    pr.mu_d = mu_d >= 0 ? mu_d : (m >= 0 ? L.mat(m).mu_d : 0.0);
                     pr.Kt = pr.Ks > 0 ? pr.Ks : pr.Kr;
                     L.contact(b, long(std::min(i, j)), long(std::max(i, j)), pr);
                     ++found;

@@ -40,15 +40,15 @@ void CombinedCriterion::action(Scene& s) {
     // other link's forces), then the block again, link by link, where one does.
     const uint8_t* st = L.state.data();
     const double* F = L.force.data();
-    const double* Fr0 = L.Fr0.data();
-    const double* Fs0 = L.Fs0.data();
-    const double* M0 = L.M0.data();
+    const int32_t* mat = L.material.data();
+    const Material* mats = L.materials.data();
     constexpr std::size_t kBlock = 64;
     for (std::size_t k0 = 0; k0 < n; k0 += kBlock) {
         const std::size_t k1 = std::min(n, k0 + kBlock);
         int hit = 0;
         for (std::size_t k = k0; k < k1; ++k) {
-            const double c = criterion(F[3 * k], F[3 * k + 1], F[3 * k + 2], Fr0[k], Fs0[k], M0[k]);
+            const Material& m = mats[mat[k]];
+            const double c = criterion(F[3 * k], F[3 * k + 1], F[3 * k + 2], m.Fr0, m.Fs0, m.M0);
             hit |= (st[k] == uint8_t(LinkState::Intact)) & !(c < 1.0);
         }
         if (hit) changed |= breakBlock(s, k0, k1);
@@ -65,10 +65,11 @@ bool CombinedCriterion::breakBlock(Scene& s, std::size_t k0, std::size_t k1) {
     for (std::size_t k = k0; k < k1; ++k) {
         if (L.state[k] != uint8_t(LinkState::Intact)) continue;
         const double Fr = L.force[3 * k], Fs = L.force[3 * k + 1], M = L.force[3 * k + 2];
-        if (criterion(Fr, Fs, M, L.Fr0[k], L.Fs0[k], L.M0[k]) < 1.0) continue;
+        if (criterion(Fr, Fs, M, L.mat(k).Fr0, L.mat(k).Fs0, L.mat(k).M0) < 1.0) continue;
         const double dr = L.geom[3 * k], ds = L.geom[3 * k + 1], dth = L.geom[3 * k + 2];
-        const double stored = 0.5 * (L.Kr[k] * dr * dr + L.Ks[k] * ds * ds + L.Km[k] * dth * dth);
+        const double stored = 0.5 * (L.mat(k).Kr * dr * dr + L.mat(k).Ks * ds * ds + L.mat(k).Km * dth * dth);
         const LinkFrame f = linkFrame(b, L, k);
+        L.ensureHistory();  // the link leaves state A
         double kept = 0.0;
         uint8_t to;
         EventKind ev;
@@ -81,18 +82,18 @@ bool CombinedCriterion::breakBlock(Scene& s, std::size_t k0, std::size_t k1) {
             ev = EventKind::ShearBreak;
             ++broken_shear;
             const double Vt = tangentialVelocity(b, L, k, f);
-            kept = 0.5 * L.Kr[k] * dr * dr;
+            kept = 0.5 * L.mat(k).Kr * dr * dr;
             // A shear force at or above the static friction mu_s |Fr| cannot be held by the lock
             // (rule d): the link slides, whatever Vt (friction.States locks it again where Vt
             // vanishes, with the spring at zero). Locking it with the spring at the cap would
             // leave it on the slip threshold, slipping or not by round-off.
-            const double cap = L.mu_s[k] * std::fabs(L.Kr[k] * dr);
+            const double cap = L.mat(k).mu_s * std::fabs(L.mat(k).Kr * dr);
             if (std::fabs(Vt) > vt_tol || std::fabs(Fs) >= cap) {
                 to = uint8_t(LinkState::Sliding);
                 L.anchor(b, k, 0.0);
             } else {
                 to = uint8_t(LinkState::Locked);
-                const double Kt = L.Kt[k];
+                const double Kt = L.mat(k).Kt;
                 const double us = Kt > 0 ? Fs / Kt : 0.0;  // |Fs| < mu_s |Fr|: the spring carries it
                 L.anchor(b, k, us);
                 kept += 0.5 * Kt * us * us;

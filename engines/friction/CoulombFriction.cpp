@@ -32,25 +32,27 @@ void CoulombFriction::action(Scene& s) {
     // Serial: only the broken links in contact are visited; the order is fixed.
     for (std::size_t k = 0; k < n; ++k) {
         const uint8_t st = L.state[k];
-        if (st != uint8_t(LinkState::Sliding)) L.slipValid[k] = 0;
+        // Without friction history (every link intact so far) slipValid is 0 everywhere.
+        if (st != uint8_t(LinkState::Sliding) && L.hasHistory()) L.slipValid[k] = 0;
         if (st != uint8_t(LinkState::Sliding) && st != uint8_t(LinkState::Locked)) {
             if (st == uint8_t(LinkState::Departing)) L.force[3 * k] = L.force[3 * k + 1] = L.force[3 * k + 2] = 0.0;
             continue;
         }
+        L.ensureHistory();  // B or C: a link that is not intact
         const LinkFrame f = linkFrame(b, L, k);
         const double dr = f.r - L.L0[k];
         double Fr = 0.0, Fs = 0.0, ds = 0.0;
         if (dr < 0.0) {
-            Fr = L.Kr[k] * dr;  // negative: compression
+            Fr = L.mat(k).Kr * dr;  // negative: compression
             const double N = -Fr;
             if (st == uint8_t(LinkState::Locked)) {
-                const double Kt = L.Kt[k];
+                const double Kt = L.mat(k).Kt;
                 ds = L.us0[k] + L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
                 Fs = Kt * ds;
                 eSpring += 0.5 * Kt * ds * ds;
             } else {
                 const double Vt = tangentialVelocity(b, L, k, f);
-                Fs = L.mu_d[k] * N * double((Vt > 0) - (Vt < 0));
+                Fs = L.mat(k).mu_d * N * double((Vt > 0) - (Vt < 0));
             }
         }
         if (st == uint8_t(LinkState::Sliding)) {
@@ -63,7 +65,7 @@ void CoulombFriction::action(Scene& s) {
             L.slipValid[k] = 1;
         }
         if (dr < 0.0) {
-            eContact += 0.5 * L.Kr[k] * dr * dr;
+            eContact += 0.5 * L.mat(k).Kr * dr * dr;
         }
         L.force[3 * k] = Fr;
         L.force[3 * k + 1] = Fs;

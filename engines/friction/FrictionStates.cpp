@@ -41,13 +41,14 @@ void FrictionStates::action(Scene& s) {
     for (std::size_t k = 0; k < n; ++k) {
         const uint8_t st = L.state[k];
         if (st == uint8_t(LinkState::Intact)) continue;
+        L.ensureHistory();
         const LinkFrame f = linkFrame(b, L, k);
         const double Vt = tangentialVelocity(b, L, k, f);
         const double vPrev = L.vt[k];
         L.vt[k] = Vt;
         const bool touching = f.r < L.L0[k];
-        const double N = touching ? -L.Kr[k] * (f.r - L.L0[k]) : 0.0;
-        const double Kt = L.Kt[k];
+        const double N = touching ? -L.mat(k).Kr * (f.r - L.L0[k]) : 0.0;
+        const double Kt = L.mat(k).Kt;
         const bool vanished = std::fabs(Vt) <= vt_tol || (vPrev != 0.0 && Vt * vPrev < 0.0);
         uint8_t to = st;
         EventKind ev = EventKind::Touch;
@@ -71,7 +72,7 @@ void FrictionStates::action(Scene& s) {
                 energy = 0.5 * Kt * ds * ds;
             } else {
                 const double ds = L.us0[k] + L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
-                if (std::fabs(Kt * ds) >= L.mu_s[k] * N) {  // (d)
+                if (std::fabs(Kt * ds) >= L.mat(k).mu_s * N) {  // (d)
                     to = uint8_t(LinkState::Sliding);
                     ev = EventKind::SlipOnset;
                     energy = 0.5 * Kt * ds * ds;

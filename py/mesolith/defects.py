@@ -157,11 +157,8 @@ def weibull(scene, bonds, modulus, seed=0, strengths=True, stiffness=False):
     bonds = np.asarray(bonds, dtype=np.int64)
     w = rng.weibull(modulus, size=len(bonds)) / G(1.0 + 1.0 / modulus)
     L = scene.interactions
-    if strengths:
-        for col in ("Fr0", "Fs0", "M0"):
-            getattr(L, col)[bonds] *= w
-    if stiffness:
-        for col in ("Kr", "Ks", "Km"):
-            getattr(L, col)[bonds] *= w
+    cols = (("Fr0", "Fs0", "M0") if strengths else ()) + (("Kr", "Ks", "Km") if stiffness else ())
+    for col in cols:
+        L.set(col, L.get(col, bonds) * w, bonds)
     scene._s.invalidate()
     return w

@@ -111,12 +111,18 @@ class Interactions:
     """The interaction (link) columns of a scene, as NumPy views.
 
     i, j: (M,) int32 body ids; state: (M,) uint8 (LinkState); force: (M, 3) last (Fr, Fs, M)
-    with Fr > 0 in tension; geom: (M, 3) last (dr, ds, dtheta); L0, Kr, Ks, Km, Fr0, Fs0, M0,
-    arm_i, arm_j: (M,) float64. `ids` is an (M, 2) copy of (i, j).
+    with Fr > 0 in tension; geom: (M, 3) last (dr, ds, dtheta); L0, arm_i, arm_j, us0, vt: (M,)
+    float64 views. `ids` is an (M, 2) copy of (i, j).
+
+    The link parameters Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d, Kt live in a table of materials
+    (the distinct sets of values) with a material index per link (`material`, an (M,) int32
+    view): reading `interactions.Kr` gives a read-only (M,) float64 array of the per-link
+    values; change them with `interactions.set("Kr", values, ids=None)` (values: one, or one
+    per id) or `interactions.Kr = values` (all links); bad values raise ml.ParameterError.
     """
 
-    _columns = ("i", "j", "state", "force", "geom", "L0", "Kr", "Ks", "Km", "Fr0", "Fs0", "M0", "arm_i", "arm_j",
-                "kind", "mu_s", "mu_d", "Kt", "us0", "vt")
+    _columns = ("i", "j", "state", "force", "geom", "L0", "arm_i", "arm_j", "kind", "us0", "vt", "material")
+    _params = ("Kr", "Ks", "Km", "Fr0", "Fs0", "M0", "mu_s", "mu_d", "Kt")
 
     def __init__(self, scene):
         self._scene = scene
@@ -127,8 +133,52 @@ class Interactions:
     def __getattr__(self, name):
         if name in Interactions._columns:
             return self._scene._s.link_column(name)
+        if name in Interactions._params:
+            return self.get(name)
         raise AttributeError("interactions have no column '%s'; columns: %s"
-                             % (name, ", ".join(Interactions._columns + ("ids",))))
+                             % (name, ", ".join(Interactions._columns + Interactions._params + ("ids",))))
+
+    def __setattr__(self, name, value):
+        if name in Interactions._params:
+            self.set(name, value)
+        elif name in Interactions._columns:
+            raise AttributeError("interactions.%s is a view: assign into it (interactions.%s[...] = v)" % (name, name))
+        else:
+            object.__setattr__(self, name, value)
+
+    def get(self, name, ids=None):
+        """Per-link values of the material parameter `name` (Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d,
+        Kt), as a read-only float64 array (of the links `ids`, or of all links)."""
+        if name not in Interactions._params:
+            raise _mesolith.ParameterError("'%s' is not a link parameter; parameters: %s"
+                                           % (name, ", ".join(Interactions._params)))
+        s = self._scene._s
+        idx = s.link_column("material")
+        if ids is not None:
+            idx = idx[np.asarray(ids)]
+        out = s.material_column(name)[idx]
+        out.flags.writeable = False
+        return out
+
+    def set(self, name, values, ids=None):
+        """Sets the material parameter `name` of the links `ids` (all links if None) to `values`
+        (a scalar or one value per link); validated like bond(): ml.ParameterError names the
+        parameter, and nothing changes on error."""
+        if name not in Interactions._params:
+            raise _mesolith.ParameterError("'%s' is not a link parameter; parameters: %s"
+                                           % (name, ", ".join(Interactions._params)))
+        try:
+            v = np.ascontiguousarray(np.asarray(values, dtype=np.float64).ravel())
+        except (TypeError, ValueError):
+            raise _mesolith.ParameterError("%s must be float values (got %r)" % (name, values)) from None
+        if ids is not None:
+            ids = np.asarray(ids)
+            if ids.dtype == bool:
+                ids = np.flatnonzero(ids)
+            if ids.size and ids.dtype.kind not in "iu":
+                raise _mesolith.ParameterError("%s: link ids must be integers" % name)
+            ids = np.ascontiguousarray(ids.ravel(), dtype=np.int64)
+        self._scene._s.set_link_param(name, ids, v)
 
     @property
     def ids(self):
@@ -167,8 +217,13 @@ class Interactions:
         if ij.ndim != 2 or ij.shape[1] != 2:
             raise _mesolith.ParameterError("ij must have shape (M, 2) (got %s)" % (ij.shape,))
         m = ij.shape[0]
-        cols = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (m,)))
-                for v in (Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)]
+
+        def col(v):  # a scalar stays one value (no array of m copies)
+            a = np.asarray(v, dtype=np.float64)
+            if a.ndim == 0 or a.size == 1 and m != 1:
+                return np.ascontiguousarray(a.reshape(1))
+            return np.ascontiguousarray(np.broadcast_to(a, (m,)))
+        cols = [col(v) for v in (Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)]
         first = len(self)
         self._scene._s.add_bonds(ij, *cols)
         return np.arange(first, first + m)

@@ -403,10 +403,10 @@ TEST(BondEngine, BodyForcesAreMinusStrainEnergyGradient) {
         const long i = L.i[k], j = L.j[k];
         const double dx = s.bodies.pos[2 * j] - s.bodies.pos[2 * i], dy = s.bodies.pos[2 * j + 1] - s.bodies.pos[2 * i + 1];
         double psiI, psiJ;
-        bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], s.bodies.theta[i] - L.theta0[2 * k],
-                   s.bodies.theta[j] - L.theta0[2 * k + 1], psiI, psiJ);
+        bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], s.bodies.theta[i] - L.theta0I(k),
+                   s.bodies.theta[j] - L.theta0J(k), psiI, psiJ);
         const BondResult o =
-            linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI[k], L.armJ[k], L.Kr[k], L.Ks[k], L.Km[k]);
+            linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI[k], L.armJ[k], L.mat(k).Kr, L.mat(k).Ks, L.mat(k).Km);
         EXPECT_EQ(L.force[3 * k], o.Fr);
         EXPECT_EQ(L.force[3 * k + 1], o.Fs);
         EXPECT_EQ(L.force[3 * k + 2], o.M);

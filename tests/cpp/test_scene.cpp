@@ -617,8 +617,8 @@ namespace {
 std::unique_ptr<Scene> latticeWith(int nx, int ny, double Ks, double Km, bool reduced) {
     auto s = lattice(nx, ny);
     for (std::size_t k = 0; k < s->interactions.size(); ++k) {
-        s->interactions.Ks[k] = Ks;
-        s->interactions.Km[k] = Km;
+        s->interactions.setParam(k, &mesolith::Material::Ks, Ks);
+        s->interactions.setParam(k, &mesolith::Material::Km, Km);
     }
     s->engines[1] = mtest::make("bond.Linear", "reduced", reduced);
     return s;
@@ -663,7 +663,7 @@ TEST(BondVariants, ReducedKernelsGiveTheGeneralKernelsBits) {
     }
     // One intact link with bending makes the general kernel run.
     auto a = latticeWith(10, 10, 1000.0 / 3, 0.0, true);
-    a->interactions.Km[7] = 40.0;
+    a->interactions.setParam(7, &mesolith::Material::Km, 40.0);
     a->advance(1);
     EXPECT_EQ(dynamic_cast<mesolith::LinearBond&>(*a->engines[1]).lastVariant, 3);
 }
@@ -677,13 +677,14 @@ TEST(Determinism, FractureAndViscosityDoNotDependOnThreadCount) {
         auto s = lattice(100, 100);
         auto& L = s->interactions;
         for (std::size_t k = 0; k < L.size(); ++k) {
-            L.Fr0[k] = 12.0;
-            L.Fs0[k] = 6.0;
-            L.M0[k] = 4.0;
-            L.mu_s[k] = 0.6;
-            L.mu_d[k] = 0.5;
-            L.Kt[k] = L.Ks[k];
+            L.setParam(k, &mesolith::Material::Fr0, 12.0);
+            L.setParam(k, &mesolith::Material::Fs0, 6.0);
+            L.setParam(k, &mesolith::Material::M0, 4.0);
+            L.setParam(k, &mesolith::Material::mu_s, 0.6);
+            L.setParam(k, &mesolith::Material::mu_d, 0.5);
+            L.setParam(k, &mesolith::Material::Kt, L.mat(k).Ks);
         }
+        L.pruneMaterials();
         s->engines.erase(s->engines.begin() + 3);  // no Cundall damping: the viscosity instead
         s->engines.insert(s->engines.begin() + 2, mtest::make("friction.Coulomb"));
         s->engines.push_back(mtest::make("damping.Pairwise", "eta", 0.5));
