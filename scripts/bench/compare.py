@@ -660,12 +660,12 @@ def write_report(data, md_path, png_path, json_rel, cmd):
       "Bond section (its RESULTS.md), 4 to 5 times less than bond.Linear, because a harmonic bond reads only "
       "the two positions and its bond-list entry and adds straight into f (no reference angles, per-link "
       "stiffnesses, stored outputs, moments or second gather pass).\n")
-    w("Memory at this layout: the link store holds about 219 B per link (i, j, state, kind, L0, two arms, "
-      "n0, theta0, three stiffnesses, three strengths, force, geom, two friction coefficients, Kt, us0, vt, "
-      "slipS, slipF, slipValid) plus 32 B of `link_` and 10 B of adjacency, about 260 B per link or 790 B "
-      "per particle at 3 links per particle, and the body store about 110 B per particle (pos, vel, force 2 "
-      "doubles each; theta, omega, torque, mass, inertia, radius; flags, group; adjacency start): about 900 B "
-      "per particle before any Python-side construction overhead, three times the 300 B goal.\n")
+    w("Memory at this layout (since branch wip-mem; scripts/bench/memory.py measures it): the link store of an "
+      "intact lattice holds 102 B per link (i, j, state, kind, L0, two arms, n0, a material index into the table "
+      "of distinct parameter sets, force, geom; theta0 and the friction history are created only when needed) "
+      "plus 32 B of `link_` and 10 B of adjacency, about 430 B per particle at 3 links per particle, and the "
+      "body store 104 B per particle (pos, vel, force 2 doubles each; theta, omega, torque, mass, inertia, "
+      "radius; flags, group) and 8 B of adjacency start: about 545 B per particle, nearly twice the 300 B goal.\n")
 
     # ---- goals
     w("## The issue's goals: where mesolith stands\n")

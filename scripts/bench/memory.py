@@ -73,7 +73,10 @@ cols = {}
 for name in ml.scene.Bodies._columns:
     a = getattr(scene.bodies, name)
     cols["bodies." + name] = int(a.nbytes)
+lazy = ("us0", "vt")  # the friction history: reading it would create it (it is empty here)
 for name in ml.scene.Interactions._columns:
+    if name in lazy:
+        continue
     a = getattr(scene.interactions, name)
     cols["interactions." + name] = int(a.nbytes)
 base = stages[0]["rss"]

@@ -340,3 +340,30 @@ def test_central_bond_equals_linear_bond_without_shear_and_bending():
     assert np.allclose(fc, fl, rtol=0, atol=1e-9 * np.abs(fl).max())
     assert np.all(tc == 0.0) and np.allclose(tl, 0.0, atol=1e-9)
     assert ec == pytest.approx(el, rel=1e-12)
+
+
+def test_link_parameters_are_a_material_table():
+    """Kr ... Kt per link come from a table of materials: read-only arrays, set() validates and
+    changes only the links named; a lattice has one material, heterogeneous values their own."""
+    scene = ml.Scene(dt=0.01)
+    smp = ml.lattice.triangular(scene, nx=6, ny=6, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.005)
+    L = scene.interactions
+    assert scene._s.material_count() == 1
+    Fr0 = L.Fr0
+    assert Fr0.shape == (len(L),) and (Fr0 == smp.strengths["Fr0"]).all()
+    with pytest.raises(ValueError):
+        Fr0[0] = 1.0  # read-only: the setter is interactions.set
+    L.set("Fr0", [7.0, 8.0], ids=[3, 5])
+    assert L.Fr0[3] == 7.0 and L.Fr0[5] == 8.0 and L.Fr0[4] == smp.strengths["Fr0"]
+    assert scene._s.material_count() == 3
+    with pytest.raises(ml.ParameterError, match="Fs0"):
+        L.set("Fs0", -1.0, ids=[0])
+    with pytest.raises(ml.ParameterError, match="Kr"):
+        L.Kr = np.full(len(L), np.nan)
+    assert (L.Kr == smp.Kr).all()  # nothing changed on error
+    with pytest.raises(ml.ParameterError, match="link id"):
+        L.set("Km", 1.0, ids=[len(L)])
+    L.Ks = 0.0
+    assert (L.Ks == 0.0).all() and (L.Kt == smp.Ks).all()  # Kt was resolved at bonding
+    L.set("Fr0", smp.strengths["Fr0"], ids=[3, 5])
+    assert scene._s.material_count() == 1  # unused materials are dropped

@@ -41,6 +41,7 @@ def columns(scene):
     b, i = scene.bodies, scene.interactions
     cols = {"b." + n: getattr(b, n).copy() for n in ml.Scene().bodies._columns}
     cols.update({"i." + n: getattr(i, n).copy() for n in ml.Scene().interactions._columns})
+    cols.update({"i." + n: getattr(i, n).copy() for n in ml.Scene().interactions._params})  # the material table
     return cols
 
 
