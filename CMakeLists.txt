@@ -56,6 +56,10 @@ endif()
 # The libFuzzer target of the checkpoint loader (clang only; tests/fuzz/run.sh).
 option(MESOLITH_FUZZ "Build the checkpoint fuzzer (needs clang)" OFF)
 if(MESOLITH_FUZZ)
+  # Without the CRC-32 check (a mutated member would never get past it), so that the fuzzer
+  # reaches the .npy parser and the restore's validation. Only in this build folder.
+  target_compile_definitions(mesolith_core PUBLIC MESOLITH_FUZZING_BUILD)
+  target_compile_options(mesolith_core PRIVATE -fsanitize=fuzzer-no-link)  # coverage of the core
   add_executable(fuzz_checkpoint tests/fuzz/fuzz_checkpoint.cpp $<TARGET_OBJECTS:mesolith_core>)
   target_compile_options(fuzz_checkpoint PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_checkpoint PRIVATE -fsanitize=fuzzer)

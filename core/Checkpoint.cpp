@@ -503,8 +503,12 @@ void Checkpoint::parse() {
             fail("corrupt (local and central names of '" + zname + "' differ)");
         const uint64_t data = local + 30 + lnlen + lxlen;
         r.need(data, usize, "member data");
+#ifndef MESOLITH_FUZZING_BUILD  // the fuzzer's build skips the check, to reach the layers behind it
         if (crc32(buf_.data() + data, usize) != crc)
             fail("member '" + zname + "' fails its CRC-32 check (the file is corrupt)");
+#else
+        (void)crc;
+#endif
         if (zname.size() < 5 || zname.compare(zname.size() - 4, 4, ".npy") != 0)
             fail("member '" + zname + "' is not a .npy array: not a mesolith checkpoint");
         const std::string name = zname.substr(0, zname.size() - 4);
