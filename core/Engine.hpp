@@ -42,6 +42,11 @@ class Engine {
     // when forces are re-evaluated after state changes).
     virtual void implicitKick(Scene&, double /*h*/) {}
     virtual void addForces(Scene&) {}
+    // Force engines that produce the links' bond outputs (bond laws): evaluates them from the
+    // current state into interactions.force and interactions.geom (allocated by the caller),
+    // the same bits as action() writes when outputs are wanted, without touching the body
+    // forces, torques or the energy ledger (Scene::refreshLinkOutputs).
+    virtual void writeLinkOutputs(Scene&) {}
 
     // Checkpoint and restart (doc/checkpoint.md). The scene saves the parameters from the
     // declaration; an engine saves here the internal state it carries from one step to the

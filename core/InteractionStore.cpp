@@ -181,8 +181,8 @@ void InteractionStore::reserve(std::size_t n) {
     for (auto* v : {&L0, &armI, &armJ}) v->reserve(n);
     n0.reserve(2 * n);
     if (!theta0.empty()) theta0.reserve(2 * n);
-    force.reserve(3 * n);
-    geom.reserve(3 * n);
+    if (!force.empty()) force.reserve(3 * n);
+    if (!geom.empty()) geom.reserve(3 * n);
     if (hasHistory()) {
         for (auto* v : {&us0, &vt, &slipS, &slipF}) v->reserve(n);
         slipValid.reserve(n);
@@ -190,7 +190,7 @@ void InteractionStore::reserve(std::size_t n) {
 }
 
 void InteractionStore::pushLink(long a, long c, double len, double ai, double aj, int32_t m) {
-    const bool hist = hasHistory(), th = !theta0.empty();
+    const bool hist = hasHistory(), th = !theta0.empty(), out = !force.empty();
     i.push_back(int32_t(a));
     j.push_back(int32_t(c));
     state.push_back(uint8_t(LinkState::Intact));
@@ -210,10 +210,16 @@ void InteractionStore::pushLink(long a, long c, double len, double ai, double aj
         slipF.push_back(0.0);
         slipValid.push_back(0);
     }
-    for (int k = 0; k < 3; ++k) {
-        force.push_back(0.0);
-        geom.push_back(0.0);
-    }
+    if (out)
+        for (int k = 0; k < 3; ++k) {
+            force.push_back(0.0);
+            geom.push_back(0.0);
+        }
+}
+
+void InteractionStore::ensureOutputs() {
+    force.resize(3 * size(), 0.0);
+    geom.resize(3 * size(), 0.0);
 }
 
 std::size_t InteractionStore::bond(const BodyStore& b, long a, long c, const BondParams& p, double len) {

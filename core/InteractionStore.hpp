@@ -75,8 +75,12 @@ class InteractionStore {
     std::vector<double> theta0;
     std::vector<int32_t> material;     // index into materials, per link
     std::vector<Material> materials;   // the distinct link parameters (stiffnesses, strengths, friction)
-    std::vector<double> force;         // last (Fr, Fs, M) per link: Fr > 0 in tension
-    std::vector<double> geom;          // last (dr, ds, dtheta) per link
+    // The bond outputs of the last force evaluation, 3 per link: force (Fr, Fs, M), Fr > 0 in
+    // tension, and geom (dr, ds, dtheta). Empty while nothing reads them (Scene::
+    // linkOutputsWanted); ensureOutputs() allocates them (zeros), Scene::refreshLinkOutputs()
+    // fills them on demand.
+    std::vector<double> force;
+    std::vector<double> geom;
     std::vector<uint8_t> kind;         // LinkKind
     // Friction history, used only by links that are not intact (states B, C, D). Empty (all
     // zero) until a link leaves state A or a contact is made (ensureHistory()); then one value
@@ -96,12 +100,15 @@ class InteractionStore {
     double theta0I(std::size_t k) const { return theta0.empty() ? 0.0 : theta0[2 * k]; }
     double theta0J(std::size_t k) const { return theta0.empty() ? 0.0 : theta0[2 * k + 1]; }
     bool hasHistory() const { return !us0.empty(); }
+    bool hasOutputs() const { return force.size() == 3 * size() && geom.size() == 3 * size(); }
+    // Gives every link its force and geom entries (zeros for new ones) if it has none yet.
+    void ensureOutputs();
     // Gives every link its friction history (zeros) if the store has none yet.
     void ensureHistory();
     void ensureTheta0();
     // Calls f(name, column, values per link) for every per-link column (checkpoints save and
     // load them all through this one list; us0 ... slip_valid and theta0 may be empty, see
-    // above). The material table is saved by forEachMaterialColumn.
+    // above; so may force and geom). The material table is saved by forEachMaterialColumn.
     template <class F>
     void forEachColumn(F&& f) {
         f("i", i, 1);

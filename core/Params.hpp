@@ -112,6 +112,12 @@ struct EngineInfo {
     std::string summary;  // one line: what it models
     std::string doc;      // what it models, with the paper's equation numbers
     std::vector<ParamInfo> params;
+    // The engine reads the links' last bond outputs, interactions.force (Fr, Fs, M) and
+    // interactions.geom (dr, ds, dtheta), or writes them for the links it handles (friction).
+    // The bond engines write these columns only while such an engine is in the scene's list
+    // (or a script asked for them: Scene::linkOutputRequests); otherwise they are not even
+    // allocated (Scene::linkOutputsWanted, doc/ARCHITECTURE.md).
+    bool readsLinkOutputs = false;
     const ParamInfo* find(const std::string& n) const {
         for (auto& p : params)
             if (p.name == n) return &p;
@@ -134,6 +140,10 @@ class Declaration {
     }
     Declaration& role(Role r) {
         info_.role = r;
+        return *this;
+    }
+    Declaration& readsLinkOutputs(bool on = true) {
+        info_.readsLinkOutputs = on;
         return *this;
     }
     template <class T, class Base>

@@ -64,13 +64,37 @@ void Scene::checkEngineList() const {
         throw ParameterError("scene.engines has force engines but no integrator: add ml.integrate.Verlet()");
 }
 
+bool Scene::linkOutputsWanted() const {
+    if (linkOutputRequests > 0) return true;
+    for (auto& e : engines)
+        if (e && e->info().readsLinkOutputs) return true;
+    return false;
+}
+
+void Scene::refreshLinkOutputs() {
+    InteractionStore& L = interactions;
+    if (linkOutputsCurrent_ && L.hasOutputs()) return;
+    L.ensureOutputs();
+    for (auto& e : engines)
+        if (e->info().role == Role::Force) e->writeLinkOutputs(*this);
+    linkOutputsCurrent_ = true;
+}
+
 void Scene::computeForces(bool withViscous) {
     prepareEngines();
+    const bool outputs = linkOutputsWanted();
+    if (outputs) interactions.ensureOutputs();  // also for friction.Coulomb, which writes its links'
     std::fill(bodies.force.begin(), bodies.force.end(), 0.0);
     std::fill(bodies.torque.begin(), bodies.torque.end(), 0.0);
     for (auto& kv : energy.strain) kv.second = 0.0;
+    forcesZero_ = true;
     for (auto& e : engines)
-        if (e->info().role == Role::Force) runEngine(*e);
+        if (e->info().role == Role::Force) {
+            runEngine(*e);
+            forcesZero_ = false;
+        }
+    forcesZero_ = false;
+    linkOutputsCurrent_ = outputs;
     if (withViscous)
         if (Engine* v = viscous()) timed(*v, [&] { v->addForces(*this); });
     forcesValid_ = true;

@@ -74,6 +74,23 @@ class Scene {
     // Re-evaluate forces after state changes within a step (paper's t- -> t+ scheme).
     bool reevaluateForces = true;
 
+    // The links' bond outputs (interactions.force and geom) are written by the bond engines
+    // only while something reads them: an engine of the list that declares readsLinkOutputs
+    // (fracture, friction, stress and VTK recorders, every Python engine), or a request by a
+    // script or test (linkOutputRequests > 0). Otherwise those two columns stay empty (48 B
+    // per link not allocated, nor written at every step).
+    int linkOutputRequests = 0;
+    bool linkOutputsWanted() const;
+    // Makes interactions.force and geom hold the bond outputs of the last force evaluation:
+    // a no-op when that evaluation wrote them; otherwise they are allocated and the force
+    // engines' writeLinkOutputs() evaluate them from the current state (the same bits the
+    // kernels write; body forces, torques and energies unchanged). Readers call it first.
+    void refreshLinkOutputs();
+    // True while computeForces() runs its force engines and none has added anything yet:
+    // every body force and torque is +0 (the bond loop then adds straight into them, see
+    // engines/bond/BondLoop.hpp).
+    bool bodyForcesZero() const { return forcesZero_; }
+
     // Resets forces and torques and runs all force engines (list order), at the current
     // state, without advancing time. Called by the integrator, and by scripts for a static
     // evaluation (forces, moments, strain energy).
@@ -147,6 +164,8 @@ class Scene {
     long stepBase_ = 0;
     bool forcesValid_ = false;
     bool linksChanged_ = false;
+    bool forcesZero_ = false;
+    bool linkOutputsCurrent_ = false;  // force, geom hold the outputs of the last evaluation
     Adjacency adjacency_;
     double nestedSeconds_ = 0.0;
     std::string pendingSave_;

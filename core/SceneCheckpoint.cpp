@@ -100,9 +100,10 @@ void checkMaterials(const Checkpoint& c, const InteractionStore& s) {
     }
 }
 
-// Columns that may be empty (kept only once needed): theta0 (all +0) and the friction history.
+// Columns that may be empty (kept only once needed): theta0 (all +0), the friction history and
+// the bond outputs force, geom (allocated only while something reads them).
 bool lazyColumn(const std::string& n) {
-    return n == "theta0" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid";
+    return n == "theta0" || n == "force" || n == "geom" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid";
 }
 
 }  // namespace
@@ -219,6 +220,7 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
     if (L.us0.empty() != L.vt.empty() || L.us0.empty() != L.slipS.empty() || L.us0.empty() != L.slipF.empty() ||
         L.us0.empty() != L.slipValid.empty())
         c.fail("the friction history columns (us0, vt, slip_s, slip_f, slip_valid) are not all present or all empty");
+    if (L.force.empty() != L.geom.empty()) c.fail("the link output columns (force, geom) are not both present or both empty");
     if (v1) {
         // Version 1: one value per link of every parameter; the table of the distinct ones.
         std::vector<std::vector<double>> cols;
@@ -272,6 +274,8 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
         c.fail("bad clock (dt, time or step)");
     fresh.reevaluateForces = c.integer("scene/reevaluate_forces") != 0;
     fresh.forcesValid_ = c.integer("scene/forces_valid") != 0;
+    // Saved force and geom are the outputs of the last evaluation before the save.
+    fresh.linkOutputsCurrent_ = fresh.interactions.hasOutputs();
     fresh.energy.strain = c.table("energy/strain");
     fresh.energy.work = c.table("energy/work");
     fresh.energy.dissipated = c.table("energy/dissipated");

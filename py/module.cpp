@@ -189,6 +189,9 @@ class PyEngine : public Engine {
         else
             throw ParameterError("PyEngine.role = '" + role +
                                  "' is out of range: allowed 'generic', 'force', 'state', 'output'");
+        // What a Python engine reads is not known: the bond engines keep the links' force and
+        // geom up to date while one is in the list.
+        info_.readsLinkOutputs = true;
         Declaration<PyEngine> d(info_);
         declareCommon(d);
         for (auto& p : info_.params) p.set(*this, p.defaultValue);
@@ -253,8 +256,10 @@ np::ndarray linkColumn(bp::object self, const std::string& name) {
     if (name == "i") return view(self, L.i, n, 1);
     if (name == "j") return view(self, L.j, n, 1);
     if (name == "state") return view(self, L.state, n, 1);
-    if (name == "force") return view(self, L.force, n, 3);
-    if (name == "geom") return view(self, L.geom, n, 3);
+    // The bond outputs are kept only while an engine reads them; a script that asks gets them
+    // current (evaluated now from the state when the last force evaluation did not write them).
+    if (name == "force") return s.refreshLinkOutputs(), view(self, L.force, n, 3);
+    if (name == "geom") return s.refreshLinkOutputs(), view(self, L.geom, n, 3);
     if (name == "L0") return view(self, L.L0, n, 1);
     if (name == "material") return view(self, L.material, n, 1);
     if (name == "arm_i") return view(self, L.armI, n, 1);
@@ -457,7 +462,8 @@ void setState(Scene& s, long k, int state) {
     if (state < 0 || state > 3) throw ParameterError("state = " + std::to_string(state) + " is out of range: allowed 0..3");
     if (state != int(LinkState::Intact)) s.interactions.ensureHistory();
     s.interactions.state[k] = uint8_t(state);
-    for (int c = 0; c < 3; ++c) s.interactions.force[3 * k + c] = s.interactions.geom[3 * k + c] = 0.0;
+    if (s.interactions.hasOutputs())
+        for (int c = 0; c < 3; ++c) s.interactions.force[3 * k + c] = s.interactions.geom[3 * k + c] = 0.0;
     s.invalidate();
 }
 

@@ -16,12 +16,18 @@ void CentralBond::declare(Declaration<CentralBond>& d) {
              "strain energy goes to strain['radial'].");
 }
 
+namespace {
+const auto centralKernel = [](const InteractionStore& L, long k, double dx, double dy, double, double) {
+    return centralBond(dx, dy, L.L0[k], L.mat(k).Kr);
+};
+}  // namespace
+
 void CentralBond::action(Scene& s) {
     // No shear or bending energies (+0 from centralBond): not summed, the same bits.
-    bondLoop<false, false>(s, link_, partial_, [](const InteractionStore& L, long k, double dx, double dy, double, double) {
-        return centralBond(dx, dy, L.L0[k], L.mat(k).Kr);
-    });
+    bondLoop<false, false>(s, w_, centralKernel);
 }
+
+void CentralBond::writeLinkOutputs(Scene& s) { bondOutputs(s, w_, centralKernel); }
 
 MESOLITH_REGISTER_ENGINE(CentralBond);
 

@@ -26,9 +26,10 @@ class CentralBond : public EngineT<CentralBond> {
     static constexpr const char* kName = "bond.Central";
     static void declare(Declaration<CentralBond>& d);
     void action(Scene& s) override;
+    void writeLinkOutputs(Scene& s) override;
 
   private:
-    std::vector<double> link_, partial_;
+    BondScratch w_;
 };
 
 }  // namespace mesolith

@@ -32,30 +32,32 @@ void LinearBond::declare(Declaration<LinearBond>& d) {
 }
 
 namespace {
-template <bool kShear, bool kBend>
-void linearLoop(Scene& s, std::vector<double>& link, std::vector<double>& partial) {
+// kOutputsOnly: only the links' force and geom (writeLinkOutputs).
+template <bool kShear, bool kBend, bool kOutputsOnly = false>
+void linearLoop(Scene& s, BondScratch& w) {
     // theta0 empty: every link's is +0, and theta - (+0) = theta bit for bit.
     const double* t0 = s.interactions.theta0.empty() ? nullptr : s.interactions.theta0.data();
     const Material* mats = s.interactions.materials.data();
     const int32_t* mat = s.interactions.material.data();
-    bondLoop<kShear, kBend>(s, link, partial,
-                            [=](const InteractionStore& L, long k, double dx, double dy, double thI, double thJ) {
-                                double psiI = 0.0, psiJ = 0.0;
-                                const Material& m = mats[mat[k]];
-                                if constexpr (kShear || kBend) {
-                                    if (t0) {
-                                        thI -= t0[2 * k];
-                                        thJ -= t0[2 * k + 1];
-                                    }
-                                    bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], thI, thJ, psiI, psiJ);
-                                }
-                                return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, L.L0[k], L.armI[k],
-                                                                        L.armJ[k], m.Kr, m.Ks, m.Km);
-                            });
+    auto kernel = [=](const InteractionStore& L, long k, double dx, double dy, double thI, double thJ) {
+        double psiI = 0.0, psiJ = 0.0;
+        const Material& m = mats[mat[k]];
+        if constexpr (kShear || kBend) {
+            if (t0) {
+                thI -= t0[2 * k];
+                thJ -= t0[2 * k + 1];
+            }
+            bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], thI, thJ, psiI, psiJ);
+        }
+        return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, L.L0[k], L.armI[k],
+                                                L.armJ[k], m.Kr, m.Ks, m.Km);
+    };
+    if constexpr (kOutputsOnly) bondOutputs(s, w, kernel);
+    else bondLoop<kShear, kBend>(s, w, kernel);
 }
 }  // namespace
 
-void LinearBond::action(Scene& s) {
+int LinearBond::variant(const Scene& s) const {
     // The physics the scene has: a shear (bending) stiffness on some intact link. Checked every
     // step (the stiffness columns can be changed at any time), in blocks that stop at the first
     // block holding both: in a scene with shear and bending that is the first block or so.
@@ -74,11 +76,27 @@ void LinearBond::action(Scene& s) {
             bend |= in & (m.Km != 0.0);
         }
     }
-    lastVariant = shear + 2 * bend;
-    if (shear && bend) linearLoop<true, true>(s, link_, partial_);
-    else if (shear) linearLoop<true, false>(s, link_, partial_);
-    else if (bend) linearLoop<false, true>(s, link_, partial_);
-    else linearLoop<false, false>(s, link_, partial_);
+    return shear + 2 * bend;
+}
+
+void LinearBond::action(Scene& s) {
+    lastVariant = variant(s);
+    switch (lastVariant) {
+        case 3: linearLoop<true, true>(s, w_); break;
+        case 1: linearLoop<true, false>(s, w_); break;
+        case 2: linearLoop<false, true>(s, w_); break;
+        default: linearLoop<false, false>(s, w_);
+    }
+}
+
+// The same kernel variant as action() picks for this state, so the same output bits.
+void LinearBond::writeLinkOutputs(Scene& s) {
+    switch (variant(s)) {
+        case 3: linearLoop<true, true, true>(s, w_); break;
+        case 1: linearLoop<true, false, true>(s, w_); break;
+        case 2: linearLoop<false, true, true>(s, w_); break;
+        default: linearLoop<false, false, true>(s, w_);
+    }
 }
 
 MESOLITH_REGISTER_ENGINE(LinearBond);

@@ -6,6 +6,7 @@
 
 #include "core/Engine.hpp"
 #include "core/LinkGeometry.hpp"
+#include "engines/bond/BondScratch.hpp"
 
 namespace mesolith {
 
@@ -110,14 +111,16 @@ class LinearBond : public EngineT<LinearBond> {
     static constexpr const char* kName = "bond.Linear";
     static void declare(Declaration<LinearBond>& d);
     void action(Scene& s) override;
+    void writeLinkOutputs(Scene& s) override;
 
     bool reduced = true;
     // Kernel variant of the last step: 1 shear, 2 bending (3 = the general kernel).
     int lastVariant = 3;
 
   private:
-    std::vector<double> link_;     // per link (fjx, fjy, ti, tj)
-    std::vector<double> partial_;  // per chunk of links (e_r, e_s, e_m)
+    // The kernel variant for the scene: 1 shear, 2 bending, 3 both.
+    int variant(const Scene& s) const;
+    BondScratch w_;
 };
 
 }  // namespace mesolith

@@ -12,6 +12,7 @@ namespace mesolith {
 void CombinedCriterion::declare(Declaration<CombinedCriterion>& d) {
     d.summary("combined fracture criterion Fr/Fr0 + |Fs|/Fs0 + |M|/M0 >= 1 (eq. 7), rules (a), (b)")
         .role(Role::State)
+        .readsLinkOutputs()
         .doc("Checks every intact link (state A) after the velocity update with the forces of the step "
              "(t- + dt): it breaks when Fr/Fr0 + |Fs|/Fs0 + |M|/M0 >= 1 (eq. 7), Fr positive in tension, so "
              "compression raises the shear and bending force needed. Strengths per link (Fr0 = Kr r0 eps_m, "
@@ -31,6 +32,7 @@ void CombinedCriterion::declare(Declaration<CombinedCriterion>& d) {
 }
 
 void CombinedCriterion::action(Scene& s) {
+    s.refreshLinkOutputs();  // a no-op in a step: the bond engines wrote them (readsLinkOutputs)
     const InteractionStore& L = s.interactions;
     const std::size_t n = L.size();
     bool changed = false;

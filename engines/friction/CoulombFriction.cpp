@@ -11,6 +11,7 @@ namespace mesolith {
 void CoulombFriction::declare(Declaration<CoulombFriction>& d) {
     d.summary("contact forces of broken links: compression only, static (C) and sliding (B) friction (Table 1)")
         .role(Role::Force)
+        .readsLinkOutputs()
         .doc("Forces of the links in contact after breaking (and of collider contacts), Table 1 of Wang et al. "
              "(2000): in states B (sliding) and C (locked) the radial force Fr = Kr (r - L0) acts only while "
              "r < L0 (compression); no moment is transmitted. C: static friction from a finite tangential "
@@ -29,6 +30,7 @@ void CoulombFriction::action(Scene& s) {
     InteractionStore& L = s.interactions;
     const std::size_t n = L.size();
     double eContact = 0.0, eSpring = 0.0, work = 0.0;
+    L.ensureOutputs();  // it writes the force and geom of the links it handles
     // Serial: only the broken links in contact are visited; the order is fixed.
     for (std::size_t k = 0; k < n; ++k) {
         const uint8_t st = L.state[k];

@@ -10,6 +10,7 @@ namespace mesolith {
 void VirialStress::declare(Declaration<VirialStress>& d) {
     d.summary("average stress from the link forces (bond virial), over the sample or a region")
         .role(Role::Output)
+        .readsLinkOutputs()
         .doc("The average Cauchy stress sigma = (1/A) sum f_i (x) (x_j - x_i) over the links (f_i: the force on "
              "body i of the link, from the recorded Fr and Fs; tension positive), over the links whose midpoint "
              "lies in the region x_range x y_range, of area A = the region's. With the default empty ranges all links "
@@ -29,6 +30,7 @@ void VirialStress::declare(Declaration<VirialStress>& d) {
 }
 
 void VirialStress::action(Scene& s) {
+    s.refreshLinkOutputs();
     const BodyStore& b = s.bodies;
     const InteractionStore& L = s.interactions;
     const bool region = x_range[1] > x_range[0] && y_range[1] > y_range[0];

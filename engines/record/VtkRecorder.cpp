@@ -27,6 +27,7 @@ namespace mesolith {
 void VtkRecorder::declare(Declaration<VtkRecorder>& d) {
     d.summary("VTK XML frames (particles, links) and a .pvd collection for ParaView")
         .role(Role::Output)
+        .readsLinkOutputs()
         .doc("Writes VTK XML PolyData frames through the VTK library, for ParaView: "
              "<directory>/<name>_particles_<n>.vtp (points with id, radius, mass, velocity, theta, omega, "
              "force, torque) and <directory>/<name>_links_<n>.vtp (the same points; one line per link whose "
@@ -54,7 +55,10 @@ void VtkRecorder::prepare(Scene&) {
     if (ec) throw StateError(std::string(kName) + ": cannot create folder '" + directory + "': " + ec.message());
 }
 
-void VtkRecorder::action(Scene& s) { writeFrame(s); }
+void VtkRecorder::action(Scene& s) {
+    s.refreshLinkOutputs();
+    writeFrame(s);
+}
 
 template <class W>
 static void writeAtomically(W* writer, const std::string& path) {

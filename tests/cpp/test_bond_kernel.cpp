@@ -395,9 +395,12 @@ TEST(BondEngine, BodyForcesAreMinusStrainEnergyGradient) {
             EXPECT_NEAR(an, fd, 1e-5) << "body " << b << " dof " << k;
         }
     }
-    // Per link results equal the kernel's (at the unperturbed state again).
+    // Per link results equal the kernel's (at the unperturbed state again). No engine reads
+    // them: evaluated on demand (Scene::refreshLinkOutputs).
     s.computeForces();
     EXPECT_TRUE(mtest::sameBits(s.bodies.force, F));
+    EXPECT_TRUE(s.interactions.force.empty());
+    s.refreshLinkOutputs();
     const auto& L = s.interactions;
     for (std::size_t k = 0; k < L.size(); ++k) {
         const long i = L.i[k], j = L.j[k];
@@ -450,6 +453,7 @@ TEST(BondEngine, RigidRotationOfSceneGivesNoForce) {
             s.bodies.theta[b] += beta;
         }
         s.computeForces();
+        s.refreshLinkOutputs();
         // Round-off: as in BondKernel.RigidMotionGivesNoDeformationNorForce, 16 eps times the
         // size of the angles and coordinates involved (|beta| + ~20).
         const double tol = 16 * kEps * (20 + std::fabs(beta));
@@ -469,8 +473,10 @@ TEST(BondEngine, NonIntactLinksCarryNoForce) {
     s.interactions.state[1] = uint8_t(LinkState::Departing);
     s.interactions.state[2] = uint8_t(LinkState::Departing);
     s.computeForces();
+    s.refreshLinkOutputs();
     for (double f : s.bodies.force) EXPECT_EQ(f, 0.0);
     for (double t : s.bodies.torque) EXPECT_EQ(t, 0.0);
+    EXPECT_EQ(s.interactions.force.size(), 9u);
     for (double f : s.interactions.force) EXPECT_EQ(f, 0.0);
     EXPECT_EQ(s.energy.strain["radial"], 0.0);
 }

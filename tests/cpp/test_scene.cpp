@@ -45,6 +45,7 @@ std::unique_ptr<Scene> twoBody(double m1, double m2, double Kr, double stretch, 
 // over `steps` steps.
 double measurePeriod(Scene& s, long steps) {
     std::vector<double> crossings;
+    s.linkOutputRequests = 1;  // geom written at every evaluation
     s.computeForces();
     double qPrev = s.interactions.geom[0], tPrev = s.time;
     for (long n = 0; n < steps; ++n) {
@@ -506,9 +507,13 @@ TEST(InteractionStore, BondValidation) {
     EXPECT_EQ(L.armI[0], 0.5);
     EXPECT_EQ(L.armJ[0], 0.5);
     EXPECT_EQ(L.topologyVersion, 1u);
+    EXPECT_TRUE(L.force.empty());  // the bond outputs: allocated only once something reads them
+    L.ensureOutputs();
     EXPECT_EQ(L.force.size(), 3u);
     EXPECT_EQ(L.bond(b, 1, 2, p, 0.75), 1u);
     EXPECT_EQ(L.L0[1], 0.75);
+    EXPECT_EQ(L.force.size(), 6u);
+    EXPECT_EQ(L.geom.size(), 6u);
 }
 
 // ---- Determinism ----------------------------------------------------------------------------
@@ -611,6 +616,65 @@ TEST(Determinism, ThreadCountDoesNotChangeBits) {
     expectSameBits(*a, *b);
 }
 
+// bond.Linear scatters each link's force straight onto its bodies (engines/bond/BondLoop.hpp):
+// with 1 and 2 threads, onto zero forces (bond first among the force engines) and onto forces
+// already set (a force engine before it: the per-body accumulator), it gives the bits of the
+// per-link evaluation gathered per body in increasing link order (the former algorithm, written
+// out here), with broken links among them. With 2 threads the split has boundary bodies.
+TEST(Determinism, BondScatterEqualsOrderedGather) {
+    mtest::ThreadGuard guard;
+    for (const int threads : {1, 2})
+        for (const bool before : {false, true}) {
+            SCOPED_TRACE(testing::Message() << threads << " threads, force engine before: " << before);
+            omp_set_num_threads(threads);
+            auto s = lattice(100, 100);
+            s->advance(20);  // a deformed state with rotations
+            auto& L = s->interactions;
+            for (std::size_t k = 0; k < L.size(); k += 7) L.state[k] = uint8_t(LinkState::Departing);
+            const long nb = long(s->bodies.size());
+            mesolith::BondScratch split;
+            split.plan(L, std::size_t(nb), threads);
+            if (threads == 2) {
+                ASSERT_EQ(split.threads, 2);
+                EXPECT_GT(split.entryBody.size(), 100u);
+            }
+            // The body forces before the bond: zero, or a stress on the top rows.
+            auto stress = mtest::make("load.Stress", "bodies", IdList{0, 5, 9000, 9999}, "sigma0", 3.0);
+            s->engines.clear();
+            if (before) s->engines.push_back(stress);
+            s->computeForces();
+            std::vector<double> ref = s->bodies.force, refT = s->bodies.torque;
+            // The former gather: per-link results, then per body over its links in increasing order.
+            std::vector<double> out(4 * L.size(), 0.0);
+            for (std::size_t k = 0; k < L.size(); ++k) {
+                if (L.state[k] != uint8_t(LinkState::Intact)) continue;
+                const long i = L.i[k], j = L.j[k];
+                const double dx = s->bodies.pos[2 * j] - s->bodies.pos[2 * i];
+                const double dy = s->bodies.pos[2 * j + 1] - s->bodies.pos[2 * i + 1];
+                double psiI, psiJ;
+                bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], s->bodies.theta[i] - L.theta0I(k),
+                           s->bodies.theta[j] - L.theta0J(k), psiI, psiJ);
+                const BondResult o = linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI[k], L.armJ[k],
+                                                          L.mat(k).Kr, L.mat(k).Ks, L.mat(k).Km);
+                out[4 * k] = o.fjx, out[4 * k + 1] = o.fjy, out[4 * k + 2] = o.ti, out[4 * k + 3] = o.tj;
+            }
+            const Adjacency& adj = s->adjacency();
+            for (long b = 0; b < nb; ++b) {
+                double fx = 0.0, fy = 0.0, t = 0.0;
+                for (int64_t p = adj.start[b]; p < adj.start[b + 1]; ++p) {
+                    const double* o = &out[4 * adj.link[p]];
+                    if (adj.side[p]) fx += o[0], fy += o[1], t += o[3];
+                    else fx -= o[0], fy -= o[1], t += o[2];
+                }
+                ref[2 * b] += fx, ref[2 * b + 1] += fy, refT[b] += t;
+            }
+            s->engines.push_back(mtest::make("bond.Linear"));
+            s->computeForces();
+            EXPECT_TRUE(mtest::sameBits(s->bodies.force, ref));
+            EXPECT_TRUE(mtest::sameBits(s->bodies.torque, refT));
+        }
+}
+
 namespace {
 // lattice(nx, ny) with every link's shear and bending stiffness replaced, and bond.Linear with
 // the reduced kernels allowed or not.
@@ -633,8 +697,18 @@ TEST(BondVariants, ReducedKernelsGiveTheGeneralKernelsBits) {
     for (const Case c : {Case{1000.0 / 3, 0.0, 1}, Case{0.0, 40.0, 2}, Case{0.0, 0.0, 0}}) {
         SCOPED_TRACE(testing::Message() << "Ks " << c.Ks << " Km " << c.Km);
         auto a = latticeWith(30, 30, c.Ks, c.Km, true), b = latticeWith(30, 30, c.Ks, c.Km, false);
+        // a, b write the links' outputs at every step; d does not (no reader) and evaluates them
+        // on demand at the end: the same bits as the kernel wrote.
+        auto d = latticeWith(30, 30, c.Ks, c.Km, true);
+        a->linkOutputRequests = b->linkOutputRequests = 1;
         a->advance(200);
         b->advance(200);
+        d->advance(200);
+        EXPECT_TRUE(d->interactions.force.empty());
+        d->refreshLinkOutputs();
+        EXPECT_TRUE(mtest::sameBits(a->bodies.pos, d->bodies.pos));
+        EXPECT_TRUE(mtest::sameBits(a->interactions.force, d->interactions.force));
+        EXPECT_TRUE(mtest::sameBits(a->interactions.geom, d->interactions.geom));
         EXPECT_EQ(dynamic_cast<mesolith::LinearBond&>(*a->engines[1]).lastVariant, c.variant);
         EXPECT_EQ(dynamic_cast<mesolith::LinearBond&>(*b->engines[1]).lastVariant, 3);
         EXPECT_TRUE(mtest::sameBits(a->bodies.pos, b->bodies.pos));

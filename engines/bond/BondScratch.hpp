@@ -1,0 +1,68 @@
+// Per-engine working memory of the bond loop (engines/bond/BondLoop.hpp): energy partial
+// sums, the per-body accumulator and the split of the links over threads.
+#pragma once
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "core/InteractionStore.hpp"
+#include "core/Reduce.hpp"
+
+namespace mesolith {
+
+// What a bond engine keeps between steps: the energy partial sums, the per-body accumulator
+// (used only when the body forces are not zero when the engine runs) and the thread split.
+struct BondScratch {
+    std::vector<double> partial;  // per chunk of links (e_r, e_s, e_m)
+    std::vector<double> acc;      // per body (fx, fy, torque): fx fy interleaved, then torques
+    // The split of the links over T threads; rebuilt when the topology, the body or link count or
+    // the thread count changes.
+    uint64_t version = ~uint64_t(0);
+    std::size_t nb = 0, nl = 0;
+    int threads = 0;
+    std::vector<long> rangeChunk;      // T + 1 chunk boundaries of the ranges
+    std::vector<uint8_t> boundary;     // per body: touched by links of more than one range (T > 1)
+    std::vector<int64_t> entryStart;   // T + 1: the first side-buffer slot of each range
+    std::vector<int32_t> entryBody;    // the body of each slot
+    std::vector<double> side;          // 3 per slot: the contribution (fx, fy, torque)
+
+    void plan(const InteractionStore& L, std::size_t nBodies, int T);
+};
+
+inline void BondScratch::plan(const InteractionStore& L, std::size_t nBodies, int T) {
+    const long nLinks = long(L.size());
+    const long nChunks = long((nLinks + kReduceChunk - 1) / kReduceChunk);
+    T = int(std::max(1L, std::min(long(T), nChunks)));
+    if (version == L.topologyVersion && nb == nBodies && nl == std::size_t(nLinks) && threads == T) return;
+    version = L.topologyVersion;
+    nb = nBodies;
+    nl = std::size_t(nLinks);
+    threads = T;
+    rangeChunk.assign(T + 1, 0);
+    for (int r = 0; r <= T; ++r) rangeChunk[r] = long(r) * nChunks / T;
+    entryStart.assign(T + 1, 0);
+    entryBody.clear();
+    boundary.clear();
+    side.clear();
+    if (T == 1) return;
+    // owner: -1 untouched, r the one range touching it, -2 more than one (ranges in order).
+    std::vector<int32_t> owner(nBodies, -1);
+    for (int r = 0; r < T; ++r) {
+        const long k1 = std::min(nLinks, rangeChunk[r + 1] * long(kReduceChunk));
+        for (long k = rangeChunk[r] * long(kReduceChunk); k < k1; ++k)
+            for (const int32_t b : {L.i[k], L.j[k]}) owner[b] = owner[b] == -1 ? r : owner[b] == r ? r : -2;
+    }
+    boundary.assign(nBodies, 0);
+    for (std::size_t b = 0; b < nBodies; ++b) boundary[b] = owner[b] == -2;
+    for (int r = 0; r < T; ++r) {
+        const long k1 = std::min(nLinks, rangeChunk[r + 1] * long(kReduceChunk));
+        for (long k = rangeChunk[r] * long(kReduceChunk); k < k1; ++k) {
+            if (boundary[L.i[k]]) entryBody.push_back(L.i[k]);
+            if (boundary[L.j[k]]) entryBody.push_back(L.j[k]);
+        }
+        entryStart[r + 1] = int64_t(entryBody.size());
+    }
+    side.assign(3 * entryBody.size(), 0.0);
+}
+
+}  // namespace mesolith
