@@ -13,7 +13,8 @@ void CentralBond::declare(Declaration<CentralBond>& d) {
              "introduction: the lattice's Ks and Km are what lets nu range below 1/3). For scenes that model only "
              "central forces it costs a fraction of bond.Linear (no angles), and it is the like-for-like "
              "comparison with a harmonic-bond molecular-dynamics code. The link's Ks and Km are ignored; the "
-             "strain energy goes to strain['radial'].");
+             "strain energy goes to strain['radial']. Forces are added to the bodies in increasing link order "
+             "and the links' force and geom recorded only when read, as in bond.Linear.");
 }
 
 namespace {

@@ -138,7 +138,8 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     pts = pts + np.asarray(origin, dtype=float)
     I = mass * r0 * r0 / 8.0 if inertia is None else _check_pos("inertia", inertia)
     ids = scene.bodies.add_many(pts, mass=mass, radius=0.5 * r0, inertia=I)
-    bonds = scene.interactions.bond_many(pairs + ids[0], Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)
+    pairs += ids[0]  # in place: the pair list is ours, and a copy would be 16 B more per link at the peak
+    bonds = scene.interactions.bond_many(pairs, Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)
 
     # Boundary groups.
     rel = pts - np.asarray(origin, dtype=float)
@@ -176,7 +177,7 @@ def _rows(nx, ny, r0, h):
     right_pairs = np.stack([lower[:, :-1].ravel(), upper[:, 1:].ravel()], axis=1)  # (i, k) - (i+1, k+1)
     ev_rows = np.repeat(even[:, 0], nx - 1)
     pairs += [same, left_pairs[ev_rows], right_pairs[~ev_rows]]
-    pairs = np.concatenate(pairs).astype(np.int64)
+    pairs = np.concatenate(pairs).astype(np.int64, copy=False)
     return pts, pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 
