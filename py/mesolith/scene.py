@@ -112,7 +112,9 @@ class Interactions:
 
     i, j: (M,) int32 body ids; state: (M,) uint8 (LinkState); force: (M, 3) last (Fr, Fs, M)
     with Fr > 0 in tension; geom: (M, 3) last (dr, ds, dtheta); L0, arm_i, arm_j, us0, vt: (M,)
-    float64 views. `ids` is an (M, 2) copy of (i, j).
+    float64 views. `ids` is an (M, 2) copy of (i, j). The bond engines keep force and geom only
+    while an engine of the list reads them (fracture, friction, stress and VTK recorders, Python
+    engines); otherwise reading them evaluates them at the current state (the same values).
 
     The link parameters Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d, Kt live in a table of materials
     (the distinct sets of values) with a material index per link (`material`, an (M,) int32
