@@ -13,15 +13,22 @@ void CentralBond::declare(Declaration<CentralBond>& d) {
              "introduction: the lattice's Ks and Km are what lets nu range below 1/3). For scenes that model only "
              "central forces it costs a fraction of bond.Linear (no angles), and it is the like-for-like "
              "comparison with a harmonic-bond molecular-dynamics code. The link's Ks and Km are ignored; the "
-             "strain energy goes to strain['radial'].");
+             "strain energy goes to strain['radial']. Forces are added to the bodies in increasing link order "
+             "and the links' force and geom recorded only when read, as in bond.Linear.");
 }
+
+namespace {
+const auto centralKernel = [](const InteractionStore& L, long k, double dx, double dy, double, double) {
+    return centralBond(dx, dy, L.L0[k], L.mat(k).Kr);
+};
+}  // namespace
 
 void CentralBond::action(Scene& s) {
     // No shear or bending energies (+0 from centralBond): not summed, the same bits.
-    bondLoop<false, false>(s, link_, partial_, [](const InteractionStore& L, long k, double dx, double dy, double, double) {
-        return centralBond(dx, dy, L.L0[k], L.mat(k).Kr);
-    });
+    bondLoop<false, false>(s, w_, centralKernel);
 }
+
+void CentralBond::writeLinkOutputs(Scene& s) { bondOutputs(s, w_, centralKernel); }
 
 MESOLITH_REGISTER_ENGINE(CentralBond);
 
