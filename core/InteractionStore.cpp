@@ -170,6 +170,48 @@ void InteractionStore::ensureHistory() {
     slipValid.assign(size(), 0);
 }
 
+bool InteractionStore::halfArms(double len, double ai, double aj) {
+    const double h = 0.5 * len;
+    return std::memcmp(&ai, &h, sizeof(double)) == 0 && std::memcmp(&aj, &h, sizeof(double)) == 0;
+}
+
+void InteractionStore::ensureArms() {
+    if (hasArms() || size() == 0) return;
+    armI_.resize(size());
+    armJ_.resize(size());
+    for (std::size_t k = 0; k < size(); ++k) armI_[k] = armJ_[k] = 0.5 * L0[k];
+}
+
+void InteractionStore::dropHalfArms() {
+    if (!hasArms()) return;
+    for (std::size_t k = 0; k < size(); ++k)
+        if (!halfArms(L0[k], armI_[k], armJ_[k])) return;
+    std::vector<double>().swap(armI_);
+    std::vector<double>().swap(armJ_);
+}
+
+void InteractionStore::setArms(int which, const int64_t* ids, std::size_t n, const double* values,
+                               std::size_t nValues) {
+    const std::string name = which == 0 ? "arm_i" : "arm_j";
+    if (nValues != 1 && nValues != n)
+        throw ParameterError(name + ": " + std::to_string(nValues) + " values given for " + std::to_string(n) + " links");
+    if (!ids && n != size())
+        throw ParameterError(name + ": " + std::to_string(n) + " values given for " + std::to_string(size()) + " links");
+    for (std::size_t q = 0; q < n; ++q) {
+        const long k = ids ? long(ids[q]) : long(q);
+        if (k < 0 || std::size_t(k) >= size())
+            throw ParameterError(name + ": link id " + std::to_string(k) + " is out of range 0.." +
+                                 std::to_string(long(size()) - 1));
+    }
+    for (std::size_t q = 0; q < nValues; ++q)
+        if (!std::isfinite(values[q]))
+            throw ParameterError(name + " = " + std::to_string(values[q]) + " is out of range: allowed a finite arm");
+    if (n == 0) return;
+    ensureArms();
+    std::vector<double>& col = which == 0 ? armI_ : armJ_;
+    for (std::size_t q = 0; q < n; ++q) col[ids ? std::size_t(ids[q]) : q] = values[nValues == 1 ? 0 : q];
+}
+
 void InteractionStore::ensureTheta0() {
     if (!theta0.empty() || size() == 0) return;
     theta0.assign(2 * size(), 0.0);
@@ -178,7 +220,9 @@ void InteractionStore::ensureTheta0() {
 void InteractionStore::reserve(std::size_t n) {
     for (auto* v : {&i, &j, &material}) v->reserve(n);
     for (auto* v : {&state, &kind}) v->reserve(n);
-    for (auto* v : {&L0, &armI, &armJ}) v->reserve(n);
+    L0.reserve(n);
+    if (hasArms())
+        for (auto* v : {&armI_, &armJ_}) v->reserve(n);
     n0.reserve(2 * n);
     if (!theta0.empty()) theta0.reserve(2 * n);
     if (!force.empty()) force.reserve(3 * n);
@@ -191,13 +235,25 @@ void InteractionStore::reserve(std::size_t n) {
 
 void InteractionStore::pushLink(long a, long c, double len, double ai, double aj, int32_t m) {
     const bool hist = hasHistory(), th = !theta0.empty(), out = !force.empty();
+    // The first link whose arms are not 0.5 * L0 materializes the arms of the links before.
+    if (!hasArms() && !halfArms(len, ai, aj)) {
+        armI_.reserve(i.capacity());
+        armJ_.reserve(i.capacity());
+        for (std::size_t k = 0; k < size(); ++k) {
+            armI_.push_back(0.5 * L0[k]);
+            armJ_.push_back(0.5 * L0[k]);
+        }
+        armI_.push_back(ai);
+        armJ_.push_back(aj);
+    } else if (hasArms()) {
+        armI_.push_back(ai);
+        armJ_.push_back(aj);
+    }
     i.push_back(int32_t(a));
     j.push_back(int32_t(c));
     state.push_back(uint8_t(LinkState::Intact));
     kind.push_back(uint8_t(LinkKind::Bond));
     L0.push_back(len);
-    armI.push_back(ai);
-    armJ.push_back(aj);
     for (int k = 0; k < 2; ++k) {
         n0.push_back(0.0);
         if (th) theta0.push_back(0.0);
@@ -288,7 +344,7 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     compact(state, drop, 1);
     compact(kind, drop, 1);
     compact(slipValid, drop, 1);
-    for (auto* v : {&L0, &armI, &armJ, &us0, &vt, &slipS, &slipF}) compact(*v, drop, 1);
+    for (auto* v : {&L0, &armI_, &armJ_, &us0, &vt, &slipS, &slipF}) compact(*v, drop, 1);
     for (auto* v : {&n0, &theta0}) compact(*v, drop, 2);
     for (auto* v : {&force, &geom}) compact(*v, drop, 3);
     ++topologyVersion;
@@ -301,7 +357,7 @@ void InteractionStore::clear() {
     state.clear();
     kind.clear();
     slipValid.clear();
-    for (auto* v : {&L0, &armI, &armJ, &n0, &theta0, &us0, &vt, &slipS, &slipF, &force, &geom}) v->clear();
+    for (auto* v : {&L0, &armI_, &armJ_, &n0, &theta0, &us0, &vt, &slipS, &slipF, &force, &geom}) v->clear();
     setMaterials({});
     ++topologyVersion;
 }

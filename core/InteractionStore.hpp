@@ -67,7 +67,13 @@ class InteractionStore {
     std::vector<int32_t> i, j;         // the two bodies
     std::vector<uint8_t> state;        // LinkState
     std::vector<double> L0;            // equilibrium length
-    std::vector<double> armI, armJ;    // contact-point arms a_i, a_j
+    // Contact-point arms a_i, a_j, one per link. Empty while every link's arms are exactly
+    // 0.5 * L0 bit for bit; read them through armI(k), armJ(k). bond() gives equal radii r the
+    // arms len * r / (2 r): len / 2 exactly where r is a power of two (the default lattice,
+    // r0 = 4) and in most lattices (their few distinct lengths), but for some r a rounding away
+    // from it (about one random length in ten). The first link with other arms
+    // fills (materializes) both columns, with 0.5 * L0 for the links before; so does setArms().
+    std::vector<double> armI_, armJ_;
     std::vector<double> n0;            // bond direction at the anchor (world frame), 2 per link
     // theta_i, theta_j at the anchor, 2 per link. Empty while every link's is +0 (a lattice of
     // unrotated bodies): theta - (+0) is theta, bit for bit, so theta0I(k) = +0 then. Filled
@@ -99,6 +105,11 @@ class InteractionStore {
     const Material& mat(std::size_t k) const { return materials[material[k]]; }
     double theta0I(std::size_t k) const { return theta0.empty() ? 0.0 : theta0[2 * k]; }
     double theta0J(std::size_t k) const { return theta0.empty() ? 0.0 : theta0[2 * k + 1]; }
+    double armI(std::size_t k) const { return armI_.empty() ? 0.5 * L0[k] : armI_[k]; }
+    double armJ(std::size_t k) const { return armJ_.empty() ? 0.5 * L0[k] : armJ_[k]; }
+    bool hasArms() const { return !armI_.empty(); }
+    // Whether arms (ai, aj) of a link of length len are those an empty arm column means.
+    static bool halfArms(double len, double ai, double aj);
     bool hasHistory() const { return !us0.empty(); }
     bool hasOutputs() const { return force.size() == 3 * size() && geom.size() == 3 * size(); }
     // Gives every link its force and geom entries (zeros for new ones) if it has none yet.
@@ -106,9 +117,17 @@ class InteractionStore {
     // Gives every link its friction history (zeros) if the store has none yet.
     void ensureHistory();
     void ensureTheta0();
+    // Gives every link its arms (0.5 * L0, the values they have) if the store has none yet.
+    void ensureArms();
+    // Empties the arm columns if every link's arms are 0.5 * L0 (checkpoints of older versions).
+    void dropHalfArms();
+    // Sets arm_i (which = 0) or arm_j (which = 1) of links ids[0..n) to values[0..n) (n_values
+    // = 1: the same for all; ids = nullptr: links 0..n-1); materializes the arm columns.
+    // ParameterError on a non-finite value or a bad link id; nothing changes then.
+    void setArms(int which, const int64_t* ids, std::size_t n, const double* values, std::size_t nValues);
     // Calls f(name, column, values per link) for every per-link column (checkpoints save and
-    // load them all through this one list; us0 ... slip_valid and theta0 may be empty, see
-    // above; so may force and geom). The material table is saved by forEachMaterialColumn.
+    // load them all through this one list; us0 ... slip_valid, theta0 and arm_i, arm_j may be
+    // empty, see above; so may force and geom). The material table is saved by forEachMaterialColumn.
     template <class F>
     void forEachColumn(F&& f) {
         f("i", i, 1);
@@ -116,8 +135,8 @@ class InteractionStore {
         f("state", state, 1);
         f("kind", kind, 1);
         f("L0", L0, 1);
-        f("arm_i", armI, 1);
-        f("arm_j", armJ, 1);
+        f("arm_i", armI_, 1);
+        f("arm_j", armJ_, 1);
         f("n0", n0, 2);
         f("theta0", theta0, 2);
         f("material", material, 1);

@@ -68,7 +68,7 @@ inline double tangentialVelocity(const BodyStore& b, const InteractionStore& L, 
     const long i = L.i[k], j = L.j[k];
     const double dvx = b.vel[2 * j] - b.vel[2 * i], dvy = b.vel[2 * j + 1] - b.vel[2 * i + 1];
     const double tx = -f.ny, ty = f.nx;
-    return (L.armI[k] + L.armJ[k]) / f.r * (dvx * tx + dvy * ty) - L.armI[k] * b.omega[i] - L.armJ[k] * b.omega[j];
+    return (L.armI(k) + L.armJ(k)) / f.r * (dvx * tx + dvy * ty) - L.armI(k) * b.omega[i] - L.armJ(k) * b.omega[j];
 }
 
 // The force on body j of a link carrying the radial force Fr (> 0 in tension) and the shear

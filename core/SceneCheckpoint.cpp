@@ -78,7 +78,7 @@ void checkLinks(const Checkpoint& c, const InteractionStore& s, std::size_t nBod
         if (s.state[k] > uint8_t(LinkState::Departing)) bad("unknown state");
         if (s.kind[k] > uint8_t(LinkKind::Contact)) bad("unknown kind");
         if (s.hasHistory() && s.slipValid[k] > 1) bad("bad slip flag");
-        if (!positive(s.L0[k]) || !finite(s.armI[k]) || !finite(s.armJ[k])) bad("bad length or arms");
+        if (!positive(s.L0[k]) || !finite(s.armI(k)) || !finite(s.armJ(k))) bad("bad length or arms");
         if (s.material[k] < 0 || std::size_t(s.material[k]) >= s.materials.size())
             bad("material " + std::to_string(s.material[k]) + " is not one of 0.." +
                 std::to_string(long(s.materials.size()) - 1));
@@ -100,10 +100,11 @@ void checkMaterials(const Checkpoint& c, const InteractionStore& s) {
     }
 }
 
-// Columns that may be empty (kept only once needed): theta0 (all +0), the friction history and
-// the bond outputs force, geom (allocated only while something reads them).
+// Columns that may be empty (kept only once needed): theta0 (all +0), the arms (all 0.5 * L0),
+// the friction history and the bond outputs force, geom (allocated only while something reads
+// them).
 bool lazyColumn(const std::string& n) {
-    return n == "theta0" || n == "force" || n == "geom" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid";
+    return n == "theta0" || n == "arm_i" || n == "arm_j" || n == "force" || n == "geom" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid";
 }
 
 }  // namespace
@@ -220,6 +221,9 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
     if (L.us0.empty() != L.vt.empty() || L.us0.empty() != L.slipS.empty() || L.us0.empty() != L.slipF.empty() ||
         L.us0.empty() != L.slipValid.empty())
         c.fail("the friction history columns (us0, vt, slip_s, slip_f, slip_valid) are not all present or all empty");
+    if (L.armI_.empty() != L.armJ_.empty()) c.fail("the arm columns (arm_i, arm_j) are not both present or both empty");
+    // Files of older versions have every arm: none are kept where they are all 0.5 * L0.
+    L.dropHalfArms();
     if (L.force.empty() != L.geom.empty()) c.fail("the link output columns (force, geom) are not both present or both empty");
     if (v1) {
         // Version 1: one value per link of every parameter; the table of the distinct ones.

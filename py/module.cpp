@@ -260,10 +260,19 @@ np::ndarray linkColumn(bp::object self, const std::string& name) {
     // current (evaluated now from the state when the last force evaluation did not write them).
     if (name == "force") return s.refreshLinkOutputs(), view(self, L.force, n, 3);
     if (name == "geom") return s.refreshLinkOutputs(), view(self, L.geom, n, 3);
-    if (name == "L0") return view(self, L.L0, n, 1);
+    // A script may change L0 through this view: the arms become columns of their own first
+    // (while empty they are 0.5 * L0, and changing L0 must not move them).
+    if (name == "L0") return L.ensureArms(), view(self, L.L0, n, 1);
     if (name == "material") return view(self, L.material, n, 1);
-    if (name == "arm_i") return view(self, L.armI, n, 1);
-    if (name == "arm_j") return view(self, L.armJ, n, 1);
+    // The arms: a view of the column once it exists, else 0.5 * L0 computed now (a new array;
+    // Python hands both out read-only and changes them through set_link_arms).
+    if (name == "arm_i" || name == "arm_j") {
+        if (L.hasArms()) return view(self, name == "arm_i" ? L.armI_ : L.armJ_, n, 1);
+        np::ndarray a = np::empty(bp::make_tuple(n), np::dtype::get_builtin<double>());
+        double* out = reinterpret_cast<double*>(a.get_data());
+        for (long k = 0; k < n; ++k) out[k] = 0.5 * L.L0[std::size_t(k)];
+        return a;
+    }
     if (name == "kind") return view(self, L.kind, n, 1);
     // The friction history exists only once a link is not intact; a script that asks for it
     // gets it (zeros) as a writable view.
@@ -293,6 +302,22 @@ void setLinkParam(Scene& s, const std::string& name, bp::object ids, np::ndarray
     } else {
         np::ndarray a = bp::extract<np::ndarray>(ids);
         s.interactions.setParam(name, reinterpret_cast<const int64_t*>(a.get_data()), std::size_t(bp::len(a)), v, nv);
+    }
+    s.invalidate();
+}
+
+// Sets arm_i or arm_j of links: ids (int64, or None for all links), values (float64, one or one
+// per link). Validated (finite values, link ids); nothing changes on error.
+void setLinkArms(Scene& s, const std::string& name, bp::object ids, np::ndarray values) {
+    if (name != "arm_i" && name != "arm_j") throw ParameterError("'" + name + "' is not an arm column (arm_i, arm_j)");
+    const int which = name == "arm_i" ? 0 : 1;
+    const double* v = reinterpret_cast<const double*>(values.get_data());
+    const std::size_t nv = std::size_t(bp::len(values));
+    if (ids.is_none()) {
+        s.interactions.setArms(which, nullptr, s.interactions.size(), v, nv);
+    } else {
+        np::ndarray a = bp::extract<np::ndarray>(ids);
+        s.interactions.setArms(which, reinterpret_cast<const int64_t*>(a.get_data()), std::size_t(bp::len(a)), v, nv);
     }
     s.invalidate();
 }
@@ -332,9 +357,17 @@ long addContact(Scene& s, long i, long j, double Kr, double Ks, double mu_s, dou
 
 void addBonds(Scene& s, np::ndarray ij, np::ndarray Kr, np::ndarray Ks, np::ndarray Km, np::ndarray Fr0,
               np::ndarray Fs0, np::ndarray M0, np::ndarray mu_s, np::ndarray mu_d) {
-    // ij: (n, 2) int64; every parameter array has n values or 1 (the same for all links).
+    // ij: (n, 2) C-contiguous int32 or int64; every parameter array has n values or 1 (the
+    // same for all links). Body ids are checked by bond() (ParameterError).
     const long n = long(bp::len(ij));
-    const long* idx = reinterpret_cast<const long*>(ij.get_data());
+    const bool i32 = np::equivalent(ij.get_dtype(), np::dtype::get_builtin<int32_t>());
+    if (!i32 && !np::equivalent(ij.get_dtype(), np::dtype::get_builtin<int64_t>()))
+        throw ParameterError("add_bonds: ij must be int32 or int64");
+    if (ij.get_nd() != 2 || ij.shape(1) != 2 || !(ij.get_flags() & np::ndarray::C_CONTIGUOUS))
+        throw ParameterError("add_bonds: ij must be a C-contiguous (n, 2) array");
+    const int32_t* idx32 = reinterpret_cast<const int32_t*>(ij.get_data());
+    const int64_t* idx64 = reinterpret_cast<const int64_t*>(ij.get_data());
+    auto id = [&](long q) { return i32 ? long(idx32[q]) : long(idx64[q]); };
     struct Col {
         const double* p;
         long step;
@@ -346,7 +379,7 @@ void addBonds(Scene& s, np::ndarray ij, np::ndarray Kr, np::ndarray Ks, np::ndar
     const Col kr = d(Kr), ks = d(Ks), km = d(Km), fr = d(Fr0), fs = d(Fs0), m0 = d(M0), us = d(mu_s), ud = d(mu_d);
     s.interactions.reserve(s.interactions.size() + std::size_t(n));
     for (long k = 0; k < n; ++k)
-        s.interactions.bond(s.bodies, idx[2 * k], idx[2 * k + 1],
+        s.interactions.bond(s.bodies, id(2 * k), id(2 * k + 1),
                             BondParams{kr[k], ks[k], km[k], fr[k], fs[k], m0[k], us[k], ud[k], -1.0});
     s.invalidate();
 }
@@ -583,6 +616,8 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("material_column", materialColumn)
         .def("material_count", materialCount)
         .def("set_link_param", setLinkParam)
+        .def("set_link_arms", setLinkArms)
+        .def("link_arms_stored", +[](const Scene& s) { return s.interactions.hasArms(); })
         .def("add_contact", addContact)
         .def("events", events)
         .def("clear_events", clearEvents)

@@ -43,6 +43,9 @@ void linearLoop(Scene& s, BondScratch& w) {
     const double* t0 = s.interactions.theta0.empty() ? nullptr : s.interactions.theta0.data();
     const Material* mats = s.interactions.materials.data();
     const int32_t* mat = s.interactions.material.data();
+    // Arms empty: every link's are 0.5 * L0, the values stored otherwise, bit for bit.
+    const double* aI = s.interactions.hasArms() ? s.interactions.armI_.data() : nullptr;
+    const double* aJ = s.interactions.hasArms() ? s.interactions.armJ_.data() : nullptr;
     auto kernel = [=](const InteractionStore& L, long k, double dx, double dy, double thI, double thJ) {
         double psiI = 0.0, psiJ = 0.0;
         const Material& m = mats[mat[k]];
@@ -53,8 +56,9 @@ void linearLoop(Scene& s, BondScratch& w) {
             }
             bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], thI, thJ, psiI, psiJ);
         }
-        return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, L.L0[k], L.armI[k],
-                                                L.armJ[k], m.Kr, m.Ks, m.Km);
+        const double len = L.L0[k];
+        const double ai = aI ? aI[k] : 0.5 * len, aj = aJ ? aJ[k] : 0.5 * len;
+        return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, len, ai, aj, m.Kr, m.Ks, m.Km);
     };
     if constexpr (kOutputsOnly) bondOutputs(s, w, kernel);
     else bondLoop<kShear, kBend>(s, w, kernel);

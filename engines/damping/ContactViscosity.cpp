@@ -37,7 +37,7 @@ void ContactViscosity::collect(Scene& s) {
         const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
         const double r = std::sqrt(dx * dx + dy * dy);
         if (st != uint8_t(LinkState::Intact) && !(r < L.L0[k])) continue;
-        active_.push_back(Link{int32_t(i), int32_t(j), dx / r, dy / r, (L.armI[k] + L.armJ[k]) / r, L.armI[k], L.armJ[k]});
+        active_.push_back(Link{int32_t(i), int32_t(j), dx / r, dy / r, (L.armI(k) + L.armJ(k)) / r, L.armI(k), L.armJ(k)});
     }
 }
 

@@ -49,7 +49,7 @@ void CoulombFriction::action(Scene& s) {
             const double N = -Fr;
             if (st == uint8_t(LinkState::Locked)) {
                 const double Kt = L.mat(k).Kt;
-                ds = L.us0[k] + L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+                ds = L.us0[k] + L.armI(k) * f.psiI + L.armJ(k) * f.psiJ;
                 Fs = Kt * ds;
                 eSpring += 0.5 * Kt * ds * ds;
             } else {
@@ -60,7 +60,7 @@ void CoulombFriction::action(Scene& s) {
         if (st == uint8_t(LinkState::Sliding)) {
             // Friction work, trapezoidal between evaluations: Fs is conjugate to the shear
             // coordinate s = a_i psi_i + a_j psi_j (a re-evaluation at the same positions adds 0).
-            const double sNow = L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+            const double sNow = L.armI(k) * f.psiI + L.armJ(k) * f.psiJ;
             if (L.slipValid[k]) work += 0.5 * (L.slipF[k] + Fs) * (sNow - L.slipS[k]);
             L.slipS[k] = sNow;
             L.slipF[k] = Fs;
@@ -77,14 +77,14 @@ void CoulombFriction::action(Scene& s) {
         L.geom[3 * k + 2] = 0.0;
         if (Fr == 0.0 && Fs == 0.0) continue;
         double fjx, fjy;
-        linkForceOnJ(Fr, Fs, L.armI[k] + L.armJ[k], f.r, f.nx, f.ny, fjx, fjy);
+        linkForceOnJ(Fr, Fs, L.armI(k) + L.armJ(k), f.r, f.nx, f.ny, fjx, fjy);
         const long i = L.i[k], j = L.j[k];
         b.force[2 * j] += fjx;
         b.force[2 * j + 1] += fjy;
         b.force[2 * i] -= fjx;
         b.force[2 * i + 1] -= fjy;
-        b.torque[i] += Fs * L.armI[k];
-        b.torque[j] += Fs * L.armJ[k];
+        b.torque[i] += Fs * L.armI(k);
+        b.torque[j] += Fs * L.armJ(k);
     }
     s.energy.dissipated["friction"] += work;
     s.energy.strain["contact"] += eContact;

@@ -68,10 +68,10 @@ void FrictionStates::action(Scene& s) {
             if (!touching) {  // (f)
                 to = uint8_t(LinkState::Departing);
                 ev = EventKind::Depart;
-                const double ds = L.us0[k] + L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+                const double ds = L.us0[k] + L.armI(k) * f.psiI + L.armJ(k) * f.psiJ;
                 energy = 0.5 * Kt * ds * ds;
             } else {
-                const double ds = L.us0[k] + L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+                const double ds = L.us0[k] + L.armI(k) * f.psiI + L.armJ(k) * f.psiJ;
                 if (std::fabs(Kt * ds) >= L.mat(k).mu_s * N) {  // (d)
                     to = uint8_t(LinkState::Sliding);
                     ev = EventKind::SlipOnset;
@@ -99,7 +99,7 @@ void FrictionStates::action(Scene& s) {
             constexpr double kHalfPi = 1.57079632679489662;
             if ((st == uint8_t(LinkState::Locked) || st == uint8_t(LinkState::Sliding)) &&
                 std::max(std::fabs(f.psiI), std::fabs(f.psiJ)) > kHalfPi) {
-                const double s = L.armI[k] * f.psiI + L.armJ[k] * f.psiJ;
+                const double s = L.armI(k) * f.psiI + L.armJ(k) * f.psiJ;
                 if (st == uint8_t(LinkState::Locked)) {
                     L.anchor(b, k, L.us0[k] + s);
                 } else {

@@ -135,14 +135,18 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     else:
         pts, pairs = _rotated(W, H, r0, h, math.radians(angle))
     n = len(pts)
-    pts = pts + np.asarray(origin, dtype=float)
+    pts += np.asarray(origin, dtype=float)  # in place: the sites are ours
     I = mass * r0 * r0 / 8.0 if inertia is None else _check_pos("inertia", inertia)
     ids = scene.bodies.add_many(pts, mass=mass, radius=0.5 * r0, inertia=I)
-    pairs += ids[0]  # in place: the pair list is ours, and a copy would be 16 B more per link at the peak
+    if pairs.dtype == np.int32 and int(ids[0]) + n > np.iinfo(np.int32).max:
+        pairs = pairs.astype(np.int64)
+    pairs += pairs.dtype.type(ids[0])  # in place: the pair list is ours (a copy would be more at the peak)
     bonds = scene.interactions.bond_many(pairs, Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)
+    del pairs  # in the store now: not alive at the peak of what follows
 
-    # Boundary groups.
-    rel = pts - np.asarray(origin, dtype=float)
+    # Boundary groups (from the sites relative to the origin, computed in place: pts is ours).
+    rel = pts
+    rel -= np.asarray(origin, dtype=float)
     ymax, ymin = rel[:, 1].max(), rel[:, 1].min()
     xmax, xmin = rel[:, 0].max(), rel[:, 0].min()
     band_y = 0.999 * h
@@ -162,23 +166,53 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
                   friction=dict(mu_s=float(mu_s), mu_d=float(mu_d)))
 
 
+def _row_pairs(lengths, offsets):
+    """Nearest-neighbour pairs (i, j), i < j, of a lattice given row by row: row k has
+    lengths[k] sites at x = (2 i + offsets[k]) r0 / 2 (offsets alternate 0, 1), numbered row
+    after row. Generated in sorted (i, j) order, row by row into one preallocated array: int32
+    where the ids fit (the store's body ids are int32), else int64. For each site: its right
+    neighbour, then its two neighbours in the row above (the lower one first)."""
+    lengths = [int(m) for m in lengths]
+    offsets = [int(o) for o in offsets]
+    ny = len(lengths)
+    starts = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+    n = int(starts[-1])
+
+    def ups(k):  # the candidates i' = i - 1 + o and i + o in row k + 1, for i in 0..m-1
+        m, o, m1 = lengths[k], offsets[k], lengths[k + 1]
+        return sum(max(0, min(m, m1 - d) - max(0, -d)) for d in (o - 1, o))
+
+    total = sum(max(0, m - 1) for m in lengths) + sum(ups(k) for k in range(ny - 1))
+    out = np.empty((total, 2), dtype=np.int32 if n <= np.iinfo(np.int32).max else np.int64)
+    p = 0
+    for k in range(ny):
+        m, o, s = lengths[k], offsets[k], int(starts[k])
+        i = np.arange(m, dtype=out.dtype)
+        cand = np.empty((m, 3), dtype=out.dtype)
+        valid = np.zeros((m, 3), dtype=bool)
+        cand[:, 0] = s + 1 + i
+        valid[:, 0] = i < m - 1
+        if k + 1 < ny:
+            s1, m1 = int(starts[k + 1]), lengths[k + 1]
+            for c, d in ((1, o - 1), (2, o)):
+                up = i + d
+                cand[:, c] = s1 + up
+                valid[:, c] = (up >= 0) & (up < m1)
+        q = int(valid.sum())
+        out[p:p + q, 0] = np.repeat(s + i, valid.sum(axis=1))
+        out[p:p + q, 1] = cand[valid]
+        p += q
+    assert p == total
+    return out
+
+
 def _rows(nx, ny, r0, h):
-    """Sites and nearest-neighbour pairs of the unrotated lattice, row by row."""
+    """Sites and nearest-neighbour pairs of the unrotated lattice, row by row; pairs sorted."""
     k, i = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
     x = i * r0 + (k % 2) * 0.5 * r0
     pts = np.stack([x.ravel(), (k * h).ravel()], axis=1).astype(float)
-    idx = (k * nx + i)
-    pairs = [np.stack([idx[:, :-1].ravel(), idx[:, 1:].ravel()], axis=1)]  # along the rows
-    # Upward neighbours: even row k -> (i, k+1) and (i-1, k+1); odd row -> (i, k+1) and (i+1, k+1).
-    lower, upper = idx[:-1], idx[1:]
-    even = (np.arange(ny - 1) % 2 == 0)[:, None]
-    same = np.stack([lower.ravel(), upper.ravel()], axis=1)
-    left_pairs = np.stack([lower[:, 1:].ravel(), upper[:, :-1].ravel()], axis=1)   # (i, k) - (i-1, k+1)
-    right_pairs = np.stack([lower[:, :-1].ravel(), upper[:, 1:].ravel()], axis=1)  # (i, k) - (i+1, k+1)
-    ev_rows = np.repeat(even[:, 0], nx - 1)
-    pairs += [same, left_pairs[ev_rows], right_pairs[~ev_rows]]
-    pairs = np.concatenate(pairs).astype(np.int64, copy=False)
-    return pts, pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    del k, i, x
+    return pts, _row_pairs([nx] * ny, [k % 2 for k in range(ny)])
 
 
 def _mirror_rows(nx, ny, r0, h, outset=False):
@@ -191,10 +225,9 @@ def _mirror_rows(nx, ny, r0, h, outset=False):
         x = np.arange(m) * r0 + odd * (-0.5 if outset else 0.5) * r0 + (0.5 * r0 if outset else 0.0)
         pts.append(np.stack([x, np.full(m, k * h)], axis=1))
     pts = np.concatenate(pts).astype(float)
-    d = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
-    i, j = np.nonzero(np.triu(np.abs(d - r0) < 1e-6 * r0, k=1))
-    pairs = np.stack([i, j], axis=1).astype(np.int64)
-    return pts, pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    lengths = [nx + (1 if outset else -1) * (k % 2) for k in range(ny)]
+    offsets = [(1 - k % 2) if outset else k % 2 for k in range(ny)]
+    return pts, _row_pairs(lengths, offsets)
 
 
 def _rotated(W, H, r0, h, th):

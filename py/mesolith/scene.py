@@ -111,8 +111,12 @@ class Interactions:
     """The interaction (link) columns of a scene, as NumPy views.
 
     i, j: (M,) int32 body ids; state: (M,) uint8 (LinkState); force: (M, 3) last (Fr, Fs, M)
-    with Fr > 0 in tension; geom: (M, 3) last (dr, ds, dtheta); L0, arm_i, arm_j, us0, vt: (M,)
-    float64 views. `ids` is an (M, 2) copy of (i, j). The bond engines keep force and geom only
+    with Fr > 0 in tension; geom: (M, 3) last (dr, ds, dtheta); L0, us0, vt: (M,)
+    float64 views. `ids` is an (M, 2) copy of (i, j). arm_i, arm_j (the contact-point arms):
+    read-only (M,) float64 arrays; the store keeps no arms while every link's are 0.5 * L0 (the
+    arrays are then computed), so change them with `interactions.set("arm_i", values, ids=None)`
+    or `interactions.arm_i = values` (finite values, else ml.ParameterError); reading L0 (a
+    writable view) gives the arms their own columns first, so that changing L0 keeps them. The bond engines keep force and geom only
     while an engine of the list reads them (fracture, friction, stress and VTK recorders, Python
     engines); otherwise reading them evaluates them at the current state (the same values).
 
@@ -125,6 +129,7 @@ class Interactions:
 
     _columns = ("i", "j", "state", "force", "geom", "L0", "arm_i", "arm_j", "kind", "us0", "vt", "material")
     _params = ("Kr", "Ks", "Km", "Fr0", "Fs0", "M0", "mu_s", "mu_d", "Kt")
+    _arms = ("arm_i", "arm_j")
 
     def __init__(self, scene):
         self._scene = scene
@@ -133,6 +138,10 @@ class Interactions:
         return self._scene._s.link_count()
 
     def __getattr__(self, name):
+        if name in Interactions._arms:
+            out = self._scene._s.link_column(name)
+            out.flags.writeable = False
+            return out
         if name in Interactions._columns:
             return self._scene._s.link_column(name)
         if name in Interactions._params:
@@ -141,7 +150,7 @@ class Interactions:
                              % (name, ", ".join(Interactions._columns + Interactions._params + ("ids",))))
 
     def __setattr__(self, name, value):
-        if name in Interactions._params:
+        if name in Interactions._params or name in Interactions._arms:
             self.set(name, value)
         elif name in Interactions._columns:
             raise AttributeError("interactions.%s is a view: assign into it (interactions.%s[...] = v)" % (name, name))
@@ -150,7 +159,14 @@ class Interactions:
 
     def get(self, name, ids=None):
         """Per-link values of the material parameter `name` (Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d,
-        Kt), as a read-only float64 array (of the links `ids`, or of all links)."""
+        Kt) or arm (arm_i, arm_j), as a read-only float64 array (of the links `ids`, or of all
+        links)."""
+        if name in Interactions._arms:
+            out = getattr(self, name)
+            if ids is not None:
+                out = np.array(out[np.asarray(ids)])
+                out.flags.writeable = False
+            return out
         if name not in Interactions._params:
             raise _mesolith.ParameterError("'%s' is not a link parameter; parameters: %s"
                                            % (name, ", ".join(Interactions._params)))
@@ -165,8 +181,9 @@ class Interactions:
     def set(self, name, values, ids=None):
         """Sets the material parameter `name` of the links `ids` (all links if None) to `values`
         (a scalar or one value per link); validated like bond(): ml.ParameterError names the
-        parameter, and nothing changes on error."""
-        if name not in Interactions._params:
+        parameter, and nothing changes on error. name may also be arm_i or arm_j (the contact-
+        point arms; finite values)."""
+        if name not in Interactions._params and name not in Interactions._arms:
             raise _mesolith.ParameterError("'%s' is not a link parameter; parameters: %s"
                                            % (name, ", ".join(Interactions._params)))
         try:
@@ -180,7 +197,10 @@ class Interactions:
             if ids.size and ids.dtype.kind not in "iu":
                 raise _mesolith.ParameterError("%s: link ids must be integers" % name)
             ids = np.ascontiguousarray(ids.ravel(), dtype=np.int64)
-        self._scene._s.set_link_param(name, ids, v)
+        if name in Interactions._arms:
+            self._scene._s.set_link_arms(name, ids, v)
+        else:
+            self._scene._s.set_link_param(name, ids, v)
 
     @property
     def ids(self):
@@ -214,8 +234,10 @@ class Interactions:
                                           _float("mu_d", mu_d), -1.0 if Kt is None else _float("Kt", Kt))
 
     def bond_many(self, ij, Kr, Ks, Km, Fr0=math.inf, Fs0=math.inf, M0=math.inf, mu_s=0.0, mu_d=0.0):
-        """Bonds many pairs: ij (M, 2) body ids; stiffnesses and strengths scalars or (M,)."""
-        ij = np.ascontiguousarray(ij, dtype=np.int64)
+        """Bonds many pairs: ij (M, 2) body ids; stiffnesses and strengths scalars or (M,).
+        An int32 or int64 ij is used as it is (no copy where C-contiguous); others become int64."""
+        a = np.asarray(ij)
+        ij = np.ascontiguousarray(a if a.dtype in (np.int32, np.int64) else np.asarray(a, dtype=np.int64))
         if ij.ndim != 2 or ij.shape[1] != 2:
             raise _mesolith.ParameterError("ij must have shape (M, 2) (got %s)" % (ij.shape,))
         m = ij.shape[0]

@@ -74,8 +74,14 @@ for name in ml.scene.Bodies._columns:
     a = getattr(scene.bodies, name)
     cols["bodies." + name] = int(a.nbytes)
 lazy = ("us0", "vt")  # the friction history: reading it would create it (it is empty here)
+# The arms: no columns while every link's are 0.5 * L0 (reading them computes an array; reading
+# L0, a writable view, gives them columns, after the stages measured above).
+arms_stored = bool(scene._s.link_arms_stored())
 for name in ml.scene.Interactions._columns:
     if name in lazy:
+        continue
+    if name in ("arm_i", "arm_j") and not arms_stored:
+        cols["interactions." + name] = 0
         continue
     a = getattr(scene.interactions, name)
     cols["interactions." + name] = int(a.nbytes)
@@ -84,6 +90,7 @@ result = {
     "nx": args.nx, "ny": args.ny, "particles": n, "links": m,
     "stages": stages,
     "columns_bytes": cols,
+    "arms_stored": arms_stored,
     "peak_rss_bytes": max(s["peak_since_last"] for s in stages),
     "baseline_rss_bytes": base,
 }

@@ -377,7 +377,7 @@ TEST(BondEngine, BodyForcesAreMinusStrainEnergyGradient) {
     s.computeForces();
     const std::vector<double> F = s.bodies.force, T = s.bodies.torque;
     // Arms in proportion to the radii.
-    EXPECT_DOUBLE_EQ(s.interactions.armI[0], s.interactions.L0[0] * 0.5 / 1.1);
+    EXPECT_DOUBLE_EQ(s.interactions.armI(0), s.interactions.L0[0] * 0.5 / 1.1);
     EXPECT_EQ(s.interactions.L0[2], 1.2);
     for (std::size_t b = 0; b < 3; ++b) {
         for (int k = 0; k < 3; ++k) {
@@ -409,7 +409,7 @@ TEST(BondEngine, BodyForcesAreMinusStrainEnergyGradient) {
         bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], s.bodies.theta[i] - L.theta0I(k),
                    s.bodies.theta[j] - L.theta0J(k), psiI, psiJ);
         const BondResult o =
-            linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI[k], L.armJ[k], L.mat(k).Kr, L.mat(k).Ks, L.mat(k).Km);
+            linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI(k), L.armJ(k), L.mat(k).Kr, L.mat(k).Ks, L.mat(k).Km);
         EXPECT_EQ(L.force[3 * k], o.Fr);
         EXPECT_EQ(L.force[3 * k + 1], o.Fs);
         EXPECT_EQ(L.force[3 * k + 2], o.M);

@@ -504,8 +504,8 @@ TEST(InteractionStore, BondValidation) {
     // A good bond: L0 = distance, arms in proportion to the radii, version bumped.
     EXPECT_EQ(L.bond(b, 0, 1, p), 0u);
     EXPECT_EQ(L.L0[0], 1.0);
-    EXPECT_EQ(L.armI[0], 0.5);
-    EXPECT_EQ(L.armJ[0], 0.5);
+    EXPECT_EQ(L.armI(0), 0.5);
+    EXPECT_EQ(L.armJ(0), 0.5);
     EXPECT_EQ(L.topologyVersion, 1u);
     EXPECT_TRUE(L.force.empty());  // the bond outputs: allocated only once something reads them
     L.ensureOutputs();
@@ -514,6 +514,62 @@ TEST(InteractionStore, BondValidation) {
     EXPECT_EQ(L.L0[1], 0.75);
     EXPECT_EQ(L.force.size(), 6u);
     EXPECT_EQ(L.geom.size(), 6u);
+    EXPECT_FALSE(L.hasArms());  // equal radii 0.5: the arms are 0.5 * L0, none kept
+}
+
+// The arm columns stay empty while every link's arms are 0.5 * L0; the first link with other
+// arms fills both, with the values the links before had.
+TEST(InteractionStore, ArmsAreKeptOnlyWhereTheyAreNotHalves) {
+    BodyStore b;
+    b.add(0, 0, 1, 0.5);
+    b.add(1, 0, 1, 0.5);
+    b.add(1, 1.3, 1, 0.5);
+    b.add(2, 1.3, 1, 0.8);
+    InteractionStore L;
+    BondParams p;
+    p.Kr = 1;
+    L.bond(b, 0, 1, p);
+    L.bond(b, 1, 2, p, 0.75);
+    L.contact(b, 0, 2, p);
+    EXPECT_FALSE(L.hasArms());
+    std::vector<double> ai, aj;
+    for (std::size_t k = 0; k < L.size(); ++k) {
+        ai.push_back(L.armI(k));
+        aj.push_back(L.armJ(k));
+        EXPECT_EQ(L.armI(k), 0.5 * L.L0[k]);
+    }
+    L.bond(b, 2, 3, p);  // radii 0.5 and 0.8
+    ASSERT_TRUE(L.hasArms());
+    ASSERT_EQ(L.armI_.size(), 4u);
+    ASSERT_EQ(L.armJ_.size(), 4u);
+    for (std::size_t k = 0; k < 3; ++k) {
+        EXPECT_EQ(L.armI(k), ai[k]);
+        EXPECT_EQ(L.armJ(k), aj[k]);
+    }
+    EXPECT_EQ(L.armI(3), 1.0 * 0.5 / (0.5 + 0.8));
+    EXPECT_EQ(L.armJ(3), 1.0 - 1.0 * 0.5 / (0.5 + 0.8));
+    // Removing the odd link keeps the columns (and their values); dropHalfArms empties them.
+    L.remove({0, 0, 0, 1});
+    EXPECT_TRUE(L.hasArms());
+    L.dropHalfArms();
+    EXPECT_FALSE(L.hasArms());
+    // A first link with other arms in an empty store.
+    InteractionStore M;
+    M.bond(b, 2, 3, p);
+    ASSERT_TRUE(M.hasArms());
+    EXPECT_EQ(M.armI_.size(), 1u);
+    // setArms: validated, nothing changes on error.
+    InteractionStore N;
+    N.bond(b, 0, 1, p);
+    const double bad = std::nan(""), good = 0.25;
+    const int64_t out = 1;
+    EXPECT_THROW(N.setArms(0, nullptr, 1, &bad, 1), ParameterError);
+    EXPECT_THROW(N.setArms(1, &out, 1, &good, 1), ParameterError);
+    EXPECT_FALSE(N.hasArms());
+    N.setArms(1, nullptr, 1, &good, 1);
+    EXPECT_TRUE(N.hasArms());
+    EXPECT_EQ(N.armI(0), 0.5);
+    EXPECT_EQ(N.armJ(0), 0.25);
 }
 
 // ---- Determinism ----------------------------------------------------------------------------
@@ -654,7 +710,7 @@ TEST(Determinism, BondScatterEqualsOrderedGather) {
                 double psiI, psiJ;
                 bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], s->bodies.theta[i] - L.theta0I(k),
                            s->bodies.theta[j] - L.theta0J(k), psiI, psiJ);
-                const BondResult o = linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI[k], L.armJ[k],
+                const BondResult o = linearBondFromAngles(dx, dy, psiI, psiJ, L.L0[k], L.armI(k), L.armJ(k),
                                                           L.mat(k).Kr, L.mat(k).Ks, L.mat(k).Km);
                 out[4 * k] = o.fjx, out[4 * k + 1] = o.fjy, out[4 * k + 2] = o.ti, out[4 * k + 3] = o.tj;
             }
