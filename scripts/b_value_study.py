@@ -1,27 +1,44 @@
 """b-values of the seismicity model against the fault density c and the length exponent gamma
 (Wang et al. 2000, Figs. 13-14).
 
-The model of scripts/seismicity.py on the paper's 25 x 51 sample (sigma1 = 0.2 t, sigma2 =
-0.2 sigma1 held after t = 10, random faults of P(l) ~ c l^-gamma between 2 r0 and 10 r0, Weibull
-strengths of modulus 2, joining gap 3 and 1.5 r0), one run per (point, seed). Magnitudes on one
-scale for all runs, M = 2/3 log10(E / E_unit). Besides the per-run estimators, 'common': the
-maximum-likelihood b above one mc per series (GOF of the pooled magnitudes of its runs).
-Per run: the Gutenberg-Richter b of the earthquakes with M >= 0 (M = 2/3 log10(E / E_ref),
-see experiments.seismicity_run) by maximum likelihood (Aki-Utsu, Shi-Bolt error) above mc by
-maximum curvature + 0.2 and above mc by goodness of fit (90 %), and by least squares above the
-maximum-curvature mc. Per point: the mean over seeds and its standard error (std / sqrt(n)).
-The c series is at gamma = --gamma, the gamma series at c = --density (the point shared
-by both series is run once).
+The model of scripts/seismicity.py (sigma1 = 0.2 t, sigma2 = 0.2 sigma1 held after t = 10,
+Weibull strengths of modulus 2, joining gap 3 and 1.5 r0) with random faults of
+P(l) ~ c l^-gamma between --lmin and --lmax (in r0), one run per (point, seed). Three series:
 
-Writes: b_vs_c.png, b_vs_gamma.png (Figs. 13-14: mean +- standard error over seeds, both MLE
-methods), fmd_c.png and fmd_gamma.png (the pooled FMD per point), runs/<name>_catalog.csv,
-summary.json ({"c": {c: {method: {"per_seed", "mean", "error"}}}, "gamma": {...}, "runs"}).
-Default: 4 densities x 5 seeds + 3 more gammas x 5 seeds = 35 runs, about 2 minutes.
+  c:       b against c at gamma = --gamma (c = faults per unit area, the paper's "density");
+  gamma:   b against gamma at c = --density: the same number of faults, their lengths change
+           (the literal reading of P(l) = c l^-gamma with c the density of faults);
+  gammaL:  b against gamma at a fixed total fault length: c(gamma) = c_fixed L(gamma_fixed) /
+           L(gamma), L the mean length of the law (a control: fewer, longer faults at small
+           gamma, so that only the shape of the population changes, not the cut length).
 
-    ./dev run scripts/b_value_study.py --out out/b_value_study [--seeds 1 2 3]
-          [--densities 0.001 0.002 0.004 0.008] [--gammas 1.5 2 2.5 3]
+Magnitudes on one scale for all runs, M = 2/3 log10(E / E_unit), E_unit the strain energy of a
+bond of mean strength at its tensile limit. Estimators of b per point:
+
+  common:   Aki-Utsu maximum likelihood above ONE mc per series, the GOF (90 %) mc of the pooled
+            magnitudes of all the series' runs; per point the pooled catalog of its seeds
+            (Shi-Bolt error and bootstrap error over seeds) and the mean of the per-run values
+            (+- std / sqrt(n)).
+  common_maxc: the same with mc = maximum curvature + 0.2 of the series' pooled magnitudes.
+  gof, maxc, lsq: per run, mc by GOF 90 % / maxc + 0.2, least squares above maxc + 0.2
+            (mean over seeds +- standard error).
+
+Trends: least-squares slope of b against log10 c (per decade) or against gamma, with the 95 %
+percentile interval of a paired bootstrap over seeds (a seed is one strength field, shared by
+the points of a series; for 'common' the mc is chosen again in every replicate).
+
+Writes: b_vs_c.png, b_vs_gamma.png, fmd_c.png, fmd_gamma.png, runs/<name>_catalog.csv and
+runs/<name>_run.json, summary.json ({"c": {c: {method: {"per_seed", "mean", "error"}}},
+"gamma": {...}, "gammaL": {...}, "trends": {series: {method: slope, ci, ...}}, "runs"}).
+Default: 35 x 71, faults 2-20 r0, seeds 1 2, 10 runs, about 3 minutes on 2 cores. The study of
+doc/seismicity.md (64 runs of 50 x 101, about 35 minutes):
+
+    ./dev run scripts/b_value_study.py --out out/b_full --nx 50 --ny 101 --lmax 32 \\
+          --seeds 1 2 3 4 5 6 --series c gamma gammaL
+--reuse: take the runs already in <out>/runs (same names) instead of running them again.
 """
 import argparse
+import json
 import os
 import time
 
@@ -32,143 +49,221 @@ import mesolith.experiments as ex
 import mesolith.plot as mplot
 
 p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
+p.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
 p.add_argument("--densities", type=float, nargs="+", default=[0.001, 0.002, 0.004, 0.008])
 p.add_argument("--gammas", type=float, nargs="+", default=[1.5, 2.0, 2.5, 3.0])
-ex.add_seismic_arguments(p)  # --density, --gamma: the fixed value of the other series
+p.add_argument("--lmin", type=float, default=2.0, help="shortest fault, in r0")
+p.add_argument("--lmax", type=float, default=20.0, help="longest fault, in r0")
+p.add_argument("--series", nargs="+", default=["c", "gamma"], choices=["c", "gamma", "gammaL"])
+p.add_argument("--boot", type=int, default=1000, help="bootstrap replicates")
+p.add_argument("--reuse", action="store_true", help="reuse runs found in <out>/runs")
+ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
 args = p.parse_args()
 args.c_fixed, args.gamma_fixed = args.density, args.gamma
 out = ml.output_dir("out/b_value_study")
-os.makedirs(os.path.join(out, "runs"), exist_ok=True)
-METHODS = ("common", "gof", "maxc", "lsq")
-# A magnitude scale shared by all runs (eq. 12 with c1 fixed): M = 2/3 log10(E / E_UNIT), E_UNIT
-# the strain energy of a bond of mean strength at its tensile limit, Kr (r0 eps_m)^2 / 2. The
-# per-run scale of the paper (smallest event at M = 0) differs from it by a shift, which leaves
-# each run's b unchanged but would make a common mc meaningless.
-E_UNIT = 0.5 * ex.PAPER["Kr"] * (ex.PAPER["r0"] * ex.DEFAULTS["eps_m"]) ** 2
-
+rdir = os.path.join(out, "runs")
+os.makedirs(rdir, exist_ok=True)
+R0 = ex.PAPER["r0"]
+E_UNIT = 0.5 * ex.PAPER["Kr"] * (R0 * ex.DEFAULTS["eps_m"]) ** 2
+PER_RUN = ("gof", "maxc", "lsq")
 cache, runs = {}, []
 t0 = time.time()
 
 
 def est(e):
-    return None if e is None else {"b": e.b, "sigma": e.sigma if np.isfinite(e.sigma) else None, "mc": e.mc, "n": e.n}
+    if e is None or not np.isfinite(e.b):
+        return None
+    return {"b": e.b, "sigma": e.sigma if np.isfinite(e.sigma) else None, "mc": e.mc, "n": e.n}
 
 
 def one(c, g, seed):
-    key = (c, g, seed)
-    if key not in cache:
-        name = "c%g_gamma%g_seed%d" % (c, g, seed)
-        res = ex.seismicity_run(os.path.join(out, "runs"), name, density=c, gamma=g, seed=seed, csv_every=50,
-                                **ex.seismic_options(args))
-        E = res["catalog"]["energy"]
-        M = 2.0 / 3.0 * np.log10(E[E > 0] / E_UNIT)
-        fits = ml.seismic.gr_fits(M)
-        r = res["run"]
-        r.update(name=name, n_events=int(M.size), b={m: est(e) for m, e in zip(("maxc", "gof", "lsq"), fits)})
-        runs.append(r)
-        cache[key] = (M, r)
-        print("%s: %d faults, %d earthquakes, M %.2f to %.2f, b gof %s maxc %.2f lsq %.2f, %.1f s" % (
-            name, r["faults"], M.size, M.min(), M.max(), "%.2f" % fits.gof.b if fits.gof else "-", fits.maxc.b,
-            fits.lsq.b, r["wall_seconds"]), flush=True)
-    return cache[key]
+    """Magnitudes (E_unit scale) and the run record of one run (cached; --reuse: from disk)."""
+    name = "c%.6g_gamma%g_l%g-%g_%dx%d_seed%d" % (c, g, args.lmin, args.lmax, args.nx, args.ny, seed)
+    if name in cache:
+        return cache[name]
+    cpath, jpath = os.path.join(rdir, name + "_catalog.csv"), os.path.join(rdir, name + "_run.json")
+    if args.reuse and os.path.exists(cpath) and os.path.exists(jpath):
+        with open(jpath) as f:
+            r = json.load(f)
+        E = ml.seismic.read_catalog(cpath)["energy"]
+    else:
+        res = ex.seismicity_run(rdir, name, density=c, gamma=g, lmin_r0=args.lmin, lmax_r0=args.lmax, seed=seed,
+                                csv_every=50, **ex.seismic_options(args))
+        r, E = res["run"], res["catalog"]["energy"]
+        r.update(name=name, lmin_r0=args.lmin, lmax_r0=args.lmax)
+        with open(jpath, "w") as f:
+            json.dump(r, f, indent=1)
+    M = 2.0 / 3.0 * np.log10(E[E > 0] / E_UNIT)
+    fits = ml.seismic.gr_fits(M)
+    r = dict(r, n_events=int(M.size), b={m: est(getattr(fits, m)) for m in PER_RUN})
+    runs.append(r)
+    cache[name] = (M, r)
+    print("%s: %d faults (%d cut bonds), %d earthquakes, M %.2f to %.2f, b gof %s maxc %.2f lsq %.2f, %.1f s" % (
+        name, r["faults"], r["fault_bonds"], M.size, M.min(), M.max(),
+        "%.2f" % fits.gof.b if fits.gof else "-", fits.maxc.b, fits.lsq.b, r["wall_seconds"]), flush=True)
+    return cache[name]
 
 
-def trend(xs, mean, err):
-    """Weighted least-squares slope of b against x (weights 1 / err^2) and its standard error,
-    with the difference between the last and the first point and its error."""
-    xs, mean, err = (np.asarray(a, float) for a in (xs, mean, err))
-    ok = np.isfinite(mean) & np.isfinite(err) & (err > 0)
-    if ok.sum() < 2:
-        return None
-    w = 1.0 / err[ok] ** 2
-    X = np.stack([np.ones(ok.sum()), xs[ok]], axis=1)
-    cov = np.linalg.inv(X.T @ (X * w[:, None]))
-    coef = cov @ (X.T @ (w * mean[ok]))
-    i, j = np.flatnonzero(ok)[[0, -1]]
-    return {"slope": float(coef[1]), "slope_error": float(np.sqrt(cov[1, 1])),
-            "last_minus_first": float(mean[j] - mean[i]), "last_minus_first_error": float(np.hypot(err[i], err[j]))}
+mean_len = lambda g: ml.defects.power_law_mean(g, args.lmin, args.lmax)
+SERIES = {  # name: (points, (c, gamma) of a point, x of the trend, x label)
+    "c": (args.densities, lambda x: (x, args.gamma_fixed), np.log10, "log10 c"),
+    "gamma": (args.gammas, lambda x: (args.c_fixed, x), lambda x: x, "gamma"),
+    "gammaL": (args.gammas, lambda x: (args.c_fixed * mean_len(args.gamma_fixed) / mean_len(x), x),
+               lambda x: x, "gamma"),
+}
 
 
-def series(points, make):
-    """Per point: per seed b of each method, mean, standard error. 'common': maximum likelihood
-    above one mc for the whole series, the GOF (90 %) mc of the pooled magnitudes of all its
-    runs (so that every point is fitted over the same magnitude range)."""
-    mags = {x: [make(x, s)[0] for s in args.seeds] for x in points}
-    mc_common = ml.seismic.mc_gof(np.concatenate([m for v in mags.values() for m in v]))
-    table, pooled = {}, {}
-    for x in points:
-        per = {m: [] for m in METHODS}
-        for seed, M in zip(args.seeds, mags[x]):
-            r = make(x, seed)[1]
-            c = ml.seismic.b_value(M, mc=mc_common) if np.sum(M >= mc_common) >= 2 else None
-            r["b"]["common"] = est(c)
-            for m in METHODS:
-                per[m].append(None if r["b"][m] is None else r["b"][m]["b"])
-        entry = {"n_common": [int(np.sum(M >= mc_common)) for M in mags[x]]}
-        for m in METHODS:
-            v = np.array([b for b in per[m] if b is not None], float)
-            entry[m] = {"per_seed": per[m], "mean": float(v.mean()) if v.size else None,
-                        "error": float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else None}
-        table["%g" % x] = entry
-        pooled[x] = np.concatenate(mags[x])
-    trends = {m: trend(points, [table["%g" % x][m]["mean"] or np.nan for x in points],
-                       [table["%g" % x][m]["error"] or np.nan for x in points]) for m in METHODS}
-    return table, pooled, {"mc_common": mc_common, "trend": trends}
+def analyse(key):
+    pts, cg, fx, _ = SERIES[key]
+    data = [[one(*cg(x), s) for s in args.seeds] for x in pts]
+    mags = [[d[0] for d in row] for row in data]
+    xs = fx(np.asarray(pts, float))
+    table, trends = {}, {}
+    for k, x in enumerate(pts):
+        c, g = cg(x)
+        rr = [d[1] for d in data[k]]
+        table["%g" % x] = {"c": c, "gamma": g, "faults": [r["faults"] for r in rr],
+                           "cut_bonds": [r["fault_bonds"] for r in rr],
+                           "cut_fraction": float(np.mean([r["fault_bonds"] / r["bonds"] for r in rr])),
+                           "mean_length_r0": mean_len(g), "n_events": [r["n_events"] for r in rr]}
+    info = {"scan": {}}
+    for method, mc in (("common_maxc", "maxc"), ("common_gof", "gof")):
+        bt = ml.seismic.b_trend(mags, xs, mc=mc, n_boot=args.boot, seed=1)
+        info[method] = bt["mc"]
+        for k, x in enumerate(pts):
+            pt = bt["points"][k]
+            pb = pt["pooled"]
+            table["%g" % x][method] = {
+                "per_seed": pt["per_seed"], "n_per_seed": pt["n_per_seed"], "mean": pt["mean"], "error": pt["error"],
+                "pooled": {"b": pb.b, "sigma": pb.sigma, "n": pb.n, "boot_error": pt["boot_error"]}, "mc": bt["mc"]}
+        trends[method] = {"pooled": bt["slope"], "mean": bt["slope_mean"], "per_seed": bt["slope_per_seed"],
+                          "shi_bolt": bt["slope_shi_bolt"]}
+        # how the trend depends on where the fit starts: the same, with mc raised in steps of 0.2
+        scan = []
+        for dm in (0.0, 0.2, 0.4, 0.6):
+            st = ml.seismic.b_trend(mags, xs, mc=bt["mc"] + dm, n_boot=200, seed=2)
+            scan.append({"mc": bt["mc"] + dm, "pooled_b": [q["pooled"].b for q in st["points"]],
+                         "n_min": int(min(min(q["n_per_seed"]) for q in st["points"])),
+                         "slope": st["slope"], "per_seed": st["slope_per_seed"]})
+        info["scan"][method] = scan
+    for method in PER_RUN:
+        vals = [[(d[1]["b"][method] or {"b": np.nan})["b"] for d in row] for row in data]
+        for k, x in enumerate(pts):
+            v = np.array([b for b in vals[k] if np.isfinite(b)])
+            table["%g" % x][method] = {"per_seed": [float(b) for b in vals[k]],
+                                       "mean": float(v.mean()) if v.size else None,
+                                       "error": float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else None}
+        trends[method] = {"mean": ml.seismic.slope_bootstrap(vals, xs, n_boot=args.boot, seed=1),
+                          "per_seed": ml.seismic.paired_slopes(vals, xs)}
+    return table, trends, info, [np.concatenate(m) for m in mags]
 
 
-by_c, pool_c, info_c = series(args.densities, lambda c, s: one(c, args.gamma_fixed, s))
-by_g, pool_g, info_g = series(args.gammas, lambda g, s: one(args.c_fixed, g, s))
+results = {key: analyse(key) for key in args.series}
 wall = time.time() - t0
 
+# ---- figures ---------------------------------------------------------------------------------
 plt = mplot._plt()
-labels = {"common": "MLE, one mc per series (pooled GOF)", "gof": "MLE, mc by GOF 90 % per run",
-          "maxc": "MLE, mc = maxc + 0.2", "lsq": "least squares"}
-for key, table, xlab, fig_no, fixed in (("c", by_c, "fault density c (faults per unit area)", 13,
-                                         "gamma = %g" % args.gamma_fixed),
-                                        ("gamma", by_g, "length exponent gamma", 14, "c = %g" % args.c_fixed)):
-    xs = np.array([float(k) for k in table])
-    fig, ax = plt.subplots(figsize=(4.8, 3.4))
-    for k, m in enumerate(METHODS):
-        mean = np.array([table[x][m]["mean"] or np.nan for x in table], float)
-        err = np.array([table[x][m]["error"] or 0.0 for x in table], float)
-        off = (k - 1.5) * 0.012 * (xs.max() - xs.min())
-        ax.errorbar(xs + off, mean, yerr=err, fmt="o-", ms=3, lw=1, capsize=2, label=labels[m])
-        for x, b in zip(xs, [table[x][m]["per_seed"] for x in table]):
-            ax.plot(np.full(len(b), x + off), [v for v in b], ".", ms=2, color="0.5")
-    ax.set_xlabel(xlab)
-    ax.set_ylabel("b-value (mean +- s.e. over %d seeds)" % len(args.seeds))
-    ax.set_title("Fig. %d: b against %s (%s)" % (fig_no, key, fixed), fontsize=8)
-    ax.legend(fontsize=6)
+STYLE = {"common_maxc": ("MLE, one mc (pooled maxc+0.2), pooled seeds", "C0"),
+         "common_gof": ("MLE, one mc (pooled GOF 90 %), pooled seeds", "C1"),
+         "gof": ("MLE, GOF mc per run", "C2"), "maxc": ("MLE, maxc+0.2 per run", "C3"),
+         "lsq": ("least squares per run", "C4")}
+
+
+def panel(ax, key, title):
+    pts, cg, fx, xlab = SERIES[key]
+    table, trends, info, _ = results[key]
+    xs = np.asarray(pts, float)
+    span = np.ptp(fx(xs)) or 1.0
+    for k, m in enumerate(STYLE):
+        lab, col = STYLE[m]
+        off = (k - 2) * 0.015 * span
+        if m.startswith("common"):
+            y = np.array([table["%g" % x][m]["pooled"]["b"] for x in pts])
+            e = np.array([table["%g" % x][m]["pooled"]["boot_error"] for x in pts])
+        else:
+            y = np.array([table["%g" % x][m]["mean"] or np.nan for x in pts], float)
+            e = np.array([table["%g" % x][m]["error"] or 0.0 for x in pts], float)
+        X = fx(xs) + off
+        s = trends[m]["pooled" if m.startswith("common") else "mean"]
+        ax.errorbar(X, y, yerr=e, fmt="o-", ms=3, lw=1, capsize=2, color=col,
+                    label="%s: slope %+.2f [%+.2f, %+.2f]" % (lab, s["value"], s["ci"][0], s["ci"][1]))
+        for xx, x in zip(X, pts):
+            ax.plot(np.full(len(args.seeds), xx), table["%g" % x][m]["per_seed"], ".", ms=2, color=col, alpha=0.4)
+    ax.set_xlabel(xlab + (" (c in faults per unit area)" if key == "c" else ""))
+    ax.set_ylabel("b (%d seeds)" % len(args.seeds))
+    ax.set_title(title, fontsize=7)
+    ax.legend(fontsize=5)
     ax.grid(alpha=0.3)
+
+
+size = "%d x %d, faults %g-%g r0" % (args.nx, args.ny, args.lmin, args.lmax)
+if "c" in results:
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    panel(ax, "c", "Fig. 13: b against c (gamma = %g; %s)" % (args.gamma_fixed, size))
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "b_vs_%s.png" % key), dpi=130)
+    fig.savefig(os.path.join(out, "b_vs_c.png"), dpi=130)
     plt.close(fig)
-for key, pool in (("c", pool_c), ("gamma", pool_g)):
+gk = [k for k in ("gamma", "gammaL") if k in results]
+if gk:
+    fig, axs = plt.subplots(1, len(gk), figsize=(5.2 * len(gk), 3.8), squeeze=False)
+    for ax, k in zip(axs[0], gk):
+        panel(ax, k, "Fig. 14: b against gamma, %s (%s)" % (
+            "c = %g (fixed number of faults)" % args.c_fixed if k == "gamma" else
+            "fixed total fault length (c = %g at gamma = %g)" % (args.c_fixed, args.gamma_fixed), size))
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "b_vs_gamma.png"), dpi=130)
+    plt.close(fig)
+for key in results:
+    pts = SERIES[key][0]
     fig, ax = plt.subplots(figsize=(4.8, 3.4))
-    for x, M in pool.items():
+    for x, M in zip(pts, results[key][3]):
         edges, _, cum = ml.seismic.fmd(M)
         ax.semilogy(edges, cum / len(args.seeds), "o-", ms=2, lw=0.8, label="%s = %g" % (key, x))
+    ax.axvline(results[key][2]["common_maxc"], color="0.3", ls="--", lw=0.8, label="common mc (maxc + 0.2)")
+    ax.axvline(results[key][2]["common_gof"], color="0.6", ls=":", lw=0.8, label="common mc (GOF 90 %)")
     ax.set_xlabel("magnitude M = 2/3 log10(E / E_unit)")
     ax.set_ylabel("N(>= M) per run")
-    ax.legend(fontsize=7)
+    ax.set_title(size, fontsize=7)
+    ax.legend(fontsize=6)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "fmd_%s.png" % key), dpi=130)
     plt.close(fig)
 
-ex.write_summary(out, runs, {"c": by_c, "gamma": by_g, "c_series": info_c, "gamma_series": info_g,
-                             "seeds": args.seeds, "c_fixed": args.c_fixed, "gamma_fixed": args.gamma_fixed,
-                             "wall_seconds": wall, "options": vars(args), "E_unit": E_UNIT,
-                             "error": "standard error of the mean over seeds, std(ddof=1) / sqrt(n)"})
-for key, table, info in (("c", by_c, info_c), ("gamma", by_g, info_g)):
-    print("%s series: common mc %.2f" % (key, info["mc_common"]))
+extra = {key: results[key][0] for key in results}
+extra.update(trends={key: results[key][1] for key in results}, mc_common={key: results[key][2] for key in results},
+             seeds=args.seeds, c_fixed=args.c_fixed, gamma_fixed=args.gamma_fixed, wall_seconds=wall,
+             options=vars(args), E_unit=E_UNIT,
+             error="per point: 'error' = std(ddof=1) / sqrt(n) over seeds; common*: 'pooled' = MLE of the "
+                   "pooled seeds with Shi-Bolt sigma and bootstrap error over seeds",
+             trend_x={"c": "log10 c", "gamma": "gamma", "gammaL": "gamma"},
+             trend_ci="95 %% percentile interval of a paired bootstrap over seeds (%d replicates)" % args.boot)
+ex.write_summary(out, runs, extra)
+def F(v):
+    return "%+.3f" % v if v is not None and np.isfinite(v) else "nan"
+
+
+for key in results:
+    table, trends, info, _ = results[key]
+    print("%s series: common mc %.2f (maxc + 0.2), %.2f (GOF 90 %%)" % (key, info["common_maxc"], info["common_gof"]))
     for x, e in table.items():
-        print(key, x, " ".join("%s %.2f +- %.2f" % (m, e[m]["mean"], e[m]["error"] or 0) for m in METHODS),
-              "n_common", e["n_common"])
-    for m in METHODS:
-        tr = info["trend"][m]
-        if tr:
-            print("  trend %s: slope %.3g +- %.2g, last - first %.2f +- %.2f" % (
-                m, tr["slope"], tr["slope_error"], tr["last_minus_first"], tr["last_minus_first_error"]))
+        print(" %s %s: %s faults, cut %.3f;" % (key, x, e["faults"][0], e["cut_fraction"]),
+              " ".join("pooled-%s %.2f +- %.2f (SB %.2f)" % (m, e[m]["pooled"]["b"], e[m]["pooled"]["boot_error"],
+                                                             e[m]["pooled"]["sigma"]) for m in ("common_maxc", "common_gof")),
+              "|", " ".join("%s %.2f +- %.2f" % (m, e[m]["mean"] or np.nan, e[m]["error"] or 0)
+                            for m in ("common_maxc", "common_gof") + PER_RUN),
+              "| n", e["common_maxc"]["n_per_seed"])
+    for m, t in trends.items():
+        for kind, sl in t.items():
+            if kind == "shi_bolt":
+                print("  slope %s (%s): %+.3f +- %.3f" % (m, kind, sl["value"], sl["error"]))
+            else:
+                print("  slope %s (%s): %s [%s, %s]%s" % (
+                    m, kind, F(sl["value"]), F(sl["ci"][0]), F(sl["ci"][1]),
+                    " p>0 %.3f" % sl["p_positive"] if "p_positive" in sl else " (%d of %d seeds rise)" % (
+                        sl["positive"], sl["n"])))
+    for m, sc in info["scan"].items():
+        print("  mc scan %s:" % m, "; ".join("mc %.2f slope %s [%s, %s] per-seed %s [%s, %s] n>=%d" % (
+            q["mc"], F(q["slope"]["value"]), F(q["slope"]["ci"][0]), F(q["slope"]["ci"][1]), F(q["per_seed"]["value"]),
+            F(q["per_seed"]["ci"][0]), F(q["per_seed"]["ci"][1]), q["n_min"]) for q in sc))
 print("wall %.0f s" % wall)

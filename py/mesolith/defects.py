@@ -108,6 +108,14 @@ def power_law_lengths(rng, n, gamma, lmin, lmax):
     return (lmin ** a + u * (lmax ** a - lmin ** a)) ** (1.0 / a)
 
 
+def power_law_mean(gamma, lmin, lmax):
+    """The mean length of P(l) ~ l^-gamma on [lmin, lmax] (the law of power_law_lengths)."""
+    def integral(k):  # int_lmin^lmax l^(k - gamma) dl
+        a = k + 1.0 - gamma
+        return np.log(lmax / lmin) if abs(a) < 1e-12 else (lmax ** a - lmin ** a) / a
+    return float(integral(1.0) / integral(0.0))
+
+
 def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0):
     """Faults of random position (uniform over the sample) and orientation (uniform in
     [0, 180) degrees) whose lengths follow P(l) = c l^-gamma between lmin and lmax (the

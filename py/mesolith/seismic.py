@@ -58,6 +58,7 @@ def mc_gof(magnitudes, bin=0.1, level=90.0, dm=0.0):
     m = _mags(magnitudes)
     if m.size == 0:
         raise _mesolith.ParameterError("mc_gof: the catalog is empty")
+    ms = np.sort(m)  # N(>= e) by bisection: the counts of the loop below, fast on large catalogs
     start = mc_maxc(m, bin) - 5 * bin
     best, bestR = None, -np.inf
     for mc in np.arange(max(start, m.min()), m.max(), bin):
@@ -65,7 +66,7 @@ def mc_gof(magnitudes, bin=0.1, level=90.0, dm=0.0):
         if est.n < 25 or not np.isfinite(est.b):
             break
         edges = np.arange(mc, m.max() + bin, bin)
-        obs = np.array([np.sum(m >= e - 1e-12) for e in edges], float)
+        obs = (m.size - np.searchsorted(ms, edges - 1e-12, side="left")).astype(float)
         syn = 10 ** (est.a - est.b * edges)
         R = 100.0 - 100.0 * np.sum(np.abs(obs - syn)) / np.sum(obs)
         if R >= level:
@@ -380,3 +381,165 @@ def rejoin(micro, gap=1, distance=0.0, slips=True):
             out[name].append(int(np.sum(kind[mm] == name)))
     ints = ("start_step", "end_step", "links", "tensile", "shear", "slip")
     return {k: np.asarray(v, np.int64 if k in ints else float) for k, v in out.items()}
+
+
+# ---- b against a parameter: one mc per series, trends with a bootstrap over seeds -----------
+
+def common_mc(magnitudes, method="gof", bin=0.1, correction=0.2):
+    """One magnitude of completeness for a whole series: of the pooled magnitudes, by goodness of
+    fit (90 %, 'gof') or maximum curvature + `correction` ('maxc')."""
+    m = np.concatenate([np.asarray(x, float).ravel() for x in magnitudes]) if len(magnitudes) else np.zeros(0)
+    if method == "gof":
+        return mc_gof(m, bin)
+    if method == "maxc":
+        return mc_maxc(m, bin, correction=correction)
+    raise _mesolith.ParameterError("method = %r is out of range: allowed 'gof', 'maxc'" % (method,))
+
+
+def _slope(x, y):
+    ok = np.isfinite(y)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(np.asarray(x, float)[ok], np.asarray(y, float)[ok], 1)[0])
+
+
+def _series_b(mags, mc):
+    """b per point of the pooled magnitudes (over the seeds) above mc and per (point, seed)."""
+    pooled, per = [], []
+    for runs in mags:
+        allm = np.concatenate(runs)
+        e = _mle(allm, mc, 0.0)
+        pooled.append(e)
+        per.append([_mle(np.asarray(r, float), mc, 0.0) for r in runs])
+    return pooled, per
+
+
+def b_trend(mags, x, mc="gof", n_boot=1000, seed=0, level=95.0):
+    """b against a parameter x with one mc for the series. `mags[i][s]`: the magnitudes of the
+    run of point i (parameter x[i]) and seed s; the seeds are paired (seed s shares its
+    randomness, here the strength field, between points), so the bootstrap resamples seeds, the
+    same draw for all points. mc: a number, or 'gof' / 'maxc' (common_mc of all runs, chosen
+    again in every bootstrap replicate so that its choice is part of the error).
+    Returns a dict: mc; per point "pooled" (maximum likelihood of all seeds' events above mc,
+    BValue with the Shi-Bolt sigma), "per_seed" (b of each run above mc), "mean" and "error"
+    (mean over seeds, std / sqrt(n)), "boot_error" (bootstrap standard deviation of the pooled
+    b); "slope" (least squares of the pooled b against x) and "slope_mean" (of the mean
+    per-seed b), each with "ci" (the bootstrap percentile interval at `level` %), "boot_error"
+    and "p_positive" (fraction of replicates with a slope above 0); "slope_per_seed" (the
+    slope of each seed's b against x: mean, standard error, 95 % Student-t interval, "positive"
+    the number of seeds with a rising b); "slope_shi_bolt" (weighted least squares of the pooled
+    b with the Shi-Bolt sigmas: the error if all events were independent). With few seeds (5-8)
+    the bootstrap interval is too narrow by about sqrt((n - 1) / n) and itself noisy; the t
+    interval of the per-seed slopes is the one with the right coverage for small n."""
+    x = np.asarray(x, float)
+    mags = [[np.asarray(r, float).ravel() for r in runs] for runs in mags]
+    nseed = len(mags[0])
+    if len(mags) != x.size or any(len(r) != nseed for r in mags):
+        raise _mesolith.ParameterError("b_trend: mags must be points x seeds (the same seeds at every point)")
+
+    def pick(sub):
+        return float(mc) if not isinstance(mc, str) else common_mc([r for runs in sub for r in runs], mc)
+
+    def stats(sub):
+        m0 = pick(sub)
+        pooled, per = _series_b(sub, m0)
+        pb = np.array([e.b for e in pooled])
+        mb = np.array([np.nanmean([e.b for e in row]) if np.any(np.isfinite([e.b for e in row])) else np.nan
+                       for row in per])
+        return m0, pooled, per, pb, mb
+
+    m0, pooled, per, pb, mb = stats(mags)
+    rng = np.random.default_rng(seed)
+    bp, bs_p, bs_m = [], [], []
+    for _ in range(int(n_boot)):
+        idx = rng.integers(0, nseed, nseed)
+        _, _, _, qb, qm = stats([[runs[k] for k in idx] for runs in mags])
+        bp.append(qb)
+        bs_p.append(_slope(x, qb))
+        bs_m.append(_slope(x, qm))
+    bp, bs_p, bs_m = np.array(bp).reshape(-1, x.size), np.array(bs_p), np.array(bs_m)
+    lo, hi = 0.5 * (100 - level), 100 - 0.5 * (100 - level)
+
+    def summary(value, reps):
+        reps = reps[np.isfinite(reps)]
+        if reps.size == 0:
+            return {"value": value, "ci": [None, None], "boot_error": None, "p_positive": None}
+        return {"value": value, "ci": [float(np.percentile(reps, lo)), float(np.percentile(reps, hi))],
+                "boot_error": float(reps.std(ddof=1)) if reps.size > 1 else None,
+                "p_positive": float(np.mean(reps > 0))}
+
+    per_b = np.array([[e.b for e in row] for row in per], float)  # points x seeds
+    per_seed_slope = paired_slopes(per_b, x)
+    # the slope of the pooled b by weighted least squares with the Shi-Bolt sigmas (events
+    # independent: no seed-to-seed variance; compare with the bootstrap)
+    sig = np.array([e.sigma for e in pooled], float)
+    ok = np.isfinite(pb) & np.isfinite(sig) & (sig > 0)
+    if ok.sum() >= 2:
+        w = 1.0 / sig[ok] ** 2
+        X = np.stack([np.ones(ok.sum()), x[ok]], axis=1)
+        cov = np.linalg.inv(X.T @ (X * w[:, None]))
+        sb = {"value": float((cov @ (X.T @ (w * pb[ok])))[1]), "error": float(math.sqrt(cov[1, 1]))}
+    else:
+        sb = {"value": float("nan"), "error": float("nan")}
+
+    points = []
+    for i in range(x.size):
+        b_seed = np.array([e.b for e in per[i]], float)
+        v = b_seed[np.isfinite(b_seed)]
+        col = bp[:, i][np.isfinite(bp[:, i])] if bp.size else np.zeros(0)
+        points.append({"x": float(x[i]), "pooled": pooled[i], "per_seed": [float(b) for b in b_seed],
+                       "n_per_seed": [int(e.n) for e in per[i]],
+                       "mean": float(v.mean()) if v.size else float("nan"),
+                       "error": float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else float("nan"),
+                       "boot_error": float(col.std(ddof=1)) if col.size > 1 else float("nan")})
+    return {"mc": m0, "points": points, "slope": summary(_slope(x, pb), bs_p),
+            "slope_mean": summary(_slope(x, mb), bs_m), "slope_per_seed": per_seed_slope,
+            "slope_shi_bolt": sb, "n_boot": int(n_boot), "level": level}
+
+
+def paired_slopes(values, x):
+    """The classic paired analysis of a trend: one least-squares slope per seed (its values
+    against x; values[i][s]: point i, seed s, NaN: none), their mean, standard error and 95 %
+    Student-t interval, and "positive": how many seeds have a rising value."""
+    per_b = np.asarray(values, float)
+    x = np.asarray(x, float)
+    seed_slopes = np.array([_slope(x, per_b[:, k]) for k in range(per_b.shape[1])])
+    ss = seed_slopes[np.isfinite(seed_slopes)]
+    out = {"value": float("nan"), "error": float("nan"), "ci": [None, None],
+           "per_seed": [float(v) for v in seed_slopes], "positive": int(np.sum(ss > 0)), "n": int(ss.size)}
+    if ss.size > 1:
+        se = float(ss.std(ddof=1) / math.sqrt(ss.size))
+        half = _t975(ss.size - 1) * se
+        out.update(value=float(ss.mean()), error=se, ci=[float(ss.mean() - half), float(ss.mean() + half)])
+    return out
+
+
+_T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
+         2.131, 2.120, 2.110, 2.101, 2.093, 2.086)
+
+
+def _t975(df):
+    """The 97.5 % quantile of Student's t with df degrees of freedom (1.96 beyond the table)."""
+    return _T975[df - 1] if 1 <= df <= len(_T975) else 1.96
+
+
+def slope_bootstrap(values, x, n_boot=1000, seed=0, level=95.0):
+    """Least-squares slope of the mean over seeds of per-run values against x, with the paired
+    bootstrap over seeds of b_trend. values[i][s]: point i, seed s (NaN: no estimate).
+    Returns {"value", "ci", "boot_error", "p_positive"}."""
+    v = np.asarray(values, float)
+    x = np.asarray(x, float)
+
+    def mean(a):
+        with np.errstate(all="ignore"):
+            import warnings
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                return np.nanmean(a, axis=1)
+    rng = np.random.default_rng(seed)
+    reps = np.array([_slope(x, mean(v[:, rng.integers(0, v.shape[1], v.shape[1])])) for _ in range(int(n_boot))])
+    reps = reps[np.isfinite(reps)]
+    lo, hi = 0.5 * (100 - level), 100 - 0.5 * (100 - level)
+    return {"value": _slope(x, mean(v)), "ci": [float(np.percentile(reps, lo)), float(np.percentile(reps, hi))]
+            if reps.size else [None, None], "boot_error": float(reps.std(ddof=1)) if reps.size > 1 else None,
+            "p_positive": float(np.mean(reps > 0)) if reps.size else None}

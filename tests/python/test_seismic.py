@@ -252,3 +252,108 @@ def test_rejoin_reproduces_the_engine_catalog_and_heterogeneity_loads_the_catalo
         pre[w] = (int(np.sum(brk & (cat["end_time"] < run["time_at_peak"] - 0.5))), run["peak_axial_stress"])
     assert pre[2.0][0] >= 20 and pre[2.0][0] >= 5 * max(1, pre[None][0]), pre
     assert pre[2.0][1] < 0.9 * pre[None][1], pre
+
+
+# ---- the b-value study: fault lengths, one mc per series, trends with a bootstrap over seeds ----
+
+@pytest.mark.parametrize("gamma", [1.5, 2.0, 3.0])
+def test_power_law_mean_is_the_mean_of_the_sampled_lengths(gamma):
+    rng = np.random.default_rng(3)
+    l = ml.defects.power_law_lengths(rng, 400000, gamma, 2.0, 32.0)
+    assert l.min() >= 2.0 and l.max() <= 32.0
+    m = ml.defects.power_law_mean(gamma, 2.0, 32.0)
+    assert abs(l.mean() - m) < 4 * l.std() / np.sqrt(l.size)
+    # more short faults at larger gamma: the mean falls
+    assert ml.defects.power_law_mean(gamma + 0.5, 2.0, 32.0) < m
+
+
+def test_mc_gof_by_bisection_matches_the_direct_counts():
+    def direct(m, bin=0.1, level=90.0):
+        start = ml.seismic.mc_maxc(m, bin) - 5 * bin
+        best, bestR = None, -np.inf
+        for mc in np.arange(max(start, m.min()), m.max(), bin):
+            e = ml.seismic._mle(m, mc, 0.0)
+            if e.n < 25:
+                break
+            edges = np.arange(mc, m.max() + bin, bin)
+            obs = np.array([np.sum(m >= x - 1e-12) for x in edges], float)
+            R = 100.0 - 100.0 * np.sum(np.abs(obs - 10 ** (e.a - e.b * edges))) / np.sum(obs)
+            if R >= level:
+                return float(mc)
+            if R > bestR:
+                best, bestR = float(mc), R
+        return best
+    for seed in range(4):
+        m = ml.seismic.synthetic_catalog(3000, 1.2, mc=0.0, seed=seed, rolloff=(0.6, 0.25))
+        assert ml.seismic.mc_gof(m) == direct(m)
+
+
+def _scaled(base, f, mc=0.0):
+    """The catalog `base` with its magnitudes above mc shrunk by f: the MLE b above mc times f."""
+    return [mc + (m - mc) / f for m in base]
+
+
+def test_b_trend_recovers_a_known_slope_and_pairs_the_seeds():
+    # 6 seeds of very different b (1.0 to 2.0), the same catalogs at each point with b times
+    # (1 + 0.1 x): with a fixed mc the pooled b of any resample of the seeds is b0 (1 + 0.1 x),
+    # b0 between the smallest and the largest seed's b, so every replicate of the paired
+    # bootstrap has a slope of 0.1 b0 in [0.1 min b, 0.1 max b] (an unpaired resampling, with
+    # a seed-to-seed spread of b ten times the step between points, would not)
+    base = [ml.seismic.synthetic_catalog(600, b, mc=0.0, seed=s) for s, b in enumerate(np.linspace(1, 2, 6))]
+    x = np.array([0.0, 1.0, 2.0, 3.0])
+    mags = [_scaled(base, 1 + 0.1 * xi) for xi in x]
+    t = ml.seismic.b_trend(mags, x, mc=0.0, n_boot=200)
+    b0 = t["points"][0]["pooled"].b
+    bs = np.array(t["points"][0]["per_seed"])
+    assert bs.std() > 0.2  # the seeds do differ
+    assert t["slope"]["value"] == pytest.approx(0.1 * b0, rel=1e-9)
+    lo, hi = t["slope"]["ci"]
+    assert 0.1 * bs.min() <= lo < 0.1 * b0 < hi <= 0.1 * bs.max()
+    assert t["slope"]["p_positive"] == 1.0
+    # the paired t analysis: every seed rises by 0.1 of its b
+    ps = t["slope_per_seed"]
+    assert ps["positive"] == 6 and ps["per_seed"] == pytest.approx(list(0.1 * bs))
+    assert ps["ci"][0] < 0.1 * bs.mean() < ps["ci"][1]
+    per = [p["per_seed"] for p in t["points"]]
+    s = ml.seismic.slope_bootstrap(per, x, n_boot=200)
+    assert s["value"] == pytest.approx(t["slope_mean"]["value"])
+    assert 0.1 * bs.min() <= s["ci"][0] < s["value"] < s["ci"][1] <= 0.1 * bs.max()
+
+
+def _rolled_off_series(slope, width=0.1):
+    # independent catalogs, 4 points x 5 seeds of 800 events, b = 1.2 + slope x, detection
+    # roll-off Phi((m - 0.5) / width)
+    x = np.array([0.0, 1.0, 2.0, 3.0])
+    return x, [[ml.seismic.synthetic_catalog(800, 1.2 + slope * xi, mc=0.0, seed=100 * i + s,
+                                             rolloff=(0.5, width)) for s in range(5)] for i, xi in enumerate(x)]
+
+
+@pytest.mark.parametrize("slope", [0.0, 0.15])
+def test_b_trend_with_a_common_maxc_mc_on_rolled_off_catalogs(slope):
+    # the series' mc by maximum curvature + 0.2 of the pooled magnitudes lies above the 95 %
+    # detection magnitude (0.66), each point's pooled b is within 3 Shi-Bolt sigma of the truth,
+    # and the slope is found: within 3 of its Shi-Bolt errors, inside the t interval of the
+    # per-seed slopes, and (slope 0.15) with both intervals above 0
+    x, mags = _rolled_off_series(slope)
+    t = ml.seismic.b_trend(mags, x, mc="maxc", n_boot=150)
+    assert 0.66 <= t["mc"] <= 1.0
+    for xi, p in zip(x, t["points"]):
+        assert abs(p["pooled"].b - (1.2 + slope * xi)) < 3 * p["pooled"].sigma
+        assert p["boot_error"] > 0
+    assert abs(t["slope"]["value"] - slope) < 3 * t["slope_shi_bolt"]["error"]
+    lo, hi = t["slope_per_seed"]["ci"]
+    assert lo < slope < hi
+    if slope > 0:
+        assert lo > 0 and t["slope"]["ci"][0] > 0 and t["slope_per_seed"]["positive"] == 5
+
+
+def test_a_gof_mc_of_a_pooled_catalog_sits_in_the_roll_off_and_flattens_the_trend():
+    # why the study's first common mc is maxc + 0.2: GOF at 90 % accepts the pooled catalog
+    # below its 95 % detection magnitude (0.66), where the roll-off lowers b the more the larger
+    # b is, so the slope comes out 5-25 % low
+    x, mags = _rolled_off_series(0.15)
+    g = ml.seismic.b_trend(mags, x, mc="gof", n_boot=20)
+    m = ml.seismic.b_trend(mags, x, mc="maxc", n_boot=20)
+    assert g["mc"] < 0.66 <= m["mc"]
+    assert g["points"][3]["pooled"].b < 1.65 - 3 * g["points"][3]["pooled"].sigma
+    assert g["slope"]["value"] < 0.95 * 0.15 < m["slope"]["value"]
