@@ -11,30 +11,40 @@ P(l) ~ c l^-gamma between --lmin and --lmax (in r0), one run per (point, seed). 
   gammaL:  b against gamma at a fixed total fault length: c(gamma) = c_fixed L(gamma_fixed) /
            L(gamma), L the mean length of the law (a control: fewer, longer faults at small
            gamma, so that only the shape of the population changes, not the cut length).
+  gammaN:  b against gamma with n(l) = c l^-gamma (per unit area and unit length, l in r0) at
+           fixed c: the number of faults c_fixed I(gamma) / I(gamma_fixed), I = int l^-gamma dl
+           over [lmin, lmax], falls with gamma (the other reading of the paper's law).
 
 Magnitudes on one scale for all runs, M = 2/3 log10(E / E_unit), E_unit the strain energy of a
 bond of mean strength at its tensile limit. Estimators of b per point:
 
-  common:   Aki-Utsu maximum likelihood above ONE mc per series, the GOF (90 %) mc of the pooled
-            magnitudes of all the series' runs; per point the pooled catalog of its seeds
-            (Shi-Bolt error and bootstrap error over seeds) and the mean of the per-run values
-            (+- std / sqrt(n)).
-  common_maxc: the same with mc = maximum curvature + 0.2 of the series' pooled magnitudes.
+  common_maxc (the primary one): Aki-Utsu maximum likelihood above ONE mc per series, the
+            maximum curvature + 0.2 of the pooled magnitudes of all the series' runs; per point
+            the pooled catalog of its seeds (Shi-Bolt error and bootstrap error over seeds) and
+            the mean of the per-run values (+- std / sqrt(n)). (GOF at 90 % puts the mc of a
+            large pooled catalog inside a roll-off: see tests/python/test_seismic.py.)
+  common_gof: the same with the GOF (90 %) mc of the series' pooled magnitudes.
   gof, maxc, lsq: per run, mc by GOF 90 % / maxc + 0.2, least squares above maxc + 0.2
             (mean over seeds +- standard error).
 
+--window pre-peak: fit only the earthquakes that start before the peak of the measured stress
+(the default fits the whole run, the macroscopic failure and the post-peak events included).
+
 Trends: least-squares slope of b against log10 c (per decade) or against gamma, with the 95 %
 percentile interval of a paired bootstrap over seeds (a seed is one strength field, shared by
-the points of a series; for 'common' the mc is chosen again in every replicate).
+the points of a series; for common_* the mc is chosen again in every replicate), and the
+Student-t interval of the per-seed slopes; for common_*, the same with mc raised by 0.2, 0.4, 0.6
+(summary.json mc_common.<series>.scan).
 
 Writes: b_vs_c.png, b_vs_gamma.png, fmd_c.png, fmd_gamma.png, runs/<name>_catalog.csv and
 runs/<name>_run.json, summary.json ({"c": {c: {method: {"per_seed", "mean", "error"}}},
 "gamma": {...}, "gammaL": {...}, "trends": {series: {method: slope, ci, ...}}, "runs"}).
-Default: 35 x 71, faults 2-20 r0, seeds 1 2, 10 runs, about 3 minutes on 2 cores. The study of
-doc/seismicity.md (64 runs of 50 x 101, about 35 minutes):
+Default: 35 x 71, faults 2-20 r0, seeds 1 2, series c and gamma: 14 runs, about 2 minutes on 2
+shared cores (125 s). The study of doc/seismicity.md (80 runs of 50 x 101, 14-33 s each, about
+45 minutes with the analysis):
 
     ./dev run scripts/b_value_study.py --out out/b_full --nx 50 --ny 101 --lmax 32 \\
-          --seeds 1 2 3 4 5 6 --series c gamma gammaL
+          --seeds 1 2 3 4 5 6 7 8 --series gamma c gammaL
 --reuse: take the runs already in <out>/runs (same names) instead of running them again.
 """
 import argparse
@@ -54,9 +64,11 @@ p.add_argument("--densities", type=float, nargs="+", default=[0.001, 0.002, 0.00
 p.add_argument("--gammas", type=float, nargs="+", default=[1.5, 2.0, 2.5, 3.0])
 p.add_argument("--lmin", type=float, default=2.0, help="shortest fault, in r0")
 p.add_argument("--lmax", type=float, default=20.0, help="longest fault, in r0")
-p.add_argument("--series", nargs="+", default=["c", "gamma"], choices=["c", "gamma", "gammaL"])
+p.add_argument("--series", nargs="+", default=["c", "gamma"], choices=["c", "gamma", "gammaL", "gammaN"])
 p.add_argument("--boot", type=int, default=1000, help="bootstrap replicates")
 p.add_argument("--reuse", action="store_true", help="reuse runs found in <out>/runs")
+p.add_argument("--window", choices=["all", "pre-peak"], default="all",
+               help="the earthquakes fitted: all of the run, or those starting before the stress peak")
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
 args = p.parse_args()
 args.c_fixed, args.gamma_fixed = args.density, args.gamma
@@ -85,15 +97,19 @@ def one(c, g, seed):
     if args.reuse and os.path.exists(cpath) and os.path.exists(jpath):
         with open(jpath) as f:
             r = json.load(f)
-        E = ml.seismic.read_catalog(cpath)["energy"]
+        cat = ml.seismic.read_catalog(cpath)
     else:
         res = ex.seismicity_run(rdir, name, density=c, gamma=g, lmin_r0=args.lmin, lmax_r0=args.lmax, seed=seed,
                                 csv_every=50, **ex.seismic_options(args))
-        r, E = res["run"], res["catalog"]["energy"]
+        r, cat = res["run"], res["catalog"]
         r.update(name=name, lmin_r0=args.lmin, lmax_r0=args.lmax)
         with open(jpath, "w") as f:
             json.dump(r, f, indent=1)
-    M = 2.0 / 3.0 * np.log10(E[E > 0] / E_UNIT)
+    E = cat["energy"]
+    keep = E > 0
+    if args.window == "pre-peak":
+        keep &= cat["start_time"] < r["time_at_peak"]
+    M = 2.0 / 3.0 * np.log10(E[keep] / E_UNIT)
     fits = ml.seismic.gr_fits(M)
     r = dict(r, n_events=int(M.size), b={m: est(getattr(fits, m)) for m in PER_RUN})
     runs.append(r)
@@ -105,10 +121,15 @@ def one(c, g, seed):
 
 
 mean_len = lambda g: ml.defects.power_law_mean(g, args.lmin, args.lmax)
+# n(l) = c l^-gamma faults per unit area and unit length (l in r0): their number is c times this
+law_integral = lambda g: (np.log(args.lmax / args.lmin) if abs(g - 1) < 1e-12 else
+                          (args.lmax ** (1 - g) - args.lmin ** (1 - g)) / (1 - g))
 SERIES = {  # name: (points, (c, gamma) of a point, x of the trend, x label)
     "c": (args.densities, lambda x: (x, args.gamma_fixed), np.log10, "log10 c"),
     "gamma": (args.gammas, lambda x: (args.c_fixed, x), lambda x: x, "gamma"),
     "gammaL": (args.gammas, lambda x: (args.c_fixed * mean_len(args.gamma_fixed) / mean_len(x), x),
+               lambda x: x, "gamma"),
+    "gammaN": (args.gammas, lambda x: (args.c_fixed * law_integral(x) / law_integral(args.gamma_fixed), x),
                lambda x: x, "gamma"),
 }
 
@@ -203,13 +224,14 @@ if "c" in results:
     fig.tight_layout()
     fig.savefig(os.path.join(out, "b_vs_c.png"), dpi=130)
     plt.close(fig)
-gk = [k for k in ("gamma", "gammaL") if k in results]
+gk = [k for k in ("gamma", "gammaL", "gammaN") if k in results]
 if gk:
     fig, axs = plt.subplots(1, len(gk), figsize=(5.2 * len(gk), 3.8), squeeze=False)
     for ax, k in zip(axs[0], gk):
         panel(ax, k, "Fig. 14: b against gamma, %s (%s)" % (
             "c = %g (fixed number of faults)" % args.c_fixed if k == "gamma" else
-            "fixed total fault length (c = %g at gamma = %g)" % (args.c_fixed, args.gamma_fixed), size))
+            "fixed total length (c = %g at gamma = %g)" % (args.c_fixed, args.gamma_fixed) if k == "gammaL" else
+            "n(l) = c l^-gamma, c fixed (fewer faults at larger gamma)", size))
     fig.tight_layout()
     fig.savefig(os.path.join(out, "b_vs_gamma.png"), dpi=130)
     plt.close(fig)
@@ -218,9 +240,12 @@ for key in results:
     fig, ax = plt.subplots(figsize=(4.8, 3.4))
     for x, M in zip(pts, results[key][3]):
         edges, _, cum = ml.seismic.fmd(M)
-        ax.semilogy(edges, cum / len(args.seeds), "o-", ms=2, lw=0.8, label="%s = %g" % (key, x))
+        ax.semilogy(edges, cum / len(args.seeds), "o-", ms=2, lw=0.8, label="%s = %g" % (key.rstrip("L"), x))
     ax.axvline(results[key][2]["common_maxc"], color="0.3", ls="--", lw=0.8, label="common mc (maxc + 0.2)")
     ax.axvline(results[key][2]["common_gof"], color="0.6", ls=":", lw=0.8, label="common mc (GOF 90 %)")
+    lo_mc = min(results[key][2]["common_maxc"], results[key][2]["common_gof"])
+    ax.set_xlim(lo_mc - 1.5, max(M.max() for M in results[key][3]) + 0.2)  # around the fitted range
+    ax.set_ylim(0.05, None)
     ax.set_xlabel("magnitude M = 2/3 log10(E / E_unit)")
     ax.set_ylabel("N(>= M) per run")
     ax.set_title(size, fontsize=7)
@@ -236,7 +261,7 @@ extra.update(trends={key: results[key][1] for key in results}, mc_common={key: r
              options=vars(args), E_unit=E_UNIT,
              error="per point: 'error' = std(ddof=1) / sqrt(n) over seeds; common*: 'pooled' = MLE of the "
                    "pooled seeds with Shi-Bolt sigma and bootstrap error over seeds",
-             trend_x={"c": "log10 c", "gamma": "gamma", "gammaL": "gamma"},
+             trend_x={"c": "log10 c", "gamma": "gamma", "gammaL": "gamma", "gammaN": "gamma"},
              trend_ci="95 %% percentile interval of a paired bootstrap over seeds (%d replicates)" % args.boot)
 ex.write_summary(out, runs, extra)
 def F(v):
