@@ -3,7 +3,7 @@
 
 The model of scripts/seismicity.py (sigma1 = 0.2 t, sigma2 = 0.2 sigma1 held after t = 10,
 Weibull strengths of modulus 2, joining gap 3 and 1.5 r0) with random faults of
-P(l) ~ c l^-gamma between --lmin and --lmax (in r0), one run per (point, seed). Three series:
+P(l) ~ c l^-gamma between --lmin and --lmax (in r0), one run per (point, seed). Four series:
 
   c:       b against c at gamma = --gamma (c = faults per unit area, the paper's "density");
   gamma:   b against gamma at c = --density: the same number of faults, their lengths change
@@ -38,13 +38,13 @@ Student-t interval of the per-seed slopes; for common_*, the same with mc raised
 
 Writes: b_vs_c.png, b_vs_gamma.png, fmd_c.png, fmd_gamma.png, runs/<name>_catalog.csv and
 runs/<name>_run.json, summary.json ({"c": {c: {method: {"per_seed", "mean", "error"}}},
-"gamma": {...}, "gammaL": {...}, "trends": {series: {method: slope, ci, ...}}, "runs"}).
+"gamma": {...}, "gammaL": {...}, "gammaN": {...}, "trends": {series: {method: slope, ci, ...}}, "runs"}).
 Default: 35 x 71, faults 2-20 r0, seeds 1 2, series c and gamma: 14 runs, about 2 minutes on 2
-shared cores (125 s). The study of doc/seismicity.md (80 runs of 50 x 101, 14-33 s each, about
-45 minutes with the analysis):
+shared cores (125 s). The study of doc/seismicity.md (104 runs of 50 x 101, 12-33 s each, about
+50 minutes with the analysis):
 
     ./dev run scripts/b_value_study.py --out out/b_full --nx 50 --ny 101 --lmax 32 \\
-          --seeds 1 2 3 4 5 6 7 8 --series gamma c gammaL
+          --seeds 1 2 3 4 5 6 7 8 --series gamma c gammaL gammaN
 --reuse: take the runs already in <out>/runs (same names) instead of running them again.
 """
 import argparse
@@ -228,10 +228,11 @@ gk = [k for k in ("gamma", "gammaL", "gammaN") if k in results]
 if gk:
     fig, axs = plt.subplots(1, len(gk), figsize=(5.2 * len(gk), 3.8), squeeze=False)
     for ax, k in zip(axs[0], gk):
-        panel(ax, k, "Fig. 14: b against gamma, %s (%s)" % (
+        panel(ax, k, "Fig. 14: b against gamma, %s" % (
             "c = %g (fixed number of faults)" % args.c_fixed if k == "gamma" else
             "fixed total length (c = %g at gamma = %g)" % (args.c_fixed, args.gamma_fixed) if k == "gammaL" else
-            "n(l) = c l^-gamma, c fixed (fewer faults at larger gamma)", size))
+            "n(l) = c l^-gamma, c fixed (fewer faults at larger gamma)"))
+    fig.suptitle(size, fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "b_vs_gamma.png"), dpi=130)
     plt.close(fig)
