@@ -652,29 +652,32 @@ def write_report(data, md_path, png_path, json_rel, cmd):
           "the angle wrap and the intact-state test, scalar code): %.0f flops in %.1f ns is %.1f GFLOP/s on "
           "one core." % (FLOPS_PER_BOND, nsb, FLOPS_PER_BOND / nsb))
     w("\nSo by this count the bond kernel runs at the share of its bandwidth roof given above; the rest of the "
-      "step (integrate.Verlet, about a fifth of the time) streams the body columns once more. Faster needs fewer "
-      "bytes per bond rather than faster arithmetic: for example no per-link L0, arm and stiffness columns when "
-      "all links share them (48 B), no per-step write of `force`/`geom` when no engine reads them in the "
-      "throughput case (48 B), a gather fused with the bond loop so that `link_` is not written and read back "
-      "(64 B), float32 for what tolerates it. For scale: LAMMPS case A spends about 5 ns per bond-step in its "
+      "step (integrate.Verlet, about a fifth of the time) streams the body columns once more. (The byte count of this "
+      "section is of the layout before the material table, the optional columns and the scatter; the bond loop "
+      "now streams about 60 B per bond-step, see the sections \"After this run\" at the end, and is bound by its "
+      "instructions rather than by memory.) For scale: LAMMPS case A spends about 5 ns per bond-step in its "
       "Bond section (its RESULTS.md), 4 to 5 times less than bond.Linear, because a harmonic bond reads only "
       "the two positions and its bond-list entry and adds straight into f (no reference angles, per-link "
       "stiffnesses, stored outputs, moments or second gather pass).\n")
-    w("Memory at this layout (since branch wip-mem; scripts/bench/memory.py measures it): the link store of an "
-      "intact lattice holds 102 B per link (i, j, state, kind, L0, two arms, n0, a material index into the table "
-      "of distinct parameter sets, force, geom; theta0 and the friction history are created only when needed) "
-      "plus 32 B of `link_` and 10 B of adjacency, about 430 B per particle at 3 links per particle, and the "
-      "body store 104 B per particle (pos, vel, force 2 doubles each; theta, omega, torque, mass, inertia, "
-      "radius; flags, group) and 8 B of adjacency start: about 545 B per particle, nearly twice the 300 B goal.\n")
+    w("Memory at this layout (scripts/bench/memory.py measures it): the link store of an intact lattice of equal "
+      "radii holds 38 B per link (i, j, state, kind, L0, n0, a material index into the table of distinct "
+      "parameter sets); the arms (when not exactly L0/2), theta0 (when not all +0), the friction history (from "
+      "the first broken link) and the outputs force/geom (when an engine or Python reads them) are created only "
+      "when needed, and the bond loop adds into the bodies without a per-link buffer or an adjacency. With the "
+      "body store's 104 B per particle that is about 218 B of columns per particle at 3 links per particle.\n")
 
     # ---- goals
     w("## The issue's goals: where mesolith stands\n")
     w("| goal | measured | met? |")
     w("|---|---|---|")
 
+    verdicts = []
+
     def goal(text, val, ok, fmt="%.2f"):
         w("| %s | %s | %s |" % (text, "-" if val is None else (fmt % val), "-" if val is None else
                                 ("**yes**" if ok(val) else "**no**")))
+        if val is not None:
+            verdicts.append((text, fmt % val, ok(val)))
     goal("1 thread, L(200,400): >= 30 x YADE", summary.get(("M", "yade-j1"), {}).get("ratio"), lambda v: v >= 30,
          "%.1f x")
     goal("1 thread, L(200,400): >= 1.0 x LAMMPS central-force figure (case A)",
@@ -694,16 +697,11 @@ def write_report(data, md_path, png_path, json_rel, cmd):
     goal("particle-steps/s within 25 %% from L(25,51) to L(%d,%d) ((max - min) / max over the sizes)"
          % SIZES[sizes[-1]], None if spread is None else 100 * spread, lambda v: v <= 25, "%.0f %%")
     w("")
-    w("In short: **not met** are the speed goals against the peers (%s x YADE instead of 30 x; %s x LAMMPS case "
-      "A instead of 1.0 x; fracture %s x YADE instead of 30 x) and the memory goal (%s B per particle at "
-      "L(700,1400) instead of 300 B); **met** are the uniformity over sizes and the 2-thread scaling at "
-      "L(700,1400); the 2-thread scaling at L(200,400) is **borderline** (%s x in the main run, %s x in the "
-      "separate check, single pairs from 1.5 to 2.4 x on this shared machine).\n" % tuple(
-          "-" if x is None else f % x for x, f in (
-              (summary.get(("M", "yade-j1"), {}).get("ratio"), "%.0f"),
-              (summary.get(("M", "lammps-A"), {}).get("ratio"), "%.2f"),
-              (summary.get(("frac", "ratio")), "%.1f"), (bL, "%.0f"),
-              (summary.get(("M", "2t/1t")), "%.2f"), (summary.get(("M", "2t/1t extra")), "%.2f"))))
+    met = [t for t in verdicts if t[2]]
+    unmet = [t for t in verdicts if not t[2]]
+    w("In short, from the table (this run): **not met**: %s; **met**: %s.\n" % (
+        "; ".join("%s (%s)" % (t[0], t[1]) for t in unmet) or "none",
+        "; ".join("%s (%s)" % (t[0], t[1]) for t in met) or "none"))
     w("mesolith 1 thread by size: " + ", ".join("L(%d,%d) %s" % (SIZES[s] + (M(summary.get((s, "mesolith-1t"),
                                                                                            {}).get("ps")),))
                                                for s in sizes) + ".\n")
