@@ -22,16 +22,6 @@ namespace {
 // recorders that carry state (catalog, CSV); about 9 bonds broken at step 100, 336 at step 400.
 std::unique_ptr<Scene> fractureScene(const std::string& dir) {
     auto s = std::make_unique<Scene>();
-    auto& b = s->bodies;
-    const int nx = 12, ny = 12;
-    const double h = std::sqrt(3.0) / 2;
-    IdList top, bottom;
-    for (int j = 0; j < ny; ++j)
-        for (int i = 0; i < nx; ++i) {
-            const long id = long(b.add(i + 0.5 * (j % 2), j * h, 1.0, 0.5));
-            if (j == 0) bottom.push_back(id);
-            if (j == ny - 1) top.push_back(id);
-        }
     BondParams p;
     p.Kr = 1000;
     p.Ks = 1000.0 / 3;
@@ -41,16 +31,14 @@ std::unique_ptr<Scene> fractureScene(const std::string& dir) {
     p.M0 = 1.0;
     p.mu_s = 0.6;
     p.mu_d = 0.4;
-    const long n = long(b.size());
     std::mt19937_64 g(7);
     std::uniform_real_distribution<double> U(0.6, 1.4);
-    for (long a = 0; a < n; ++a)
-        for (long c = a + 1; c < n && c <= a + nx + 1; ++c)
-            if (std::hypot(b.pos[2 * c] - b.pos[2 * a], b.pos[2 * c + 1] - b.pos[2 * a + 1]) < 1.01) {
-                BondParams q = p;
-                q.Fr0 *= U(g);  // heterogeneous strengths: breaks spread over many steps
-                s->interactions.bond(b, a, c, q);
-            }
+    IdList top, bottom;
+    mtest::triangularLattice(*s, 12, 12, bottom, top, [&](long, long) {
+        BondParams q = p;
+        q.Fr0 *= U(g);  // heterogeneous strengths: breaks spread over many steps
+        return q;
+    });
     s->engines.push_back(mtest::make("integrate.Verlet"));
     s->engines.push_back(mtest::make("load.Velocity", "bodies", bottom, "dofs", std::string("xyt")));
     s->engines.push_back(mtest::make("bond.Linear"));
@@ -80,25 +68,23 @@ long broken(const Scene& s) {
     return k;
 }
 
+// Every column of two stores, bit for bit.
+template <class Store>
+void expectSameColumns(Store& a, Store& b, const char* what) {
+    a.forEachColumn([&](const char* n, auto& col, std::size_t) {
+        std::vector<std::decay_t<decltype(col[0])>> other;
+        b.forEachColumn([&](const char* m, auto& c2, std::size_t) {
+            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
+        });
+        EXPECT_TRUE(col.size() == other.size() &&
+                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
+            << what << " column " << n;
+    });
+}
+
 void expectSameScene(Scene& a, Scene& b) {
-    a.bodies.forEachColumn([&](const char* n, auto& col, std::size_t) {
-        std::vector<std::decay_t<decltype(col[0])>> other;
-        b.bodies.forEachColumn([&](const char* m, auto& c2, std::size_t) {
-            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
-        });
-        EXPECT_TRUE(col.size() == other.size() &&
-                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
-            << "body column " << n;
-    });
-    a.interactions.forEachColumn([&](const char* n, auto& col, std::size_t) {
-        std::vector<std::decay_t<decltype(col[0])>> other;
-        b.interactions.forEachColumn([&](const char* m, auto& c2, std::size_t) {
-            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
-        });
-        EXPECT_TRUE(col.size() == other.size() &&
-                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
-            << "link column " << n;
-    });
+    expectSameColumns(a.bodies, b.bodies, "body");
+    expectSameColumns(a.interactions, b.interactions, "link");
     EXPECT_EQ(a.energySummary(), b.energySummary());
     EXPECT_EQ(a.published, b.published);
     ASSERT_EQ(a.events.size(), b.events.size());

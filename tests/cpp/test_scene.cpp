@@ -582,23 +582,13 @@ namespace {
 std::unique_ptr<Scene> lattice(int nx, int ny) {
     auto s = std::make_unique<Scene>();
     auto& b = s->bodies;
-    const double h = std::sqrt(3.0) / 2;
-    IdList top, bottom;
-    for (int j = 0; j < ny; ++j)
-        for (int i = 0; i < nx; ++i) {
-            const long id = long(b.add(i + 0.5 * (j % 2), j * h, 1.0, 0.5));
-            if (j == 0) bottom.push_back(id);
-            if (j == ny - 1) top.push_back(id);
-        }
     BondParams p;
     p.Kr = 1000;
     p.Ks = 1000.0 / 3;
     p.Km = 40;
+    IdList top, bottom;
+    mtest::triangularLattice(*s, nx, ny, bottom, top, [&](long, long) { return p; });
     const long n = long(b.size());
-    for (long a = 0; a < n; ++a)
-        for (long c = a + 1; c < n && c <= a + nx + 1; ++c)
-            if (std::hypot(b.pos[2 * c] - b.pos[2 * a], b.pos[2 * c + 1] - b.pos[2 * a + 1]) < 1.01)
-                s->interactions.bond(b, a, c, p);
     std::mt19937_64 g(12345);
     std::uniform_real_distribution<double> U(-1.0, 1.0);
     for (long a = 0; a < n; ++a) {

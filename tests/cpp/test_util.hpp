@@ -54,6 +54,27 @@ inline bool sameBits(const std::vector<double>& a, const std::vector<double>& b)
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
+// A triangular lattice nx x ny of spacing 1 (unit masses, radius 0.5; odd rows offset by 1/2)
+// with every nearest-neighbour pair bonded, in increasing (a, c) order; bond(a, c) gives each
+// bond's parameters. The ids of the bottom and top rows go to bottom and top.
+template <class BondOf>
+void triangularLattice(mesolith::Scene& s, int nx, int ny, mesolith::IdList& bottom, mesolith::IdList& top,
+                       BondOf&& bond) {
+    auto& b = s.bodies;
+    const double h = std::sqrt(3.0) / 2;
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const long id = long(b.add(i + 0.5 * (j % 2), j * h, 1.0, 0.5));
+            if (j == 0) bottom.push_back(id);
+            if (j == ny - 1) top.push_back(id);
+        }
+    const long n = long(b.size());
+    for (long a = 0; a < n; ++a)
+        for (long c = a + 1; c < n && c <= a + nx + 1; ++c)
+            if (std::hypot(b.pos[2 * c] - b.pos[2 * a], b.pos[2 * c + 1] - b.pos[2 * a + 1]) < 1.01)
+                s.interactions.bond(b, a, c, bond(a, c));
+}
+
 inline bool contains(const std::string& hay, const std::string& needle) {
     return hay.find(needle) != std::string::npos;
 }
