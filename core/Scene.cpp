@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "Errors.hpp"
+#include "Reduce.hpp"
 
 namespace mesolith {
 
@@ -84,8 +85,17 @@ void Scene::computeForces(bool withViscous) {
     prepareEngines();
     const bool outputs = linkOutputsWanted();
     if (outputs) interactions.ensureOutputs();  // also for friction.Coulomb, which writes its links'
-    std::fill(bodies.force.begin(), bodies.force.end(), 0.0);
-    std::fill(bodies.torque.begin(), bodies.torque.end(), 0.0);
+    // Zeroed in parallel on large scenes (no sums: the same bits with any thread count); a
+    // serial fill was 7 % of a 2-thread step at L(200,400).
+    double* f = bodies.force.data();
+    double* t = bodies.torque.data();
+    const long nb = long(bodies.torque.size());
+#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
+    for (long i = 0; i < nb; ++i) {
+        f[2 * i] = 0.0;
+        f[2 * i + 1] = 0.0;
+        t[i] = 0.0;
+    }
     for (auto& kv : energy.strain) kv.second = 0.0;
     forcesZero_ = true;
     for (auto& e : engines)
