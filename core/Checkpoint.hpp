@@ -74,17 +74,13 @@ class CheckpointWriter {
     // valid until write() or bytes().
     template <class T>
     void view(const std::string& name, const std::vector<T>& v, std::size_t cols = 1) {
-        std::vector<uint64_t> shape{uint64_t(v.size() / cols)};
-        if (cols > 1) shape.push_back(cols);
-        add(name, DTypeOf<T>::value, shape, v.data(), v.size() * sizeof(T), nullptr);
+        add(name, DTypeOf<T>::value, shapeOf(v.size(), cols), v.data(), v.size() * sizeof(T), nullptr);
     }
     // Owned copies.
     template <class T>
     void copy(const std::string& name, const std::vector<T>& v, std::size_t cols = 1) {
-        auto buf = std::make_shared<std::string>(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-        std::vector<uint64_t> shape{uint64_t(v.size() / cols)};
-        if (cols > 1) shape.push_back(cols);
-        add(name, DTypeOf<T>::value, shape, buf->data(), buf->size(), buf);
+        rawCopy(name, DTypeOf<T>::value, shapeOf(v.size(), cols), reinterpret_cast<const char*>(v.data()),
+                v.size() * sizeof(T));
     }
     // Raw bytes of `size` bytes as type t and shape (copied).
     void rawCopy(const std::string& name, DType t, std::vector<uint64_t> shape, const char* data, std::size_t size) {
@@ -123,6 +119,12 @@ class CheckpointWriter {
     };
     void add(const std::string& name, DType t, std::vector<uint64_t> shape, const void* data, std::size_t size,
              std::shared_ptr<std::string> owned);
+    // (count / cols), or (count / cols, cols).
+    static std::vector<uint64_t> shapeOf(std::size_t count, std::size_t cols) {
+        std::vector<uint64_t> shape{uint64_t(count / cols)};
+        if (cols > 1) shape.push_back(cols);
+        return shape;
+    }
     template <class Sink>
     void emit(Sink& sink) const;
     std::vector<Entry> entries_;

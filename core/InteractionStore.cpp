@@ -125,20 +125,27 @@ std::vector<double> InteractionStore::paramColumn(const std::string& name) const
     return out;
 }
 
-void InteractionStore::setParam(const std::string& name, const int64_t* ids, std::size_t n, const double* values,
-                                std::size_t nValues) {
-    const auto mem = fieldOf(name);
+// Arguments of setParam / setArms: nValues is 1 or n; without ids, n is every link; every id
+// in range. ParameterError naming the column otherwise.
+void InteractionStore::checkSetArguments(const std::string& name, const int64_t* ids, std::size_t n,
+                                         std::size_t nValues) const {
     if (nValues != 1 && nValues != n)
         throw ParameterError(name + ": " + std::to_string(nValues) + " values given for " + std::to_string(n) + " links");
     if (!ids && n != size())
         throw ParameterError(name + ": " + std::to_string(n) + " values given for " + std::to_string(size()) + " links");
-    // Validate everything first: nothing changes on a bad value or id.
-    for (std::size_t q = 0; q < n; ++q) {
-        const long k = ids ? long(ids[q]) : long(q);
-        if (k < 0 || std::size_t(k) >= size())
-            throw ParameterError(name + ": link id " + std::to_string(k) + " is out of range 0.." +
+    for (std::size_t q = 0; ids && q < n; ++q)
+        if (ids[q] < 0 || uint64_t(ids[q]) >= size())
+            throw ParameterError(name + ": link id " + std::to_string(ids[q]) + " is out of range 0.." +
                                  std::to_string(long(size()) - 1));
-        Material m = mat(std::size_t(k));
+}
+
+void InteractionStore::setParam(const std::string& name, const int64_t* ids, std::size_t n, const double* values,
+                                std::size_t nValues) {
+    const auto mem = fieldOf(name);
+    // Validate everything first: nothing changes on a bad value or id.
+    checkSetArguments(name, ids, n, nValues);
+    for (std::size_t q = 0; q < n; ++q) {
+        Material m = mat(ids ? std::size_t(ids[q]) : q);
         m.*mem = values[nValues == 1 ? 0 : q];
         checkMaterial(m);
     }
@@ -193,16 +200,7 @@ void InteractionStore::dropHalfArms() {
 void InteractionStore::setArms(int which, const int64_t* ids, std::size_t n, const double* values,
                                std::size_t nValues) {
     const std::string name = which == 0 ? "arm_i" : "arm_j";
-    if (nValues != 1 && nValues != n)
-        throw ParameterError(name + ": " + std::to_string(nValues) + " values given for " + std::to_string(n) + " links");
-    if (!ids && n != size())
-        throw ParameterError(name + ": " + std::to_string(n) + " values given for " + std::to_string(size()) + " links");
-    for (std::size_t q = 0; q < n; ++q) {
-        const long k = ids ? long(ids[q]) : long(q);
-        if (k < 0 || std::size_t(k) >= size())
-            throw ParameterError(name + ": link id " + std::to_string(k) + " is out of range 0.." +
-                                 std::to_string(long(size()) - 1));
-    }
+    checkSetArguments(name, ids, n, nValues);
     for (std::size_t q = 0; q < nValues; ++q)
         if (!std::isfinite(values[q]))
             throw ParameterError(name + " = " + std::to_string(values[q]) + " is out of range: allowed a finite arm");

@@ -125,6 +125,7 @@ class InteractionStore {
     // = 1: the same for all; ids = nullptr: links 0..n-1); materializes the arm columns.
     // ParameterError on a non-finite value or a bad link id; nothing changes then.
     void setArms(int which, const int64_t* ids, std::size_t n, const double* values, std::size_t nValues);
+    void checkSetArguments(const std::string& name, const int64_t* ids, std::size_t n, std::size_t nValues) const;
     // Calls f(name, column, values per link) for every per-link column (checkpoints save and
     // load them all through this one list; us0 ... slip_valid, theta0 and arm_i, arm_j may be
     // empty, see above; so may force and geom). The material table is saved by forEachMaterialColumn.

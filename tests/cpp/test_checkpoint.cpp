@@ -224,6 +224,7 @@ TEST(Checkpoint, FuzzedBytesAreRejectedOrHarmless) {
             EXPECT_TRUE(mtest::sameBits(s.bodies.pos, ref.bodies.pos)) << "case " << k << " restored other data";
         }
     }
+    std::printf("fuzzed bytes: %d of %d mutations accepted (each restoring the original scene)\n", accepted, cases);
     EXPECT_LT(accepted, cases / 20) << "almost every change must be caught";
     // Foreign and degenerate inputs.
     for (const std::string& x : {std::string(), std::string("PK\x05\x06", 4), std::string(22, '\0'),

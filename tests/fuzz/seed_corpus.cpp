@@ -6,6 +6,7 @@
 
 #include "core/Checkpoint.hpp"
 #include "core/Scene.hpp"
+#include "tests/cpp/test_util.hpp"
 
 using namespace mesolith;
 
@@ -17,14 +18,6 @@ int main(int argc, char** argv) {
     const std::string dir = argv[1];
     for (int variant = 0; variant < 3; ++variant) {
         Scene s;
-        const int nx = 4 + variant, ny = 4 + variant;
-        IdList top, bottom;
-        for (int j = 0; j < ny; ++j)
-            for (int i = 0; i < nx; ++i) {
-                const long id = long(s.bodies.add(i + 0.5 * (j % 2), j * std::sqrt(3.0) / 2, 1.0, 0.5));
-                if (j == 0) bottom.push_back(id);
-                if (j == ny - 1) top.push_back(id);
-            }
         BondParams p;
         p.Kr = 1000;
         p.Ks = 300;
@@ -34,11 +27,8 @@ int main(int argc, char** argv) {
         p.M0 = 0.5;
         p.mu_s = 0.6;
         p.mu_d = 0.4;
-        const long n = long(s.bodies.size());
-        for (long a = 0; a < n; ++a)
-            for (long c = a + 1; c < n; ++c)
-                if (std::hypot(s.bodies.pos[2 * c] - s.bodies.pos[2 * a], s.bodies.pos[2 * c + 1] - s.bodies.pos[2 * a + 1]) < 1.01)
-                    s.interactions.bond(s.bodies, a, c, p);
+        IdList top, bottom;
+        mtest::triangularLattice(s, 4 + variant, 4 + variant, bottom, top, [&](long, long) { return p; });
         auto& R = EngineRegistry::instance();
         auto add = [&](const char* name) {
             s.engines.push_back(R.create(name));

@@ -213,15 +213,18 @@ def test_corrupt_truncated_and_foreign_files_raise_checkpoint_error(tmp_path):
     rng = np.random.default_rng(5)
     for k in range(300):
         m = bytearray(good)
-        if k % 2:
+        if k % 2:  # every truncation is rejected
             m = m[: rng.integers(0, len(m))]
-        else:
-            for at in rng.integers(0, len(m), size=rng.integers(1, 5)):
-                m[at] ^= int(rng.integers(1, 256))
-        try:
-            ml._mesolith.checkpoint_from_bytes(bytes(m))
+            with pytest.raises(ml.CheckpointError):
+                ml._mesolith.checkpoint_from_bytes(bytes(m))
+            continue
+        for at in rng.integers(0, len(m), size=rng.integers(1, 5)):
+            m[at] ^= int(rng.integers(1, 256))
+        try:  # a flip is rejected, or lies in bytes no reader uses (then the data are the original)
+            ck = ml._mesolith.checkpoint_from_bytes(bytes(m))
         except ml.CheckpointError:
-            pass
+            continue
+        assert ck.reals("scene/time").tobytes() == np.array([s.time]).tobytes()
 
 
 def test_unwritable_folder_leaves_scene_and_old_file_intact(tmp_path):
