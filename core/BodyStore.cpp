@@ -1,6 +1,9 @@
 #include "BodyStore.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "Errors.hpp"
 #include "Reduce.hpp"
@@ -33,6 +36,7 @@ std::size_t BodyStore::add(double x, double y, double m, double r, double I, dou
     radius.push_back(r);
     flags.push_back(0u);
     group.push_back(0u);
+    id.push_back(nextId++);
     return size() - 1;
 }
 
@@ -41,18 +45,75 @@ void BodyStore::reserve(std::size_t n) {
     for (auto* v : {&theta, &omega, &torque, &mass, &inertia, &radius}) v->reserve(n);
     flags.reserve(n);
     group.reserve(n);
+    id.reserve(n);
 }
 
 void BodyStore::clear() {
     for (auto* v : {&pos, &vel, &force, &theta, &omega, &torque, &mass, &inertia, &radius}) v->clear();
     flags.clear();
     group.clear();
+    id.clear();
+    nextId = 0;
 }
 
 void BodyStore::checkId(long id, const std::string& what) const {
     if (id < 0 || id >= long(size()))
         throw ParameterError(what + ": body id " + std::to_string(id) + " is out of range 0.." +
                              std::to_string(long(size()) - 1));
+}
+
+std::vector<int64_t> BodyStore::rowsOf(const int64_t* ids, std::size_t n, const std::string& what) const {
+    std::vector<int64_t> out(n);
+    if (n == 0) return out;
+    // Ids are the rows while nothing was reordered (the common case): no table then.
+    bool identity = true;
+    for (std::size_t r = 0; r < size() && identity; ++r) identity = id[r] == int64_t(r);
+    if (identity) {
+        for (std::size_t q = 0; q < n; ++q) {
+            if (ids[q] < 0 || ids[q] >= int64_t(size()))
+                throw ParameterError(what + ": unknown body id " + std::to_string(ids[q]) + " (ids are 0.." +
+                                     std::to_string(long(size()) - 1) + ")");
+            out[q] = ids[q];
+        }
+        return out;
+    }
+    std::unordered_map<int64_t, int64_t> row;
+    row.reserve(size());
+    for (std::size_t r = 0; r < size(); ++r) row.emplace(id[r], int64_t(r));
+    for (std::size_t q = 0; q < n; ++q) {
+        auto it = row.find(ids[q]);
+        if (it == row.end()) throw ParameterError(what + ": unknown body id " + std::to_string(ids[q]));
+        out[q] = it->second;
+    }
+    return out;
+}
+
+template <class T>
+static void permuteColumn(std::vector<T>& v, const std::vector<int64_t>& order, std::size_t width) {
+    if (v.empty()) return;
+    std::vector<T> out(v.size());
+    for (std::size_t r = 0; r < order.size(); ++r)
+        for (std::size_t c = 0; c < width; ++c) out[width * r + c] = v[width * std::size_t(order[r]) + c];
+    v.swap(out);
+}
+
+void BodyStore::permute(const std::vector<int64_t>& order) {
+    forEachColumn([&](const char*, auto& col, std::size_t width) { permuteColumn(col, order, width); });
+}
+
+std::string BodyStore::checkIds() {
+    if (id.size() != size()) return "the id column has " + std::to_string(id.size()) + " rows, expected " +
+                                    std::to_string(size());
+    std::unordered_set<int64_t> seen;
+    seen.reserve(size());
+    int64_t top = -1;
+    for (int64_t v : id) {
+        if (v < 0) return "body id " + std::to_string(v) + " is negative";
+        if (!seen.insert(v).second) return "body id " + std::to_string(v) + " appears twice";
+        top = std::max(top, v);
+    }
+    nextId = std::max(nextId, top + 1);
+    return "";
 }
 
 double BodyStore::kineticEnergy() const {

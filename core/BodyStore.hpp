@@ -20,6 +20,12 @@ class BodyStore {
     std::vector<double> mass, inertia, radius;
     std::vector<uint32_t> flags;                  // BodyFlag bits
     std::vector<uint32_t> group;                  // free bit mask for scripts
+    // Stable body ids, separate from the memory order (the row): a body keeps its id when the
+    // bodies are reordered (Scene::reorderBodies). add() gives the next id (nextId, the creation
+    // index while nothing was reordered or loaded: id == row then). Events, catalogs and VTK
+    // outputs name bodies by id; engines and groups hold rows (remapped on reorder).
+    std::vector<int64_t> id;
+    int64_t nextId = 0;
 
     std::size_t size() const { return mass.size(); }
     // Adds one body; inertia < 0 selects the uniform disc I = m R^2 / 2 (= m r0^2 / 8 for a
@@ -30,6 +36,15 @@ class BodyStore {
     void clear();
     // Throws ParameterError "<what>: body id N is out of range 0..size-1".
     void checkId(long id, const std::string& what) const;
+    // Rows of the bodies with ids ids[0..n) (out[q] = row of ids[q]); ParameterError naming
+    // `what` and the unknown id otherwise.
+    std::vector<int64_t> rowsOf(const int64_t* ids, std::size_t n, const std::string& what = "rows") const;
+    // Permutes every column: the body at row order[r] moves to row r (order must be a
+    // permutation of 0..size-1, checked by the caller, Scene::reorderBodies).
+    void permute(const std::vector<int64_t>& order);
+    // Sets nextId past the largest id and checks that the ids are unique and >= 0 (after a
+    // checkpoint load); returns an empty string or what is wrong.
+    std::string checkIds();
     // Kinetic energy sum m v^2/2 + I w^2/2 over all bodies (fixed summation order).
     double kineticEnergy() const;
     // Calls f(name, column, values per body) for every column (checkpoints save and load them
@@ -47,6 +62,7 @@ class BodyStore {
         f("radius", radius, 1);
         f("flags", flags, 1);
         f("group", group, 1);
+        f("id", id, 1);
     }
 };
 

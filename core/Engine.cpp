@@ -23,6 +23,23 @@ void Engine::set(const std::string& name, const Value& v) {
     needsPrepare = true;
 }
 
+void Engine::remap(Scene&, const std::vector<int64_t>& bodyRow, const std::vector<int64_t>&) {
+    if (bodyRow.empty()) return;
+    for (auto& p : info().params) {
+        if (p.type != ParamType::Ids) continue;
+        IdList ids = std::get<IdList>(p.get(*this));
+        bool changed = false;
+        for (long& r : ids)
+            if (r >= 0 && std::size_t(r) < bodyRow.size() && bodyRow[std::size_t(r)] != r) {
+                r = long(bodyRow[std::size_t(r)]);
+                changed = true;
+            }
+        // Set without needsPrepare: the engine acts on the same bodies, its prepared state
+        // (reference lengths, masks, work sums per group entry) stays valid.
+        if (changed) p.set(*this, ids);
+    }
+}
+
 EngineRegistry& EngineRegistry::instance() {
     static EngineRegistry r;
     return r;

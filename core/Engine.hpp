@@ -7,6 +7,7 @@
 // where LinearBond has `static constexpr const char* kName = "bond.Linear";` and
 // `static void declare(Declaration<LinearBond>&);`.
 #pragma once
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -55,6 +56,16 @@ class Engine {
     // prepare(); together they must make the restarted run continue bit for bit.
     virtual void saveState(Scene&, CheckpointWriter&, const std::string& /*prefix*/) {}
     virtual void loadState(Scene&, const Checkpoint&, const std::string& /*prefix*/) {}
+
+    // Called by Scene::reorderBodies and Scene::compactLinks after bodies or links moved:
+    // bodyRow[old row] = new row of that body (empty: the bodies did not move); linkRow[old
+    // row] = new row of that link, or -1 where it was removed (empty: the links did not move).
+    // The default maps every declared body-list parameter (ParamType::Ids, the groups such as
+    // load.Velocity.bodies: they hold rows), keeping the list order, so that an engine goes on
+    // acting on the same bodies. An engine that keeps other body or link rows between steps
+    // overrides it and calls Engine::remap too. Derived data keyed on
+    // InteractionStore::topologyVersion (plans, adjacency, pair sets) rebuilds by itself.
+    virtual void remap(Scene&, const std::vector<int64_t>& bodyRow, const std::vector<int64_t>& linkRow);
 
     // Generic parameter access through the declaration (used by Python and the docs).
     Value get(const std::string& name) const;

@@ -1,6 +1,9 @@
 #include "InteractionStore.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
+#include <unordered_set>
 #include <cstring>
 
 #include "BodyStore.hpp"
@@ -217,6 +220,7 @@ void InteractionStore::ensureTheta0() {
 
 void InteractionStore::reserve(std::size_t n) {
     for (auto* v : {&i, &j, &material}) v->reserve(n);
+    id.reserve(n);
     for (auto* v : {&state, &kind}) v->reserve(n);
     L0.reserve(n);
     if (hasArms())
@@ -257,6 +261,7 @@ void InteractionStore::pushLink(long a, long c, double len, double ai, double aj
         if (th) theta0.push_back(0.0);
     }
     material.push_back(m);
+    id.push_back(nextId++);
     if (hist) {
         us0.push_back(0.0);
         vt.push_back(0.0);
@@ -339,6 +344,7 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     compact(i, drop, 1);
     compact(j, drop, 1);
     compact(material, drop, 1);
+    compact(id, drop, 1);
     compact(state, drop, 1);
     compact(kind, drop, 1);
     compact(slipValid, drop, 1);
@@ -348,10 +354,38 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     ++topologyVersion;
 }
 
+void InteractionStore::permute(const std::vector<int64_t>& order) {
+    forEachColumn([&](const char*, auto& col, std::size_t width) {
+        if (col.empty()) return;  // a lazy column not in use
+        std::remove_reference_t<decltype(col)> out(col.size());
+        for (std::size_t r = 0; r < order.size(); ++r)
+            for (std::size_t c = 0; c < width; ++c) out[width * r + c] = col[width * std::size_t(order[r]) + c];
+        col.swap(out);
+    });
+    ++topologyVersion;
+}
+
+std::string InteractionStore::checkIds() {
+    if (id.size() != size())
+        return "the id column has " + std::to_string(id.size()) + " rows, expected " + std::to_string(size());
+    std::unordered_set<int64_t> seen;
+    seen.reserve(size());
+    int64_t top = -1;
+    for (int64_t v : id) {
+        if (v < 0) return "link id " + std::to_string(v) + " is negative";
+        if (!seen.insert(v).second) return "link id " + std::to_string(v) + " appears twice";
+        top = std::max(top, v);
+    }
+    nextId = std::max(nextId, top + 1);
+    return "";
+}
+
 void InteractionStore::clear() {
     i.clear();
     j.clear();
     material.clear();
+    id.clear();
+    nextId = 0;
     state.clear();
     kind.clear();
     slipValid.clear();

@@ -100,6 +100,12 @@ class InteractionStore {
     // (slipValid = 0: none yet since the link started sliding).
     std::vector<double> slipS, slipF;
     std::vector<uint8_t> slipValid;
+    // Stable link ids, separate from the memory order: a link keeps its id when the links are
+    // re-sorted (Scene::reorderBodies) or others are removed (contact.Grid, compaction).
+    // New links get nextId (the creation index while nothing was removed or reordered).
+    // Events name links by id.
+    std::vector<int64_t> id;
+    int64_t nextId = 0;
 
     std::size_t size() const { return i.size(); }
     const Material& mat(std::size_t k) const { return materials[material[k]]; }
@@ -148,7 +154,14 @@ class InteractionStore {
         f("slip_s", slipS, 1);
         f("slip_f", slipF, 1);
         f("slip_valid", slipValid, 1);
+        f("id", id, 1);
     }
+    // Permutes every link column: the link at order[r] moves to row r (a permutation of
+    // 0..size-1); body ids i, j are not changed (Scene::reorderBodies remaps them).
+    void permute(const std::vector<int64_t>& order);
+    // Sets nextId past the largest id and checks they are unique and >= 0 (checkpoint load);
+    // returns an empty string or what is wrong.
+    std::string checkIds();
     // The column `name` of the material table as one value per material.
     std::vector<double> materialColumn(const char* name) const;
     // One value per link of the material parameter `name` (Kr, Ks, ..., Kt).

@@ -39,7 +39,7 @@ enum class EventKind : uint8_t { TensileBreak = 0, ShearBreak = 1, SlipOnset = 2
 struct LinkEvent {
     long step;
     double time;
-    int32_t link, i, j;
+    int32_t link, i, j;  // stable ids (interactions.id, bodies.id) of the link and its bodies
     uint8_t kind;        // EventKind
     uint8_t from, to;    // LinkState before and after
     double energy;       // strain energy released (breaks) or stored in the released spring (slip)
@@ -151,6 +151,20 @@ class Scene {
         std::string type, label, role;
     };
     static std::vector<SavedEngine> savedEngines(const Checkpoint& c);
+
+    // Body order and link compaction (core/Reorder.cpp; doc/ARCHITECTURE.md, "Body order").
+    // reorderBodies: the body at row order[r] moves to row r, in every body column; link
+    // endpoints follow, and the links are re-sorted by (min(i, j), max(i, j)) of the new rows
+    // (stable: ties keep their order; i and j keep their roles), every link column with them;
+    // every engine's remap() is told both maps. Ids (bodies.id, interactions.id) move with
+    // their rows. ParameterError (nothing changes) unless order is a permutation of 0..N-1.
+    // Returns the new row of each old link row.
+    std::vector<int64_t> reorderBodies(const std::vector<int64_t>& order);
+    // The order of a space-filling curve through the body positions: "hilbert", "morton" (Z)
+    // or "rows" (by y, then x), on integer keys of the positions quantized to a 2^16 x 2^16
+    // grid over their bounding box (ties keep the current order): deterministic.
+    // ParameterError on another name or a non-finite position.
+    std::vector<int64_t> curveOrder(const std::string& curve) const;
 
     // Published name of an engine: its label, or its registry name.
     static std::string labelOf(const Engine& e);

@@ -1,5 +1,6 @@
 // Scene::save / Scene::restore: the scene as checkpoint members (doc/checkpoint.md lists them).
 #include <cmath>
+#include <type_traits>
 
 #include "Scene.hpp"
 
@@ -157,6 +158,8 @@ CheckpointWriter Scene::checkpoint() {
     w.copy("events/y", evY);
 
     w.integer("bodies/count", int64_t(bodies.size()));
+    w.integer("bodies/next_id", bodies.nextId);
+    w.integer("links/next_id", interactions.nextId);
     bodies.forEachColumn([&](const char* n, auto& col, std::size_t cols) { w.view(std::string("bodies/") + n, col, cols); });
     w.integer("links/count", int64_t(interactions.size()));
     interactions.forEachColumn(
@@ -200,15 +203,32 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
     Scene fresh;
     const int64_t nb = c.integer("bodies/count"), nl = c.integer("links/count"), ne = c.integer("events/count");
     if (nb < 0 || nl < 0 || ne < 0) c.fail("negative count");
+    // Files written before the stable ids (bodies/id, links/id, */next_id) load with id = row.
+    auto readIds = [&](const std::string& name, std::vector<int64_t>& col, int64_t n) {
+        if (c.has(name)) {
+            c.read(name, col, uint64_t(n), 1);
+        } else {
+            col.resize(std::size_t(n));
+            for (int64_t k = 0; k < n; ++k) col[std::size_t(k)] = k;
+        }
+    };
     fresh.bodies.forEachColumn([&](const char* n, auto& col, std::size_t cols) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(col)>, std::vector<int64_t>>) {
+            if (std::string(n) == "id") return readIds("bodies/id", col, nb);
+        }
         c.read(std::string("bodies/") + n, col, uint64_t(nb), cols);
     });
     checkBodies(c, fresh.bodies);
+    if (c.has("bodies/next_id")) fresh.bodies.nextId = c.integer("bodies/next_id");
+    if (std::string e = fresh.bodies.checkIds(); !e.empty()) c.fail("bodies/id: " + e);
     InteractionStore& L = fresh.interactions;
     const bool v1 = c.integer("mesolith/version") == 1;  // parameters per link, every column full
     L.forEachColumn([&](const char* n, auto& col, std::size_t cols) {
         const std::string name = std::string("links/") + n;
         if (v1 && std::string(n) == "material") return;
+        if constexpr (std::is_same_v<std::decay_t<decltype(col)>, std::vector<int64_t>>) {
+            if (std::string(n) == "id") return readIds(name, col, nl);
+        }
         if (lazyColumn(n)) {
             c.read(name, col, Checkpoint::kAny, cols);
             if (col.size() != 0 && col.size() != std::size_t(nl) * cols)
@@ -248,6 +268,8 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
     }
     checkMaterials(c, L);
     checkLinks(c, fresh.interactions, fresh.bodies.size());
+    if (c.has("links/next_id")) L.nextId = c.integer("links/next_id");
+    if (std::string e = L.checkIds(); !e.empty()) c.fail("links/id: " + e);
     fresh.interactions.topologyVersion = interactions.topologyVersion + 1;
 
     const auto evStep = c.get<int64_t>("events/step", uint64_t(ne));

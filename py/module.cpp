@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <unordered_map>
 #include <memory>
 
 #include "core/Errors.hpp"
@@ -246,6 +247,7 @@ np::ndarray bodyColumn(bp::object self, const std::string& name) {
     if (name == "radius") return view(self, b.radius, n, 1);
     if (name == "flags") return view(self, b.flags, n, 1);
     if (name == "group") return view(self, b.group, n, 1);
+    if (name == "id") return view(self, b.id, n, 1);
     throw ParameterError("unknown body column '" + name + "'");
 }
 
@@ -274,11 +276,39 @@ np::ndarray linkColumn(bp::object self, const std::string& name) {
         return a;
     }
     if (name == "kind") return view(self, L.kind, n, 1);
+    if (name == "id") return view(self, L.id, n, 1);
     // The friction history exists only once a link is not intact; a script that asks for it
     // gets it (zeros) as a writable view.
     if (name == "us0") return L.ensureHistory(), view(self, L.us0, n, 1);
     if (name == "vt") return L.ensureHistory(), view(self, L.vt, n, 1);
     throw ParameterError("unknown interaction column '" + name + "'");
+}
+
+np::ndarray int64Array(const std::vector<int64_t>& v) {
+    np::ndarray a = np::empty(bp::make_tuple(long(v.size())), np::dtype::get_builtin<int64_t>());
+    if (!v.empty()) std::memcpy(a.get_data(), v.data(), v.size() * sizeof(int64_t));
+    return a;
+}
+
+std::vector<int64_t> int64Vector(np::ndarray a) {
+    const int64_t* p = reinterpret_cast<const int64_t*>(a.get_data());
+    return std::vector<int64_t>(p, p + bp::len(a));
+}
+
+// Rows of body ids (C-contiguous int64); ParameterError for an unknown id.
+np::ndarray bodyRows(Scene& s, np::ndarray ids) {
+    const std::vector<int64_t> v = int64Vector(ids);
+    return int64Array(s.bodies.rowsOf(v.data(), v.size(), "bodies.rows"));
+}
+
+// Reorders the bodies (order: C-contiguous int64, order[r] = old row of new row r); returns
+// (new row of each old body row, new row of each old link row).
+bp::tuple reorderBodies(Scene& s, np::ndarray order) {
+    const std::vector<int64_t> o = int64Vector(order);
+    const std::vector<int64_t> linkRow = s.reorderBodies(o);
+    std::vector<int64_t> bodyRow(o.size());
+    for (std::size_t r = 0; r < o.size(); ++r) bodyRow[std::size_t(o[r])] = int64_t(r);
+    return bp::make_tuple(int64Array(bodyRow), int64Array(linkRow));
 }
 
 // One column of the material table (one value per material): Kr, Ks, Km, Fr0, Fs0, M0, mu_s,
@@ -619,6 +649,9 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("set_link_arms", setLinkArms)
         .def("link_arms_stored", +[](const Scene& s) { return s.interactions.hasArms(); })
         .def("add_contact", addContact)
+        .def("body_rows", bodyRows)
+        .def("reorder_bodies", reorderBodies)
+        .def("curve_order", +[](const Scene& s, const std::string& c) { return int64Array(s.curveOrder(c)); })
         .def("events", events)
         .def("clear_events", clearEvents)
         .def("add_event", addEventPy)

@@ -55,7 +55,7 @@ def _check_pos(name, v, allow_zero=False):
 
 def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None, Km=None,
                eps_m=None, C=0.5, D=1.0 / 6.0, mu_s=0.6, mu_d=0.5, angle=0.0, origin=(0.0, 0.0),
-               inertia=None, rows="offset"):
+               inertia=None, rows="offset", order=None):
     """Builds a rectangular sample of the triangular lattice and bonds nearest neighbours.
 
     nx particles per row, ny rows, spacing r0 (= particle diameter; radius r0/2), alternate rows
@@ -74,7 +74,16 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     puts nx + 1 in the odd rows, sticking out by r0/2 on both sides (nx ny + ny // 2 bodies).
     Both are symmetric under both mirrors (for odd ny); the corners of "inset" are sharp (2
     bonds), those of "outset" blunt (3 bonds).
+
+    order: None (default: bodies in the order they are built, row by row, and bonds in
+    increasing (i, j)), or "hilbert", "morton", "rows": the scene is reordered once built
+    (scene.reorder, the whole scene), and the returned ids, bonds and boundary groups are the
+    rows after it, so they can be given to engines as usual. Bodies keep their stable ids
+    (scene.bodies.id: the build order).
     """
+    if order is not None and order not in ("hilbert", "morton", "rows"):
+        raise _mesolith.ParameterError("order = %r is out of range: allowed None, 'hilbert', 'morton' or 'rows'"
+                                       % (order,))
     nx = _check_int("nx", nx, 2)
     ny = _check_int("ny", ny, 2)
     r0 = _check_pos("r0", r0)
@@ -159,6 +168,13 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     bottom = bottom[np.argsort(rel[bottom, 0], kind="stable")] + ids[0]
     left = left[np.argsort(rel[left, 1], kind="stable")] + ids[0]
     right = right[np.argsort(rel[right, 1], kind="stable")] + ids[0]
+
+    if order is not None:
+        # Body order for locality (scene.reorder): the whole scene is reordered once built and
+        # the sample's rows are mapped, so that what it returns names the same bodies and bonds.
+        body_row, link_row = scene.reorder(order)
+        ids, bonds = body_row[ids], link_row[bonds]
+        top, bottom, left, right = (body_row[g] for g in (top, bottom, left, right))
 
     return Sample(ids=ids, bonds=bonds, top=top, bottom=bottom, left=left, right=right, r0=r0,
                   width=xmax - xmin, height=ymax - ymin, E=float(E), nu=float(nu), Kr=float(Kr), Ks=float(Ks),

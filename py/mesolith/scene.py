@@ -29,7 +29,10 @@ class Bodies:
 
     pos, vel, force: (N, 2) float64; theta, omega, torque, mass, inertia, radius: (N,) float64;
     flags: (N,) uint32 (blocked degrees of freedom: 1 x, 2 y, 4 rotation); group: (N,) uint32.
-    A view is valid until bodies are added; fetch it again after that.
+    id: (N,) int64, read-only: the stable id of the body in each row (its creation index; it
+    stays with the body when scene.reorder() moves the rows). Indices passed to engines and
+    returned by add()/add_many() are rows; scene.bodies.rows(ids) maps ids to the current rows.
+    A view is valid until bodies are added or reordered; fetch it again after that.
     """
 
     _columns = ("pos", "vel", "force", "theta", "omega", "torque", "mass", "inertia", "radius", "flags", "group")
@@ -43,7 +46,20 @@ class Bodies:
     def __getattr__(self, name):
         if name in Bodies._columns:
             return self._scene._s.body_column(name)
-        raise AttributeError("bodies have no column '%s'; columns: %s" % (name, ", ".join(Bodies._columns)))
+        if name == "id":
+            out = self._scene._s.body_column("id")
+            out.flags.writeable = False
+            return out
+        raise AttributeError("bodies have no column '%s'; columns: %s" % (name, ", ".join(Bodies._columns + ("id",))))
+
+    def rows(self, ids):
+        """The current rows of the bodies with stable ids `ids` (an int64 array of the same
+        shape). ml.ParameterError names an id that no body has."""
+        a = np.asarray(ids)
+        if a.size and a.dtype.kind not in "iu":
+            raise _mesolith.ParameterError("bodies.rows: ids must be integers (got %s)" % (a.dtype,))
+        flat = np.ascontiguousarray(a.ravel(), dtype=np.int64)
+        return self._scene._s.body_rows(flat).reshape(a.shape)
 
     def add(self, pos, mass=1.0, radius=1.0, inertia=None, theta=0.0):
         """Adds one body; returns its id. inertia=None: uniform disc, I = m radius^2 / 2."""
@@ -125,6 +141,10 @@ class Interactions:
     view): reading `interactions.Kr` gives a read-only (M,) float64 array of the per-link
     values; change them with `interactions.set("Kr", values, ids=None)` (values: one, or one
     per id) or `interactions.Kr = values` (all links); bad values raise ml.ParameterError.
+
+    id: (M,) int64, read-only: the stable id of the link in each row (its creation index; kept
+    when links are re-sorted by scene.reorder() or others removed by contact.Grid or
+    scene.compact_links()). Events name links and bodies by id.
     """
 
     _columns = ("i", "j", "state", "force", "geom", "L0", "arm_i", "arm_j", "kind", "us0", "vt", "material")
@@ -144,6 +164,10 @@ class Interactions:
             return out
         if name in Interactions._columns:
             return self._scene._s.link_column(name)
+        if name == "id":
+            out = self._scene._s.link_column("id")
+            out.flags.writeable = False
+            return out
         if name in Interactions._params:
             return self.get(name)
         raise AttributeError("interactions have no column '%s'; columns: %s"
@@ -320,6 +344,39 @@ class Scene:
             if e._get("label") == label_or_type or e._type == label_or_type:
                 return e
         raise KeyError(label_or_type)
+
+    # -- body order ---------------------------------------------------------------------
+    def reorder(self, order="hilbert"):
+        """Reorders the bodies in memory for locality; the physics is unchanged.
+
+        order: "hilbert" (a Hilbert curve through the body positions), "morton" (Z curve),
+        "rows" (by y, then x: the row order of a lattice), or an int array, a permutation of
+        0..N-1 (order[r] = the current row of the body that goes to row r). Every body column
+        moves; links follow their bodies and are re-sorted by (min row, max row); stable ids
+        (bodies.id, interactions.id) move with their rows. Engines are told: their body groups
+        (load.Velocity.bodies, ...) keep naming the same bodies, Python engines that define
+        remap(body_row, link_row) get both maps.
+
+        Returns (body_row, link_row): the new row of every old body row and old link row, to
+        map arrays a script keeps (`top = body_row[top]`), or keep ids and call
+        bodies.rows(ids). NumPy views of the columns taken before are invalid afterwards (as
+        after adding bodies): fetch them again. ml.ParameterError on an unknown name or an
+        order that is not a permutation of the rows."""
+        if isinstance(order, str):
+            perm = self._s.curve_order(order)
+        else:
+            a = np.asarray(order)
+            if a.ndim != 1 or (a.size and a.dtype.kind not in "iu"):
+                raise _mesolith.ParameterError(
+                    "order must be 'hilbert', 'morton', 'rows' or a 1-D int array, a permutation of 0..%d"
+                    % (len(self.bodies) - 1))
+            perm = np.ascontiguousarray(a, dtype=np.int64)
+        body_row, link_row = self._s.reorder_bodies(perm)
+        from .engines import PyEngine
+        for e in self._engines:
+            if isinstance(e, PyEngine) and hasattr(e, "remap"):
+                e.remap(body_row, link_row)
+        return body_row, link_row
 
     # -- running ----------------------------------------------------------------------
     def compute_forces(self):

@@ -1,0 +1,123 @@
+// Body order for memory locality, and link compaction (doc/ARCHITECTURE.md, "Body order and
+// link compaction"). Neither changes the physics: reordering moves every column with its
+// rows (bodies and links keep their stable ids), compaction removes only links that carry no
+// force and that nothing reads.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "Errors.hpp"
+#include "Scene.hpp"
+
+namespace mesolith {
+
+namespace {
+
+// Hilbert index of (x, y) on a 2^bits x 2^bits grid (the classic iterative rotation form).
+uint64_t hilbertKey(uint32_t x, uint32_t y, int bits) {
+    const uint32_t n = 1u << bits;
+    uint64_t d = 0;
+    for (uint32_t s = n / 2; s > 0; s /= 2) {
+        const uint32_t rx = (x & s) ? 1u : 0u, ry = (y & s) ? 1u : 0u;
+        d += uint64_t(s) * uint64_t(s) * ((3u * rx) ^ ry);
+        if (ry == 0) {  // rotate the quadrant (flipping the higher bits too is harmless: only lower ones are read)
+            if (rx == 1) {
+                x = n - 1 - x;
+                y = n - 1 - y;
+            }
+            std::swap(x, y);
+        }
+    }
+    return d;
+}
+
+uint64_t spread(uint32_t v) {  // bits of v at the even positions
+    uint64_t x = v;
+    x = (x | (x << 16)) & 0x0000FFFF0000FFFFull;
+    x = (x | (x << 8)) & 0x00FF00FF00FF00FFull;
+    x = (x | (x << 4)) & 0x0F0F0F0F0F0F0F0Full;
+    x = (x | (x << 2)) & 0x3333333333333333ull;
+    x = (x | (x << 1)) & 0x5555555555555555ull;
+    return x;
+}
+
+}  // namespace
+
+std::vector<int64_t> Scene::curveOrder(const std::string& curve) const {
+    if (curve != "hilbert" && curve != "morton" && curve != "rows")
+        throw ParameterError("order = '" + curve + "' is out of range: allowed 'hilbert', 'morton', 'rows' or a permutation of the rows");
+    const std::size_t n = bodies.size();
+    std::vector<int64_t> order(n);
+    std::iota(order.begin(), order.end(), int64_t(0));
+    if (n < 2) return order;
+    double xmin = HUGE_VAL, ymin = HUGE_VAL, xmax = -HUGE_VAL, ymax = -HUGE_VAL;
+    for (std::size_t r = 0; r < n; ++r) {
+        const double x = bodies.pos[2 * r], y = bodies.pos[2 * r + 1];
+        if (!std::isfinite(x) || !std::isfinite(y))
+            throw ParameterError("order = '" + curve + "': body " + std::to_string(bodies.id[r]) + " (row " +
+                                 std::to_string(r) + ") has a non-finite position");
+        xmin = std::min(xmin, x);
+        xmax = std::max(xmax, x);
+        ymin = std::min(ymin, y);
+        ymax = std::max(ymax, y);
+    }
+    constexpr int kBits = 16;
+    constexpr double kCells = double(1u << kBits);
+    // One scale for both axes (square cells), so that the curve follows the geometry.
+    const double span = std::max(xmax - xmin, ymax - ymin);
+    const double scale = span > 0 && std::isfinite(span) ? (kCells - 1.0) / span : 0.0;
+    std::vector<uint64_t> key(n);
+    for (std::size_t r = 0; r < n; ++r) {
+        const uint32_t qx = uint32_t(std::min(kCells - 1.0, std::floor((bodies.pos[2 * r] - xmin) * scale)));
+        const uint32_t qy = uint32_t(std::min(kCells - 1.0, std::floor((bodies.pos[2 * r + 1] - ymin) * scale)));
+        if (curve == "hilbert") key[r] = hilbertKey(qx, qy, kBits);
+        else if (curve == "morton") key[r] = spread(qx) | (spread(qy) << 1);
+        else key[r] = (uint64_t(qy) << 32) | qx;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return key[a] < key[b]; });
+    return order;
+}
+
+std::vector<int64_t> Scene::reorderBodies(const std::vector<int64_t>& order) {
+    const std::size_t nb = bodies.size();
+    if (order.size() != nb)
+        throw ParameterError("order: " + std::to_string(order.size()) + " rows given for " + std::to_string(nb) +
+                             " bodies; allowed a permutation of 0.." + std::to_string(long(nb) - 1));
+    std::vector<int64_t> rowOf(nb, -1);  // new row of each old row
+    for (std::size_t r = 0; r < nb; ++r) {
+        const int64_t o = order[r];
+        if (o < 0 || uint64_t(o) >= nb)
+            throw ParameterError("order[" + std::to_string(r) + "] = " + std::to_string(o) +
+                                 " is out of range: allowed a permutation of 0.." + std::to_string(long(nb) - 1));
+        if (rowOf[std::size_t(o)] >= 0)
+            throw ParameterError("order: row " + std::to_string(o) +
+                                 " appears twice; allowed a permutation of 0.." + std::to_string(long(nb) - 1));
+        rowOf[std::size_t(o)] = int64_t(r);
+    }
+    bodies.permute(order);
+
+    InteractionStore& L = interactions;
+    const std::size_t nl = L.size();
+    std::vector<uint64_t> key(nl);
+    for (std::size_t k = 0; k < nl; ++k) {
+        const uint32_t a = uint32_t(rowOf[std::size_t(L.i[k])]), b = uint32_t(rowOf[std::size_t(L.j[k])]);
+        L.i[k] = int32_t(a);
+        L.j[k] = int32_t(b);
+        key[k] = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+    }
+    std::vector<int64_t> lorder(nl);
+    std::iota(lorder.begin(), lorder.end(), int64_t(0));
+    std::stable_sort(lorder.begin(), lorder.end(), [&](int64_t a, int64_t b) { return key[a] < key[b]; });
+    std::vector<uint64_t>().swap(key);  // freed before the column copies
+    L.permute(lorder);  // bumps topologyVersion: plans, adjacency, pair sets rebuild
+    std::vector<int64_t> linkRow(nl);
+    for (std::size_t r = 0; r < nl; ++r) linkRow[std::size_t(lorder[r])] = int64_t(r);
+    for (auto& e : engines)
+        if (e) e->remap(*this, rowOf, linkRow);
+    // Forces, torques and the link outputs moved with their rows: they stay the values of the
+    // last evaluation (no re-evaluation, so a reordered run starts from the same bits).
+    return linkRow;
+}
+
+}  // namespace mesolith

@@ -1,0 +1,276 @@
+// Body order and link compaction (core/Reorder.cpp): stable ids, Scene::reorderBodies (every
+// column permuted, links re-sorted, engine groups remapped), the curve orders, checkpoints of
+// a reordered scene, and Scene::compactLinks (departed bonds parked outside the store and
+// returned before they touch again) leaving the run bitwise the same.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <numeric>
+#include <random>
+
+#include "core/Checkpoint.hpp"
+#include "test_util.hpp"
+
+using namespace mesolith;
+
+namespace {
+
+// A breakable triangular lattice nx x ny under axial compression (rows moved toward each
+// other) with the fracture engines: criterion 7, friction, collider, friction states.
+std::unique_ptr<Scene> fractureScene(int nx, int ny, bool viscous = false) {
+    auto s = std::make_unique<Scene>();
+    BondParams p;
+    p.Kr = 1000;
+    p.Ks = 1000.0 / 3;
+    p.Km = 40;
+    p.Fr0 = 5.0;
+    p.Fs0 = 2.5;
+    p.M0 = 1.0;
+    p.mu_s = 0.6;
+    p.mu_d = 0.4;
+    std::mt19937_64 g(7);
+    std::uniform_real_distribution<double> U(0.6, 1.4);
+    IdList top, bottom;
+    mtest::triangularLattice(*s, nx, ny, bottom, top, [&](long, long) {
+        BondParams q = p;
+        q.Fr0 *= U(g);
+        return q;
+    });
+    s->engines.push_back(mtest::make("integrate.Verlet"));
+    s->engines.push_back(mtest::make("load.Velocity", "bodies", bottom, "dofs", std::string("xyt"), "velocity",
+                                     Vec2{0.0, 0.02}));
+    s->engines.push_back(mtest::make("bond.Linear"));
+    s->engines.push_back(mtest::make("friction.Coulomb"));
+    s->engines.push_back(mtest::make("load.Velocity", "bodies", top, "dofs", std::string("xyt"), "velocity",
+                                     Vec2{0.0, -0.02}, "label", std::string("top")));
+    if (viscous) s->engines.push_back(mtest::make("damping.Pairwise", "eta", 0.3));
+    s->engines.push_back(mtest::make("fracture.Combined"));
+    s->engines.push_back(mtest::make("contact.Grid"));
+    s->engines.push_back(mtest::make("friction.States"));
+    s->setDt(0.005);
+    return s;
+}
+
+// A chain of n bodies along a wavy line, neighbours bonded: every body has at most two links,
+// so its force sum 0 + c1 + c2 is the same bits in either order (IEEE addition commutes).
+std::unique_ptr<Scene> chainScene(int n) {
+    auto s = std::make_unique<Scene>();
+    for (int k = 0; k < n; ++k) s->bodies.add(k * 1.0, 0.1 * std::sin(0.7 * k), 1.0, 0.5);
+    BondParams p;
+    p.Kr = 1000;
+    p.Ks = 300;
+    p.Km = 40;
+    for (int k = 0; k + 1 < n; ++k) s->interactions.bond(s->bodies, k, k + 1, p);
+    s->engines.push_back(mtest::make("integrate.Verlet"));
+    s->engines.push_back(mtest::make("load.Velocity", "bodies", IdList{0}, "dofs", std::string("xyt")));
+    s->engines.push_back(mtest::make("bond.Linear"));
+    s->engines.push_back(mtest::make("load.Velocity", "bodies", IdList{long(n - 1)}, "dofs", std::string("xyt"),
+                                     "velocity", Vec2{0.01, 0.02}, "omega", 0.001));
+    s->setDt(0.01);
+    return s;
+}
+
+std::vector<int64_t> shuffled(std::size_t n, unsigned seed) {
+    std::vector<int64_t> o(n);
+    std::iota(o.begin(), o.end(), int64_t(0));
+    std::mt19937_64 g(seed);
+    std::shuffle(o.begin(), o.end(), g);
+    return o;
+}
+
+// Rows in b of the bodies of a, by id.
+std::vector<int64_t> rowsInB(const Scene& a, const Scene& b) {
+    return b.bodies.rowsOf(a.bodies.id.data(), a.bodies.size());
+}
+
+// Max |a - b| over a per-body column of width w, b mapped by id.
+double maxDiff(const Scene& a, const Scene& b, const std::vector<double>& ca, const std::vector<double>& cb, int w) {
+    const auto r = rowsInB(a, b);
+    double d = 0.0;
+    for (std::size_t k = 0; k < a.bodies.size(); ++k)
+        for (int c = 0; c < w; ++c) d = std::max(d, std::fabs(ca[w * k + c] - cb[w * std::size_t(r[k]) + c]));
+    return d;
+}
+
+bool sameBitsById(const Scene& a, const Scene& b, const std::vector<double>& ca, const std::vector<double>& cb, int w) {
+    const auto r = rowsInB(a, b);
+    for (std::size_t k = 0; k < a.bodies.size(); ++k)
+        if (std::memcmp(&ca[w * k], &cb[w * std::size_t(r[k])], w * sizeof(double)) != 0) return false;
+    return true;
+}
+
+long brokenBonds(const Scene& s) {
+    long k = 0;
+    for (std::size_t l = 0; l < s.interactions.size(); ++l)
+        k += s.interactions.kind[l] == uint8_t(LinkKind::Bond) && s.interactions.state[l] != 0;
+    return k;
+}
+
+template <class Store>
+void expectSameColumns(Store& a, Store& b, const char* what) {
+    a.forEachColumn([&](const char* n, auto& col, std::size_t) {
+        std::vector<std::decay_t<decltype(col[0])>> other;
+        b.forEachColumn([&](const char* m, auto& c2, std::size_t) {
+            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
+        });
+        EXPECT_TRUE(col.size() == other.size() &&
+                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
+            << what << " column " << n;
+    });
+}
+
+}  // namespace
+
+TEST(Ids, BodiesAndLinksGetTheirCreationIndex) {
+    auto s = chainScene(5);
+    for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(s->bodies.id[k], int64_t(k));
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(s->interactions.id[k], int64_t(k));
+    const int64_t ids[] = {3, 0};
+    EXPECT_EQ(s->bodies.rowsOf(ids, 2), (std::vector<int64_t>{3, 0}));
+    const int64_t bad[] = {7};
+    EXPECT_THROW(s->bodies.rowsOf(bad, 1), ParameterError);
+    s->reorderBodies({4, 3, 2, 1, 0});
+    EXPECT_EQ(s->bodies.id, (std::vector<int64_t>{4, 3, 2, 1, 0}));
+    EXPECT_EQ(s->bodies.rowsOf(ids, 2), (std::vector<int64_t>{1, 4}));
+    EXPECT_THROW(s->bodies.rowsOf(bad, 1), ParameterError);
+    // A body added after a reorder gets the next id.
+    s->bodies.add(10, 10, 1, 0.5);
+    EXPECT_EQ(s->bodies.id.back(), 5);
+}
+
+TEST(Reorder, BadOrdersAreParameterErrorsAndChangeNothing) {
+    auto s = chainScene(4);
+    const auto pos = s->bodies.pos;
+    EXPECT_THROW(s->reorderBodies({0, 1, 2}), ParameterError);
+    EXPECT_THROW(s->reorderBodies({0, 1, 2, 2}), ParameterError);
+    EXPECT_THROW(s->reorderBodies({0, 1, 2, 4}), ParameterError);
+    EXPECT_THROW(s->reorderBodies({0, 1, 2, -1}), ParameterError);
+    EXPECT_THROW(s->curveOrder("peano"), ParameterError);
+    EXPECT_TRUE(mtest::sameBits(pos, s->bodies.pos));
+    s->bodies.pos[0] = std::nan("");
+    EXPECT_THROW(s->curveOrder("hilbert"), ParameterError);
+}
+
+TEST(Reorder, LinksFollowTheirBodiesAndAreSortedByBody) {
+    auto s = fractureScene(8, 8);
+    const auto before = s->interactions;
+    const auto bid = s->bodies.id;
+    const auto order = s->curveOrder("hilbert");
+    const auto linkRow = s->reorderBodies(order);
+    const auto& L = s->interactions;
+    ASSERT_EQ(L.size(), before.size());
+    for (std::size_t k = 0; k < L.size(); ++k) {
+        const std::size_t r = std::size_t(linkRow[k]);
+        // The same bodies (by id), the same roles i / j, the same columns.
+        EXPECT_EQ(s->bodies.id[L.i[r]], bid[before.i[k]]);
+        EXPECT_EQ(s->bodies.id[L.j[r]], bid[before.j[k]]);
+        EXPECT_EQ(L.id[r], before.id[k]);
+        EXPECT_EQ(L.L0[r], before.L0[k]);
+        EXPECT_EQ(L.n0[2 * r + 1], before.n0[2 * k + 1]);
+        EXPECT_EQ(L.material[r], before.material[k]);
+    }
+    for (std::size_t k = 1; k < L.size(); ++k) {
+        const auto key = [&](std::size_t q) {
+            return std::make_pair(std::min(L.i[q], L.j[q]), std::max(L.i[q], L.j[q]));
+        };
+        EXPECT_LT(key(k - 1), key(k));
+    }
+    // The curve keeps neighbours close: the mean |i - j| of the links is small.
+    double gap = 0;
+    for (std::size_t k = 0; k < L.size(); ++k) gap += std::abs(L.i[k] - L.j[k]);
+    EXPECT_LT(gap / double(L.size()), 8.0);
+}
+
+TEST(Reorder, EngineGroupsActOnTheSameBodies) {
+    auto s = chainScene(6);
+    s->reorderBodies({5, 2, 4, 0, 3, 1});  // old body 0 -> row 3, old 5 -> row 0
+    EXPECT_EQ(std::get<IdList>(s->engines[1]->get("bodies")), IdList{3});
+    EXPECT_EQ(std::get<IdList>(s->engines[3]->get("bodies")), IdList{0});
+    s->advance(10);
+    EXPECT_EQ(s->bodies.vel[2 * 0], 0.01);  // the moving end (id 5) moves
+    EXPECT_EQ(s->bodies.vel[2 * 3], 0.0);   // the fixed end (id 0) stays
+}
+
+TEST(Reorder, ChainRunIsBitwiseTheSameMappedById) {
+    auto a = chainScene(40);
+    auto b = chainScene(40);
+    b->reorderBodies(shuffled(40, 3));
+    a->advance(2000);
+    b->advance(2000);
+    EXPECT_TRUE(sameBitsById(*a, *b, a->bodies.pos, b->bodies.pos, 2));
+    EXPECT_TRUE(sameBitsById(*a, *b, a->bodies.vel, b->bodies.vel, 2));
+    EXPECT_TRUE(sameBitsById(*a, *b, a->bodies.theta, b->bodies.theta, 1));
+    EXPECT_TRUE(sameBitsById(*a, *b, a->bodies.force, b->bodies.force, 2));
+    // Energies are sums over links in chunks: the same to round-off.
+    const auto ea = a->energySummary(), eb = b->energySummary();
+    for (auto& [k, v] : ea) EXPECT_NEAR(v, eb.at(k), 1e-12 * (1.0 + std::fabs(v))) << k;
+}
+
+TEST(Reorder, FractureRunIsTheSameToRoundOff) {
+    // Bodies with up to six links: their force sums are added in another order after the
+    // reorder (round-off, ~1e-16 relative per step), which a fracture run may amplify near a
+    // break; before the sample fails the runs agree closely.
+    auto a = fractureScene(12, 12);
+    auto b = fractureScene(12, 12);
+    b->reorderBodies(b->curveOrder("hilbert"));
+    a->advance(800);  // 92 bonds broken; the positions differ by 3e-13 (1e-14 before the first break)
+    b->advance(800);
+    EXPECT_GT(brokenBonds(*a), 50);
+    EXPECT_EQ(brokenBonds(*a), brokenBonds(*b));
+    EXPECT_LT(maxDiff(*a, *b, a->bodies.pos, b->bodies.pos, 2), 1e-9);
+    EXPECT_LT(maxDiff(*a, *b, a->bodies.vel, b->bodies.vel, 2), 1e-9);
+    const auto ea = a->energySummary(), eb = b->energySummary();
+    for (auto& [k, v] : ea) EXPECT_NEAR(v, eb.at(k), 1e-8 * (1.0 + std::fabs(v))) << k;
+    // Events name links and bodies by id: the same events.
+    ASSERT_EQ(a->events.size(), b->events.size());
+    for (std::size_t k = 0; k < a->events.size(); ++k) {
+        EXPECT_EQ(a->events[k].link, b->events[k].link);
+        EXPECT_EQ(a->events[k].i, b->events[k].i);
+        EXPECT_EQ(a->events[k].j, b->events[k].j);
+        EXPECT_EQ(a->events[k].step, b->events[k].step);
+    }
+}
+
+TEST(Reorder, CheckpointOfAReorderedSceneRoundTripsBitwise) {
+    auto a = fractureScene(8, 8);
+    a->reorderBodies(a->curveOrder("morton"));
+    a->advance(150);
+    const std::string bytes = a->checkpoint().bytes();
+    Scene b;
+    b.restore(Checkpoint::fromBytes(bytes));
+    expectSameColumns(a->bodies, b.bodies, "body");
+    expectSameColumns(a->interactions, b.interactions, "link");
+    EXPECT_EQ(b.bodies.nextId, a->bodies.nextId);
+    EXPECT_EQ(b.interactions.nextId, a->interactions.nextId);
+    a->advance(100);
+    b.advance(100);
+    expectSameColumns(a->bodies, b.bodies, "body");
+}
+
+TEST(Reorder, CheckpointsWithoutIdsLoadWithIdEqualToRow) {
+    auto a = fractureScene(6, 6);
+    a->advance(20);
+    const Checkpoint good = Checkpoint::fromBytes(a->checkpoint().bytes());
+    CheckpointWriter w;
+    for (auto& n : good.names()) {
+        if (n == "bodies/id" || n == "links/id" || n == "bodies/next_id" || n == "links/next_id") continue;
+        const auto& arr = good.array(n);
+        w.rawCopy(n, arr.type, arr.shape, good.raw(arr), arr.size);
+    }
+    Scene b;
+    b.restore(Checkpoint::fromBytes(w.bytes()));
+    for (std::size_t k = 0; k < b.bodies.size(); ++k) EXPECT_EQ(b.bodies.id[k], int64_t(k));
+    for (std::size_t k = 0; k < b.interactions.size(); ++k) EXPECT_EQ(b.interactions.id[k], int64_t(k));
+    EXPECT_EQ(b.bodies.nextId, int64_t(b.bodies.size()));
+    // Duplicate ids are refused.
+    CheckpointWriter w2;
+    for (auto& n : good.names()) {
+        const auto& arr = good.array(n);
+        std::string data(good.raw(arr), arr.size);
+        if (n == "bodies/id") std::memcpy(&data[8], &data[0], 8);
+        w2.rawCopy(n, arr.type, arr.shape, data.data(), data.size());
+    }
+    Scene c;
+    EXPECT_THROW(c.restore(Checkpoint::fromBytes(w2.bytes())), CheckpointError);
+}
