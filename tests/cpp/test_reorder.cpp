@@ -222,13 +222,21 @@ TEST(Reorder, FractureRunIsTheSameToRoundOff) {
     EXPECT_LT(maxDiff(*a, *b, a->bodies.vel, b->bodies.vel, 2), 1e-9);
     const auto ea = a->energySummary(), eb = b->energySummary();
     for (auto& [k, v] : ea) EXPECT_NEAR(v, eb.at(k), 1e-8 * (1.0 + std::fabs(v))) << k;
-    // Events name links and bodies by id: the same events.
-    ASSERT_EQ(a->events.size(), b->events.size());
-    for (std::size_t k = 0; k < a->events.size(); ++k) {
-        EXPECT_EQ(a->events[k].link, b->events[k].link);
-        EXPECT_EQ(a->events[k].i, b->events[k].i);
-        EXPECT_EQ(a->events[k].j, b->events[k].j);
-        EXPECT_EQ(a->events[k].step, b->events[k].step);
+    // Events name links and bodies by id: the same events (within a step they come in link
+    // order, which the reorder changed: compared sorted by (step, link)).
+    auto sorted = [](std::vector<LinkEvent> e) {
+        std::sort(e.begin(), e.end(), [](const LinkEvent& x, const LinkEvent& y) {
+            return std::make_pair(x.step, x.link) < std::make_pair(y.step, y.link);
+        });
+        return e;
+    };
+    const auto ev = sorted(a->events), fv = sorted(b->events);
+    ASSERT_EQ(ev.size(), fv.size());
+    for (std::size_t k = 0; k < ev.size(); ++k) {
+        EXPECT_EQ(ev[k].link, fv[k].link);
+        EXPECT_EQ(ev[k].i, fv[k].i);
+        EXPECT_EQ(ev[k].j, fv[k].j);
+        EXPECT_EQ(ev[k].kind, fv[k].kind);
     }
 }
 
