@@ -262,6 +262,7 @@ void InteractionStore::pushLink(long a, long c, double len, double ai, double aj
     }
     material.push_back(m);
     id.push_back(nextId++);
+    if (ranked) rank.push_back(rankNext++);
     if (hist) {
         us0.push_back(0.0);
         vt.push_back(0.0);
@@ -345,6 +346,7 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     compact(j, drop, 1);
     compact(material, drop, 1);
     compact(id, drop, 1);
+    compact(rank, drop, 1);
     compact(state, drop, 1);
     compact(kind, drop, 1);
     compact(slipValid, drop, 1);
@@ -362,6 +364,55 @@ void InteractionStore::permute(const std::vector<int64_t>& order) {
             for (std::size_t c = 0; c < width; ++c) out[width * r + c] = col[width * std::size_t(order[r]) + c];
         col.swap(out);
     });
+    if (ranked) {
+        std::vector<int64_t> out(rank.size());
+        for (std::size_t r = 0; r < order.size(); ++r) out[r] = rank[std::size_t(order[r])];
+        rank.swap(out);
+    }
+    ++topologyVersion;
+}
+
+void InteractionStore::ensureRank() {
+    if (ranked) return;
+    rank.resize(size());
+    for (std::size_t k = 0; k < size(); ++k) rank[k] = int64_t(k);
+    rankNext = int64_t(size());
+    ranked = true;
+}
+
+void InteractionStore::dropRank() {
+    std::vector<int64_t>().swap(rank);
+    ranked = false;
+    rankNext = 0;
+}
+
+void InteractionStore::appendFrom(InteractionStore& src, const std::vector<int64_t>& rows) {
+    if (rows.empty()) return;
+    // Lazy columns to the union of both (an empty store keeps its columns empty: the copy
+    // below then gives it src's, or none).
+    if (src.hasArms() && !hasArms()) ensureArms();
+    if (hasArms() && !src.hasArms()) src.ensureArms();
+    if (!src.theta0.empty() && theta0.empty()) ensureTheta0();
+    if (!theta0.empty() && src.theta0.empty()) src.ensureTheta0();
+    if (src.hasHistory() && !hasHistory()) ensureHistory();
+    if (hasHistory() && !src.hasHistory()) src.ensureHistory();
+    if (!src.force.empty() && force.empty()) ensureOutputs();
+    if (!force.empty() && src.force.empty()) src.ensureOutputs();
+    forEachColumn([&](const char* name, auto& col, std::size_t w) {
+        using V = std::decay_t<decltype(col)>;
+        if (std::strcmp(name, "material") == 0) return;
+        src.forEachColumn([&](const char* n2, auto& scol, std::size_t) {
+            if constexpr (std::is_same_v<std::decay_t<decltype(scol)>, V>) {
+                if (std::strcmp(n2, name) != 0 || scol.empty()) return;
+                for (int64_t r : rows)
+                    col.insert(col.end(), scol.begin() + std::ptrdiff_t(w * std::size_t(r)),
+                               scol.begin() + std::ptrdiff_t(w * std::size_t(r + 1)));
+            }
+        });
+    });
+    for (int64_t r : rows) material.push_back(intern(src.mat(std::size_t(r))));
+    if (ranked && src.ranked)
+        for (int64_t r : rows) rank.push_back(src.rank[std::size_t(r)]);
     ++topologyVersion;
 }
 
@@ -386,6 +437,7 @@ void InteractionStore::clear() {
     material.clear();
     id.clear();
     nextId = 0;
+    dropRank();
     state.clear();
     kind.clear();
     slipValid.clear();

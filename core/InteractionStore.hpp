@@ -106,6 +106,20 @@ class InteractionStore {
     // Events name links by id.
     std::vector<int64_t> id;
     int64_t nextId = 0;
+    // Order keys while links are parked (Scene::compactLinks): strictly increasing along the
+    // store, so that a parked link returns to the place it had among the others (each body then
+    // sums its links' forces in the order it would have without compaction). Not a column of
+    // checkpoints: saving returns every parked link first, and the keys are dropped when no
+    // link is parked. `ranked`: the keys exist (rank has one per link).
+    std::vector<int64_t> rank;
+    bool ranked = false;
+    int64_t rankNext = 0;
+    void ensureRank();
+    void dropRank();
+    // Appends the links rows[0..n) of src (every column, the material by value, the rank where
+    // both are ranked); lazy columns present in one store only are first given to the other
+    // (their implied values: the values read do not change).
+    void appendFrom(InteractionStore& src, const std::vector<int64_t>& rows);
 
     std::size_t size() const { return i.size(); }
     const Material& mat(std::size_t k) const { return materials[material[k]]; }

@@ -95,6 +95,8 @@ std::vector<int64_t> Scene::reorderBodies(const std::vector<int64_t>& order) {
                                  " appears twice; allowed a permutation of 0.." + std::to_string(long(nb) - 1));
         rowOf[std::size_t(o)] = int64_t(r);
     }
+    std::vector<int64_t> back;  // new row of each link row before the parked links returned
+    returnParkedLinks(true, &back);  // every link takes part in the sort
     bodies.permute(order);
 
     InteractionStore& L = interactions;
@@ -111,13 +113,107 @@ std::vector<int64_t> Scene::reorderBodies(const std::vector<int64_t>& order) {
     std::stable_sort(lorder.begin(), lorder.end(), [&](int64_t a, int64_t b) { return key[a] < key[b]; });
     std::vector<uint64_t>().swap(key);  // freed before the column copies
     L.permute(lorder);  // bumps topologyVersion: plans, adjacency, pair sets rebuild
-    std::vector<int64_t> linkRow(nl);
-    for (std::size_t r = 0; r < nl; ++r) linkRow[std::size_t(lorder[r])] = int64_t(r);
+    std::vector<int64_t> sortedRow(nl);
+    for (std::size_t r = 0; r < nl; ++r) sortedRow[std::size_t(lorder[r])] = int64_t(r);
     for (auto& e : engines)
-        if (e) e->remap(*this, rowOf, linkRow);
+        if (e) e->remap(*this, rowOf, sortedRow);
+    // The returned map is from the rows before the call (before parked links came back).
+    std::vector<int64_t> linkRow = sortedRow;
+    if (!back.empty()) {
+        linkRow.assign(back.size(), -1);
+        for (std::size_t k = 0; k < back.size(); ++k) linkRow[k] = sortedRow[std::size_t(back[k])];
+    }
     // Forces, torques and the link outputs moved with their rows: they stay the values of the
     // last evaluation (no re-evaluation, so a reordered run starts from the same bits).
     return linkRow;
+}
+
+std::size_t Scene::compactLinks() {
+    InteractionStore& L = interactions;
+    const std::size_t nl = L.size();
+    const double* pos = bodies.pos.data();
+    std::vector<int64_t> rows;
+    for (std::size_t k = 0; k < nl; ++k) {
+        if (L.kind[k] != uint8_t(LinkKind::Bond) || L.state[k] != uint8_t(LinkState::Departing)) continue;
+        const long a = L.i[k], b = L.j[k];
+        const double dx = pos[2 * b] - pos[2 * a], dy = pos[2 * b + 1] - pos[2 * a + 1];
+        const double reach = kParkBeyond * L.L0[k];
+        if (dx * dx + dy * dy > reach * reach) rows.push_back(int64_t(k));
+    }
+    if (rows.empty()) return 0;
+    InteractionStore& P = parkedLinks;
+    L.ensureRank();
+    P.ensureRank();
+    const std::size_t p0 = P.size();
+    P.appendFrom(L, rows);
+    // What friction.Coulomb writes for a departing link at every force evaluation: the parked
+    // copy holds it, as the link in the store would when it returns.
+    for (std::size_t p = p0; p < P.size(); ++p) {
+        if (P.hasHistory()) P.slipValid[p] = 0;
+        if (!P.force.empty()) P.force[3 * p] = P.force[3 * p + 1] = P.force[3 * p + 2] = 0.0;
+    }
+    std::vector<uint8_t> drop(nl, 0);
+    for (int64_t k : rows) drop[std::size_t(k)] = 1;
+    L.remove(drop);
+    std::vector<int64_t> linkRow(nl, -1);
+    for (std::size_t k = 0, w = 0; k < nl; ++k)
+        if (!drop[k]) linkRow[k] = int64_t(w++);
+    for (auto& e : engines)
+        if (e) e->remap(*this, {}, linkRow);
+    linksParkedTotal += long(rows.size());
+    return rows.size();
+}
+
+std::size_t Scene::returnParkedLinks(bool all, std::vector<int64_t>* linkRowOut) {
+    if (linkRowOut) linkRowOut->clear();
+    InteractionStore& P = parkedLinks;
+    InteractionStore& L = interactions;
+    if (P.size() == 0) return 0;
+    const double* pos = bodies.pos.data();
+    std::vector<int64_t> rows;
+    std::vector<uint8_t> drop(P.size(), 0);
+    for (std::size_t p = 0; p < P.size(); ++p) {
+        bool back = all;
+        if (!back) {
+            const long a = P.i[p], b = P.j[p];
+            const double dx = pos[2 * b] - pos[2 * a], dy = pos[2 * b + 1] - pos[2 * a + 1];
+            const double reach = kReturnWithin * P.L0[p];
+            back = !(dx * dx + dy * dy >= reach * reach);  // a NaN distance returns it too
+        }
+        if (back) {
+            rows.push_back(int64_t(p));
+            drop[p] = 1;
+        }
+    }
+    if (rows.empty()) return 0;
+    const std::size_t n0 = L.size();
+    L.ensureRank();  // (it is, while links are parked)
+    L.appendFrom(P, rows);
+    P.remove(drop);
+    // Merge by rank: rows [0, n0) are increasing, the returned ones are sorted here.
+    std::vector<int64_t> tail(L.size() - n0);
+    std::iota(tail.begin(), tail.end(), int64_t(n0));
+    std::sort(tail.begin(), tail.end(), [&](int64_t a, int64_t b) { return L.rank[a] < L.rank[b]; });
+    std::vector<int64_t> order;
+    order.reserve(L.size());
+    std::size_t q = 0, t = 0;
+    while (q < n0 || t < tail.size()) {
+        if (t == tail.size() || (q < n0 && L.rank[q] < L.rank[std::size_t(tail[t])])) order.push_back(int64_t(q++));
+        else order.push_back(tail[t++]);
+    }
+    L.permute(order);
+    std::vector<int64_t> linkRow(n0, -1);
+    for (std::size_t r = 0; r < order.size(); ++r)
+        if (std::size_t(order[r]) < n0) linkRow[std::size_t(order[r])] = int64_t(r);
+    for (auto& e : engines)
+        if (e) e->remap(*this, {}, linkRow);
+    if (P.size() == 0) {
+        L.dropRank();
+        P.dropRank();
+    }
+    linksReturnedTotal += long(rows.size());
+    if (linkRowOut) *linkRowOut = std::move(linkRow);
+    return rows.size();
 }
 
 }  // namespace mesolith

@@ -166,6 +166,25 @@ class Scene {
     // ParameterError on another name or a non-finite position.
     std::vector<int64_t> curveOrder(const std::string& curve) const;
 
+    // Link compaction. A broken bond that has departed (state Departing: no force, nothing
+    // reads it until the pair touches again) and is now farther apart than kParkBeyond L0 is
+    // parked: moved with all its columns from `interactions` to `parkedLinks`, so that the
+    // per-step loops (bond laws, fracture, friction, collider, damping) no longer visit it.
+    // friction.States returns a parked link (returnParkedLinks) at its first call where the
+    // pair is closer than kReturnWithin L0 (before it could touch: r < L0), to the place it
+    // had among the others (InteractionStore::rank), and contact.Grid counts parked links
+    // as links of their bodies: the run is the same, bit for bit. Contacts are not parked
+    // (contact.Grid removes separated ones). Engines are told the new link rows (remap).
+    // Returns the number parked; contact.Grid(compact_every=N) calls it every N steps.
+    static constexpr double kParkBeyond = 1.25, kReturnWithin = 1.1;
+    InteractionStore parkedLinks;
+    long linksParkedTotal = 0, linksReturnedTotal = 0;  // counts so far (diagnostics, not saved)
+    std::size_t compactLinks();
+    // Returns the parked links whose pair is within kReturnWithin L0 (all = true: every one;
+    // done before a checkpoint is written and before a reorder). Returns how many; linkRow
+    // (if given) gets the new row of each link row before the call (empty: none returned).
+    std::size_t returnParkedLinks(bool all = false, std::vector<int64_t>* linkRow = nullptr);
+
     // Published name of an engine: its label, or its registry name.
     static std::string labelOf(const Engine& e);
 

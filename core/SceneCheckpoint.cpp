@@ -111,6 +111,9 @@ bool lazyColumn(const std::string& n) {
 }  // namespace
 
 CheckpointWriter Scene::checkpoint() {
+    // A checkpoint holds every link: parked ones come back first (the physics is the same
+    // either way; the next compaction parks them again).
+    returnParkedLinks(true);
     CheckpointWriter w;
     w.text("mesolith/format", kCheckpointFormat);
     w.integer("mesolith/version", kCheckpointVersion);

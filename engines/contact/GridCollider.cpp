@@ -39,6 +39,11 @@ void GridCollider::declare(Declaration<GridCollider>& d) {
     d.param("mu_d", &GridCollider::mu_d, -1.0, "1", "sliding friction coefficient; -1 = from the lattice")
         .range(-1.0, 1e300);
     d.param("always", &GridCollider::always, false, "", "search even while every link is intact");
+    d.param("compact_every", &GridCollider::compact_every, 0L, "steps",
+            "park departed broken bonds farther apart than 1.25 L0 outside the link store (Scene::compactLinks) on "
+            "the steps where step % compact_every == 0 (after the search); friction.States returns them before they "
+            "touch, so the run is the same; 0 = never")
+        .range(0, 1e15);
 }
 
 static inline uint64_t pairKey(uint32_t a, uint32_t b) {
@@ -60,6 +65,13 @@ void GridCollider::action(Scene& s) {
             cand[L.i[k]] = cand[L.j[k]] = 1;
             any = true;
         }
+    }
+    // Parked links (Scene::compactLinks: departed broken bonds) are links of their bodies.
+    const InteractionStore& P = s.parkedLinks;
+    for (std::size_t k = 0; k < P.size(); ++k) {
+        linked[P.i[k]] = linked[P.j[k]] = 1;
+        cand[P.i[k]] = cand[P.j[k]] = 1;
+        any = true;
     }
     for (std::size_t i = 0; i < nb; ++i)
         if (!linked[i]) {
@@ -99,6 +111,7 @@ void GridCollider::action(Scene& s) {
         pairs_.clear();
         pairs_.reserve(2 * L.size());
         for (std::size_t k = 0; k < L.size(); ++k) pairs_.insert(pairKey(L.i[k], L.j[k]));
+        for (std::size_t k = 0; k < P.size(); ++k) pairs_.insert(pairKey(P.i[k], P.j[k]));
         pairsVersion_ = L.topologyVersion;
     }
 
@@ -180,6 +193,15 @@ void GridCollider::action(Scene& s) {
     // Material of a new contact from the first link of either body.
     std::vector<int64_t> firstLink(nb, -1);
     for (std::size_t k = L.size(); k-- > 0;) firstLink[L.i[k]] = firstLink[L.j[k]] = int64_t(k);
+    // A parked link that ranks before a body's first link in the store is its first link:
+    // encoded -2 - (parked row).
+    auto rankOf = [&](int64_t m) { return m >= 0 ? L.rank[std::size_t(m)] : P.rank[std::size_t(-2 - m)]; };
+    for (std::size_t k = 0; k < P.size(); ++k)
+        for (const int32_t body : {P.i[k], P.j[k]}) {
+            int64_t& f = firstLink[std::size_t(body)];
+            if (f == -1 || P.rank[k] < rankOf(f)) f = -2 - int64_t(k);
+        }
+    auto matOf = [&](int64_t m) -> const Material& { return m >= 0 ? L.mat(std::size_t(m)) : P.mat(std::size_t(-2 - m)); };
     bool added = false;
     for (std::size_t i = 0; i < nb; ++i) {
         if (!cand[i]) continue;
@@ -196,14 +218,14 @@ void GridCollider::action(Scene& s) {
                     if (dx * dx + dy * dy > reach * reach) continue;
                     if (!pairs_.insert(pairKey(uint32_t(i), uint32_t(j))).second) continue;  // already linked
                     BondParams pr;
-                    const int64_t m = firstLink[i] >= 0 ? firstLink[i] : firstLink[j];
-                    if (m < 0 && Kr <= 0)
+                    const int64_t m = firstLink[i] != -1 ? firstLink[i] : firstLink[j];
+                    if (m == -1 && Kr <= 0)
                         throw ParameterError(Scene::labelOf(*this) +
                                              ".Kr: bodies without links meet; give the contact stiffness Kr > 0");
-                    pr.Kr = Kr > 0 ? Kr : L.mat(m).Kr;
-                    pr.Ks = Ks >= 0 ? Ks : (m >= 0 ? L.mat(m).Kt : 0.0);
-                    pr.mu_s = mu_s >= 0 ? mu_s : (m >= 0 ? L.mat(m).mu_s : 0.0);
-                    pr.mu_d = mu_d >= 0 ? mu_d : (m >= 0 ? L.mat(m).mu_d : 0.0);
+                    pr.Kr = Kr > 0 ? Kr : matOf(m).Kr;
+                    pr.Ks = Ks >= 0 ? Ks : (m != -1 ? matOf(m).Kt : 0.0);
+                    pr.mu_s = mu_s >= 0 ? mu_s : (m != -1 ? matOf(m).mu_s : 0.0);
+                    pr.mu_d = mu_d >= 0 ? mu_d : (m != -1 ? matOf(m).mu_d : 0.0);
                     pr.Kt = pr.Ks > 0 ? pr.Ks : pr.Kr;
                     L.contact(b, long(std::min(i, j)), long(std::max(i, j)), pr);
                     ++found;
@@ -215,6 +237,7 @@ void GridCollider::action(Scene& s) {
         pairsVersion_ = L.topologyVersion;  // pairs_ already holds the new ones
         s.markLinksChanged();
     }
+    if (compact_every > 0 && s.step % compact_every == 0) s.compactLinks();
     s.published["contact.found"] = double(found);
     s.published["contact.removed"] = double(removed);
     s.published["contact.grid_cells"] = double(gridCells);

@@ -19,6 +19,7 @@ class GridCollider : public EngineT<GridCollider> {
     double margin = 0.1;
     double Kr = 0.0, Ks = -1.0, mu_s = -1.0, mu_d = -1.0;
     bool always = false;
+    long compact_every = 0;  // Scene::compactLinks every this many steps (0: never)
     long found = 0, removed = 0;
     long gridCells = 0;       // cells of the last grid (occupied cells when sparse)
     bool sparseGrid = false;  // the last grid kept only its occupied cells

@@ -34,6 +34,7 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
 }
 
 void FrictionStates::action(Scene& s) {
+    s.returnParkedLinks();  // parked departed bonds about to touch come back (Scene::compactLinks)
     InteractionStore& L = s.interactions;
     const BodyStore& b = s.bodies;
     const std::size_t n = L.size();

@@ -378,6 +378,27 @@ class Scene:
                 e.remap(body_row, link_row)
         return body_row, link_row
 
+    def compact_links(self):
+        """Parks the broken bonds that have departed (state DEPARTING, pair farther apart than
+        1.25 L0) outside the link store, so that the per-step loops no longer visit them; returns
+        how many. The physics is unchanged: friction.States returns a parked bond before its
+        pair can touch again (when it is closer than 1.1 L0), to its place among the other
+        links, and contact.Grid counts parked bonds as links of their bodies. Automatic with
+        contact.Grid(compact_every=N). Link rows change (scene.interactions views and link
+        indices a script keeps are stale; link ids stay); scene.interactions holds the links in
+        the store only: count broken bonds from the fracture engine's published counters, or
+        call scene.return_parked_links() first. Saving a checkpoint returns every parked link."""
+        return self._s.compact_links()
+
+    def return_parked_links(self):
+        """Returns every parked link to the store (at its place); returns how many."""
+        return self._s.return_parked_links()
+
+    @property
+    def parked_links(self):
+        """The number of links parked by compaction (not in scene.interactions)."""
+        return self._s.parked_link_count()
+
     # -- running ----------------------------------------------------------------------
     def compute_forces(self):
         """Forces, moments and strain energies at the current state, without advancing time."""

@@ -282,3 +282,167 @@ TEST(Reorder, CheckpointsWithoutIdsLoadWithIdEqualToRow) {
     Scene c;
     EXPECT_THROW(c.restore(Checkpoint::fromBytes(w2.bytes())), CheckpointError);
 }
+
+namespace {
+
+std::unique_ptr<Scene> compactingScene(int nx, int ny, long every, bool viscous = true) {
+    auto s = fractureScene(nx, ny, viscous);
+    if (every > 0)
+        for (auto& e : s->engines)
+            if (e->info().name == std::string("contact.Grid")) e->set("compact_every", Value(every));
+    return s;
+}
+
+// Every column but vt (friction.States refreshes the tangential velocity of every broken link
+// at each call; a parked link keeps its last one, which nothing reads while it departs: the
+// first check after it touches again overwrites it), by id.
+void expectSameLinks(Scene& a, Scene& b) {
+    a.returnParkedLinks(true);
+    b.returnParkedLinks(true);
+    ASSERT_EQ(a.interactions.size(), b.interactions.size());
+    a.interactions.forEachColumn([&](const char* n, auto& col, std::size_t) {
+        if (std::string(n) == "vt") return;
+        b.interactions.forEachColumn([&](const char* m, auto& c2, std::size_t) {
+            if (std::string(m) != n) return;
+            EXPECT_TRUE(col.size() == c2.size() &&
+                        (col.empty() || std::memcmp(col.data(), c2.data(), col.size() * sizeof(col[0])) == 0))
+                << "link column " << n;
+        });
+    });
+}
+
+void expectSameBodies(Scene& a, Scene& b) { expectSameColumns(a.bodies, b.bodies, "body"); }
+
+}  // namespace
+
+TEST(Compaction, RunIsBitwiseTheSameAndLinksComeBack) {
+    auto a = compactingScene(12, 12, 0);
+    auto b = compactingScene(12, 12, 5);
+    std::size_t maxParked = 0;
+    for (int k = 0; k < 30; ++k) {
+        a->advance(50);
+        b->advance(50);
+        maxParked = std::max(maxParked, b->parkedLinks.size());
+        EXPECT_EQ(a->interactions.size(), b->interactions.size() + b->parkedLinks.size());
+    }
+    EXPECT_GT(maxParked, 20u);
+    expectSameBodies(*a, *b);
+    // Strain energies are chunked sums over the links in the store: the same to round-off.
+    const auto ea = a->energySummary(), eb = b->energySummary();
+    for (auto& [k, v] : ea) EXPECT_NEAR(v, eb.at(k), 1e-12 * (1.0 + std::fabs(v))) << k;
+    ASSERT_EQ(a->events.size(), b->events.size());
+    for (std::size_t k = 0; k < a->events.size(); ++k) {
+        EXPECT_EQ(a->events[k].link, b->events[k].link);
+        EXPECT_EQ(a->events[k].step, b->events[k].step);
+        EXPECT_EQ(std::memcmp(&a->events[k].energy, &b->events[k].energy, sizeof(double)), 0);
+    }
+    expectSameLinks(*a, *b);
+}
+
+TEST(Compaction, ExplicitCompactionKeepsEngineGroupsAndCheckpointsHoldEveryLink) {
+    auto a = compactingScene(12, 12, 0);
+    a->advance(1000);
+    const std::size_t n = a->interactions.size();
+    const std::size_t parked = a->compactLinks();
+    EXPECT_GT(parked, 0u);
+    EXPECT_EQ(a->interactions.size() + a->parkedLinks.size(), n);
+    EXPECT_EQ(a->compactLinks(), 0u);  // nothing more to park at the same state
+    for (std::size_t k = 0; k < a->interactions.size(); ++k)  // store order kept
+        if (k) EXPECT_LT(a->interactions.rank[k - 1], a->interactions.rank[k]);
+    // A checkpoint returns the parked links and restarts bitwise.
+    const std::string bytes = a->checkpoint().bytes();
+    EXPECT_EQ(a->parkedLinks.size(), 0u);
+    EXPECT_EQ(a->interactions.size(), n);
+    EXPECT_FALSE(a->interactions.ranked);
+    Scene b;
+    b.restore(Checkpoint::fromBytes(bytes));
+    a->compactLinks();
+    b.compactLinks();
+    a->advance(300);
+    b.advance(300);
+    expectSameBodies(*a, b);
+    expectSameLinks(*a, b);
+}
+
+TEST(Compaction, ReorderReturnsParkedLinksFirst) {
+    auto a = compactingScene(10, 10, 1, false);
+    a->advance(1000);
+    ASSERT_GT(a->parkedLinks.size(), 0u);
+    const std::size_t total = a->interactions.size() + a->parkedLinks.size();
+    const std::size_t before = a->interactions.size();
+    const auto linkRow = a->reorderBodies(a->curveOrder("hilbert"));
+    EXPECT_EQ(a->parkedLinks.size(), 0u);
+    EXPECT_EQ(a->interactions.size(), total);
+    EXPECT_EQ(linkRow.size(), before);
+    a->advance(200);  // and it goes on (parking again)
+    EXPECT_GT(a->linksParkedTotal, 0);
+}
+
+TEST(Determinism, CompactedAndReorderedRunsAreTheSameWithOneAndTwoThreads) {
+    mtest::ThreadGuard guard;
+    auto run = [](int threads) {
+        omp_set_num_threads(threads);
+        auto s = compactingScene(14, 14, 3);
+        s->reorderBodies(s->curveOrder("hilbert"));
+        s->advance(1200);
+        return s;
+    };
+    auto a = run(1);
+    auto b = run(2);
+    expectSameBodies(*a, *b);
+    EXPECT_EQ(a->energySummary(), b->energySummary());
+    expectSameLinks(*a, *b);
+}
+
+// A broken bond pulled apart (parked), then pushed back until the pair touches again: it
+// returns before it touches, to its place between the other links of its body, and the run
+// (contact, friction states) is the same bits as without compaction.
+TEST(Compaction, ParkedBondReturnsBeforeItTouches) {
+    auto make = [](long every) {
+        auto s = std::make_unique<Scene>();
+        auto& b = s->bodies;
+        b.add(0, 0, 1, 0.5);
+        b.add(1, 0, 1, 0.5);
+        b.add(2, 0, 1, 0.5);
+        b.add(0.5, std::sqrt(3.0) / 2, 1, 0.5);
+        BondParams strong;
+        strong.Kr = 1000;
+        strong.Ks = 300;
+        strong.Km = 40;
+        strong.mu_s = 0.6;
+        strong.mu_d = 0.4;
+        BondParams weak = strong;
+        weak.Fr0 = 1.0;
+        s->interactions.bond(b, 0, 1, strong);
+        s->interactions.bond(b, 1, 2, weak);  // rank 1, between the others of body 1
+        s->interactions.bond(b, 1, 3, strong);
+        s->interactions.bond(b, 0, 3, strong);
+        s->engines.push_back(mtest::make("integrate.Verlet"));
+        s->engines.push_back(mtest::make("load.Velocity", "bodies", IdList{0}, "dofs", std::string("xyt")));
+        s->engines.push_back(mtest::make("bond.Linear"));
+        s->engines.push_back(mtest::make("friction.Coulomb"));
+        s->engines.push_back(mtest::make("load.Velocity", "bodies", IdList{2}, "dofs", std::string("xyt"),
+                                         "velocity", Vec2{0.05, 0.002}));
+        s->engines.push_back(mtest::make("fracture.Combined"));
+        s->engines.push_back(mtest::make("contact.Grid", "compact_every", every));
+        s->engines.push_back(mtest::make("friction.States", "log_all", true));
+        s->setDt(0.01);
+        return s;
+    };
+    auto a = make(0), b = make(1);
+    a->advance(800);
+    b->advance(800);
+    ASSERT_EQ(b->parkedLinks.size(), 1u);
+    EXPECT_EQ(b->interactions.size(), 3u);
+    for (auto* s : {a.get(), b.get()}) s->engines[4]->set("velocity", Value(Vec2{-0.05, -0.002}));
+    a->advance(900);
+    b->advance(900);
+    EXPECT_EQ(b->parkedLinks.size(), 0u);
+    EXPECT_EQ(b->linksReturnedTotal, 1);
+    EXPECT_GT(a->published.at("friction.touches"), 0.0) << "the pair must touch again";
+    EXPECT_EQ(b->interactions.id, (std::vector<int64_t>{0, 1, 2, 3}));
+    expectSameBodies(*a, *b);
+    expectSameLinks(*a, *b);
+    EXPECT_EQ(a->published, b->published);
+    ASSERT_EQ(a->events.size(), b->events.size());
+}
