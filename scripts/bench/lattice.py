@@ -27,6 +27,10 @@ p.add_argument("--threads", type=int, default=1)
 p.add_argument("--case", choices=("throughput", "fracture"), default="throughput")
 p.add_argument("--law", choices=("linear", "central"), default="linear",
                help="bond law: the full physics (bond.Linear) or central forces only (bond.Central, no rotation)")
+p.add_argument("--order", choices=("rows", "hilbert", "morton"), default="rows",
+               help="body order in memory: rows (as built, row by row) or a space-filling curve (scene.reorder)")
+p.add_argument("--compact", type=int, default=0,
+               help="fracture case: park departed broken bonds every N steps (contact.Grid compact_every; 0 = never)")
 args = p.parse_args()
 os.environ["OMP_NUM_THREADS"] = str(args.threads)  # before the module (and OpenMP) loads
 
@@ -39,7 +43,8 @@ scene = ml.Scene(dt=0.01)
 Kr, nu = 1000.0, 0.2
 fracture = args.case == "fracture"
 sample = ml.lattice.triangular(scene, nx=args.nx, ny=args.ny, r0=4.0, mass=1.0, Kr=Kr, nu=nu,
-                               eps_m=0.0075 if fracture else None, C=0.5, D=1 / 6, mu_s=0.6, mu_d=0.5)
+                               eps_m=0.0075 if fracture else None, C=0.5, D=1 / 6, mu_s=0.6, mu_d=0.5,
+                               order=None if args.order == "rows" else args.order)
 t_build = time.time() - t_build
 if args.law == "central" and fracture:
     p.error("--law central is for the throughput case")
@@ -52,7 +57,7 @@ engines += [ml.load.Velocity(bodies=sample.bottom, velocity=(0.0, 0.01 if fractu
             ml.load.Velocity(bodies=sample.top, velocity=(0.0, -0.01 if fracture else -0.001), dofs="xyt",
                              label="top")]
 if fracture:
-    engines += [ml.fracture.Combined(), ml.contact.Grid(), ml.friction.States()]
+    engines += [ml.fracture.Combined(), ml.contact.Grid(compact_every=args.compact), ml.friction.States()]
 scene.engines = engines
 scene.run(steps=args.warmup, progress=False)
 scene.reset_timing()
@@ -81,6 +86,8 @@ result = {
     "bonds": int(len(sample.bonds)),
     "steps": int(steps),
     "threads": args.threads,
+    "order": args.order,
+    "compact": args.compact,
     "wall_seconds": wall,
     "build_seconds": t_build,
     "particle_steps_per_s": sample.n * steps / wall,
@@ -91,4 +98,6 @@ if fracture:
     result["peak_stress"] = peak[0]
     result["broken"] = int(sum(scene.published().get(k, 0) for k in ("fracture.broken_tension",
                                                                      "fracture.broken_shear")))
+    result["links_in_store"] = len(scene.interactions)
+    result["links_parked"] = scene.parked_links
 print(json.dumps(result))

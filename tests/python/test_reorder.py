@@ -1,0 +1,145 @@
+"""Stable ids, body reordering (scene.reorder, lattice.triangular(order=...)) and link
+compaction (scene.compact_links, contact.Grid(compact_every=N)) from Python."""
+import numpy as np
+import pytest
+
+import mesolith as ml
+from conftest import omp_threads
+
+
+def fracture_scene(order=None, compact_every=0, nx=10, ny=16):
+    scene = ml.Scene(dt=0.01)
+    s = ml.lattice.triangular(scene, nx=nx, ny=ny, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075, order=order)
+    scene.engines = [ml.integrate.Verlet(), ml.bond.Linear(), ml.friction.Coulomb(),
+                     ml.load.Velocity(bodies=s.bottom, velocity=(0.0, 0.02), dofs="xyt"),
+                     ml.load.Velocity(bodies=s.top, velocity=(0.0, -0.02), dofs="xyt", label="top"),
+                     ml.fracture.Combined(), ml.contact.Grid(compact_every=compact_every), ml.friction.States()]
+    return scene, s
+
+
+def test_ids_are_creation_indices_read_only_and_map_to_rows():
+    scene, s = fracture_scene()
+    n = len(scene.bodies)
+    assert np.array_equal(scene.bodies.id, np.arange(n))
+    assert np.array_equal(scene.interactions.id, np.arange(len(scene.interactions)))
+    with pytest.raises(ValueError):
+        scene.bodies.id[0] = 5
+    assert np.array_equal(scene.bodies.rows([3, 1]), [3, 1])
+    with pytest.raises(ml.ParameterError, match="unknown body id"):
+        scene.bodies.rows([n])
+    with pytest.raises(ml.ParameterError, match="integers"):
+        scene.bodies.rows([0.5])
+    body_row, link_row = scene.reorder("hilbert")
+    ids = scene.bodies.id
+    assert sorted(ids.tolist()) == list(range(n))
+    assert np.array_equal(scene.bodies.rows(np.arange(n)), body_row)
+    assert np.array_equal(scene.bodies.rows([[0, 1], [2, 3]]), body_row[[[0, 1], [2, 3]]])
+    with pytest.raises(ml.ParameterError, match="unknown body id"):
+        scene.bodies.rows([-1])
+
+
+def test_bad_orders_raise_parameter_error_naming_the_allowed_values():
+    scene, s = fracture_scene()
+    n = len(scene.bodies)
+    pos = scene.bodies.pos.copy()
+    for bad in ("peano", np.zeros(n, int), np.arange(n - 1), np.arange(n).reshape(-1, 2), np.arange(n) * 1.0,
+                np.arange(1, n + 1)):
+        with pytest.raises(ml.ParameterError, match="permutation|allowed"):
+            scene.reorder(bad)
+    assert np.array_equal(scene.bodies.pos, pos)
+    with pytest.raises(ml.ParameterError, match="order"):
+        ml.lattice.triangular(ml.Scene(), nx=3, ny=3, Kr=1.0, order="zigzag")
+
+
+def test_reordered_run_matches_by_id_and_groups_stay_on_their_bodies(single_thread):
+    a, sa = fracture_scene(nx=12, ny=12)
+    b, sb = fracture_scene(order="hilbert", nx=12, ny=12)
+    # The sample's groups are rows after the reorder, naming the same bodies.
+    for g in ("top", "bottom", "left", "right", "ids"):
+        assert np.array_equal(b.bodies.id[getattr(sb, g)], a.bodies.id[getattr(sa, g)]), g
+    assert np.array_equal(b.interactions.id[sb.bonds], a.interactions.id[sa.bonds])
+    assert not np.array_equal(b.bodies.id, np.arange(len(b.bodies)))
+    # The engines' groups: the top row moves at the prescribed velocity.
+    top = b.engine("top")
+    assert np.array_equal(b.bodies.id[np.asarray(top.bodies)], a.bodies.id[sa.top])
+    a.run(steps=2400, progress=False)  # bonds break from step ~2200 on
+    b.run(steps=2400, progress=False)
+    assert np.all(b.bodies.vel[sb.top, 1] == -0.02)
+    r = b.bodies.rows(a.bodies.id)
+    # Force sums over up to six links per body are added in another order: round-off only.
+    assert np.abs(a.bodies.pos - b.bodies.pos[r]).max() < 1e-9
+    assert np.abs(a.bodies.vel - b.bodies.vel[r]).max() < 1e-9
+    ea, eb = a.energy(), b.energy()
+    for k in ea:
+        assert eb[k] == pytest.approx(ea[k], rel=1e-9, abs=1e-9), k
+    # Events name bodies and links by id.
+    key = lambda e: sorted(zip(e["step"].tolist(), e["link"].tolist(), e["i"].tolist(), e["j"].tolist()))
+    ev_a, ev_b = a.events(), b.events()
+    assert len(ev_a["step"]) > 0
+    assert key(ev_a) == key(ev_b)
+
+
+def test_checkpoint_of_a_reordered_scene_round_trips(tmp_path, single_thread):
+    a, _ = fracture_scene(order="morton")
+    a.run(steps=50, progress=False)
+    a.save(tmp_path / "r.npz")
+    b = ml.Scene.load(tmp_path / "r.npz")
+    assert np.array_equal(a.bodies.id, b.bodies.id)
+    assert np.array_equal(a.interactions.id, b.interactions.id)
+    a.run(steps=100, progress=False)
+    b.run(steps=100, progress=False)
+    assert a.bodies.pos.tobytes() == b.bodies.pos.tobytes()
+    z = np.load(tmp_path / "r.npz")
+    assert z["bodies/id"].dtype == np.int64
+
+
+def test_python_engines_are_told_the_new_rows():
+    class Holder(ml.PyEngine):
+        def __init__(self, rows):
+            super().__init__()
+            self.rows = np.asarray(rows)
+
+        def remap(self, body_row, link_row):
+            self.rows = body_row[self.rows]
+
+        def action(self, scene):
+            pass
+
+    scene, s = fracture_scene()
+    h = Holder(s.top)
+    scene.engines = scene.engines + [h]
+    ids = scene.bodies.id[s.top].copy()
+    scene.reorder(np.arange(len(scene.bodies))[::-1])
+    assert np.array_equal(scene.bodies.id[h.rows], ids)
+
+
+def test_compaction_leaves_the_run_bitwise_the_same(single_thread):
+    a, sa = fracture_scene(nx=12, ny=12)
+    b, sb = fracture_scene(nx=12, ny=12, compact_every=5)
+    parked = 0
+    for _ in range(9):  # bonds break from step ~2200, depart, are parked, some come back
+        a.run(steps=300, progress=False)
+        b.run(steps=300, progress=False)
+        parked = max(parked, b.parked_links)
+        assert len(a.interactions) == len(b.interactions) + b.parked_links
+    assert parked > 0
+    assert b._s.parked_totals()[1] > 0  # some came back
+    for c in ("pos", "vel", "theta", "omega", "force", "torque"):
+        assert getattr(a.bodies, c).tobytes() == getattr(b.bodies, c).tobytes(), c
+    assert b.compact_links() >= 0
+    n = b.return_parked_links()
+    assert b.parked_links == 0 and len(b.interactions) == len(a.interactions) and n >= 0
+    assert np.array_equal(a.interactions.state, b.interactions.state)
+    assert np.array_equal(a.interactions.id, b.interactions.id)
+
+
+def test_reordered_and_compacted_run_is_the_same_with_one_and_two_threads():
+    def run(threads):
+        with omp_threads(threads):
+            scene, _ = fracture_scene(order="hilbert", compact_every=3, nx=12, ny=12)
+            scene.run(steps=2700, progress=False)
+            return scene.bodies.pos.copy(), scene.energy()
+    p1, e1 = run(1)
+    p2, e2 = run(2)
+    assert p1.tobytes() == p2.tobytes()
+    assert e1 == e2
