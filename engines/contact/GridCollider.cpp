@@ -40,9 +40,9 @@ void GridCollider::declare(Declaration<GridCollider>& d) {
         .range(-1.0, 1e300);
     d.param("always", &GridCollider::always, false, "", "search even while every link is intact");
     d.param("compact_every", &GridCollider::compact_every, 0L, "steps",
-            "park departed broken bonds farther apart than 1.25 L0 outside the link store (Scene::compactLinks) on "
-            "the steps where step % compact_every == 0 (after the search); friction.States returns them before they "
-            "touch, so the run is the same; 0 = never")
+            "park departed broken bonds farther apart than 1.25 L0 outside the link store (Scene::compactLinks) "
+            "at the calls on steps where step % compact_every == 0 (after the search); friction.States returns them "
+            "before they can touch, so the run is the same bit for bit; 0 = never")
         .range(0, 1e15);
 }
 

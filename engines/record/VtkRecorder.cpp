@@ -29,9 +29,9 @@ void VtkRecorder::declare(Declaration<VtkRecorder>& d) {
         .role(Role::Output)
         .readsLinkOutputs()
         .doc("Writes VTK XML PolyData frames through the VTK library, for ParaView: "
-             "<directory>/<name>_particles_<n>.vtp (points with id, radius, mass, velocity, theta, omega, "
+             "<directory>/<name>_particles_<n>.vtp (points with id (the stable body id), radius, mass, velocity, theta, omega, "
              "force, torque) and <directory>/<name>_links_<n>.vtp (the same points; one line per link whose "
-             "state is in `states`, with cell arrays id, state (0 intact, 1 sliding, 2 locked, 3 departing), "
+             "state is in `states`, with cell arrays id (the stable link id), state (0 intact, 1 sliding, 2 locked, 3 departing), "
              "Fr, Fs, M, dr, ds, dtheta), and the collection <directory>/<name>.pvd (open this one in "
              "ParaView; part 0 particles, part 1 links). Each file is written to a temporary name and "
              "renamed, so a frame on disk is always complete.");
@@ -105,7 +105,7 @@ void VtkRecorder::writeFrame(const Scene& s) {
     vtkNew<vtkIntArray> ids;
     ids->SetName("id");
     ids->SetNumberOfValues(n);
-    for (vtkIdType i = 0; i < n; ++i) ids->SetValue(i, int(i));
+    for (vtkIdType i = 0; i < n; ++i) ids->SetValue(i, int(b.id[std::size_t(i)]));  // stable body ids
     auto* pd = particles->GetPointData();
     pd->AddArray(ids);
     pd->AddArray(scalar("radius", b.radius));
@@ -132,7 +132,7 @@ void VtkRecorder::writeFrame(const Scene& s) {
         if (!want[L.state[k]]) continue;
         vtkIdType pts[2] = {L.i[k], L.j[k]};
         lines->InsertNextCell(2, pts);
-        lid->InsertNextValue(int(k));
+        lid->InsertNextValue(int(L.id[k]));  // stable link id
         state->InsertNextValue(L.state[k]);
         for (int c = 0; c < 3; ++c) {
             vals[c]->InsertNextValue(L.force[3 * k + c]);

@@ -171,7 +171,7 @@ class Interactions:
         if name in Interactions._params:
             return self.get(name)
         raise AttributeError("interactions have no column '%s'; columns: %s"
-                             % (name, ", ".join(Interactions._columns + Interactions._params + ("ids",))))
+                             % (name, ", ".join(Interactions._columns + Interactions._params + ("ids", "id"))))
 
     def __setattr__(self, name, value):
         if name in Interactions._params or name in Interactions._arms:

@@ -143,3 +143,18 @@ def test_reordered_and_compacted_run_is_the_same_with_one_and_two_threads():
     p2, e2 = run(2)
     assert p1.tobytes() == p2.tobytes()
     assert e1 == e2
+
+
+def test_vtk_output_names_bodies_and_links_by_id(tmp_path):
+    vtk = pytest.importorskip("vtkmodules.vtkIOXML")
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    scene, s = fracture_scene(order="hilbert", nx=4, ny=4)
+    scene.engines = scene.engines + [ml.record.VTK(directory=str(tmp_path), name="r", every=1)]
+    scene.run(steps=1, progress=False)
+    scene.flush()
+    for part, ids in (("particles", scene.bodies.id), ("links", scene.interactions.id)):
+        reader = vtk.vtkXMLPolyDataReader()
+        reader.SetFileName(str(tmp_path / ("r_%s_000000.vtp" % part)))
+        reader.Update()
+        data = reader.GetOutput().GetPointData() if part == "particles" else reader.GetOutput().GetCellData()
+        assert np.array_equal(vtk_to_numpy(data.GetArray("id")), ids)
