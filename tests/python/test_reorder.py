@@ -151,7 +151,6 @@ def test_vtk_output_names_bodies_and_links_by_id(tmp_path):
     scene, s = fracture_scene(order="hilbert", nx=4, ny=4)
     scene.engines = scene.engines + [ml.record.VTK(directory=str(tmp_path), name="r", every=1)]
     scene.run(steps=1, progress=False)
-    scene.flush()
     for part, ids in (("particles", scene.bodies.id), ("links", scene.interactions.id)):
         reader = vtk.vtkXMLPolyDataReader()
         reader.SetFileName(str(tmp_path / ("r_%s_000000.vtp" % part)))
