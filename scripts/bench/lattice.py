@@ -27,8 +27,9 @@ p.add_argument("--threads", type=int, default=1)
 p.add_argument("--case", choices=("throughput", "fracture"), default="throughput")
 p.add_argument("--law", choices=("linear", "central"), default="linear",
                help="bond law: the full physics (bond.Linear) or central forces only (bond.Central, no rotation)")
-p.add_argument("--order", choices=("rows", "hilbert", "morton"), default="rows",
-               help="body order in memory: rows (as built, row by row) or a space-filling curve (scene.reorder)")
+p.add_argument("--order", choices=("rows", "hilbert", "morton", "random"), default="rows",
+               help="body order in memory: rows (as built, row by row), a space-filling curve (scene.reorder), "
+                    "or random (a seeded shuffle: bodies added in no particular order)")
 p.add_argument("--compact", type=int, default=0,
                help="fracture case: park departed broken bonds every N steps (contact.Grid compact_every; 0 = never)")
 args = p.parse_args()
@@ -44,7 +45,13 @@ Kr, nu = 1000.0, 0.2
 fracture = args.case == "fracture"
 sample = ml.lattice.triangular(scene, nx=args.nx, ny=args.ny, r0=4.0, mass=1.0, Kr=Kr, nu=nu,
                                eps_m=0.0075 if fracture else None, C=0.5, D=1 / 6, mu_s=0.6, mu_d=0.5,
-                               order=None if args.order == "rows" else args.order)
+                               order=None if args.order in ("rows", "random") else args.order)
+if args.order == "random":
+    import numpy as np
+    body_row, link_row = scene.reorder(np.random.default_rng(1).permutation(len(scene.bodies)))
+    for g in ("ids", "top", "bottom", "left", "right"):
+        setattr(sample, g, body_row[getattr(sample, g)])
+    sample.bonds = link_row[sample.bonds]
 t_build = time.time() - t_build
 if args.law == "central" and fracture:
     p.error("--law central is for the throughput case")

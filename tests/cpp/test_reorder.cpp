@@ -446,3 +446,23 @@ TEST(Compaction, ParkedBondReturnsBeforeItTouches) {
     EXPECT_EQ(a->published, b->published);
     ASSERT_EQ(a->events.size(), b->events.size());
 }
+
+TEST(Reorder, EveryBodyGroupParameterIsRemappedInItsOrder) {
+    auto s = chainScene(6);
+    s->engines.push_back(mtest::make("record.SampleStrain", "top", IdList{5, 4}, "bottom", IdList{0, 1}, "left",
+                                     IdList{0}, "right", IdList{5}));
+    s->engines.push_back(mtest::make("load.Stress", "bodies", IdList{4, 5}, "sigma0", 0.0));
+    s->advance(5);
+    const auto order = shuffled(6, 11);
+    std::vector<long> rowOf(6);
+    for (std::size_t r = 0; r < 6; ++r) rowOf[std::size_t(order[r])] = long(r);
+    s->reorderBodies(order);
+    auto& strain = *s->engines[4];
+    EXPECT_EQ(std::get<IdList>(strain.get("top")), (IdList{rowOf[5], rowOf[4]}));
+    EXPECT_EQ(std::get<IdList>(strain.get("bottom")), (IdList{rowOf[0], rowOf[1]}));
+    EXPECT_EQ(std::get<IdList>(strain.get("left")), (IdList{rowOf[0]}));
+    EXPECT_EQ(std::get<IdList>(strain.get("right")), (IdList{rowOf[5]}));
+    EXPECT_EQ(std::get<IdList>(s->engines[5]->get("bodies")), (IdList{rowOf[4], rowOf[5]}));
+    EXPECT_FALSE(strain.needsPrepare);  // prepared state (h0, w0) kept: the same bodies
+    s->advance(5);
+}
