@@ -44,24 +44,23 @@ uint64_t spread(uint32_t v) {  // bits of v at the even positions
 
 }  // namespace
 
-std::vector<int64_t> Scene::curveOrder(const std::string& curve) const {
+std::vector<int64_t> curveOrderOf(const double* pos, std::size_t n, const std::string& curve, const int64_t* ids) {
     if (curve != "hilbert" && curve != "morton" && curve != "rows")
         throw ParameterError("order = '" + curve + "' is out of range: allowed 'hilbert', 'morton', 'rows' or a permutation of the rows");
-    const std::size_t n = bodies.size();
     std::vector<int64_t> order(n);
     std::iota(order.begin(), order.end(), int64_t(0));
-    if (n < 2) return order;
     double xmin = HUGE_VAL, ymin = HUGE_VAL, xmax = -HUGE_VAL, ymax = -HUGE_VAL;
     for (std::size_t r = 0; r < n; ++r) {
-        const double x = bodies.pos[2 * r], y = bodies.pos[2 * r + 1];
+        const double x = pos[2 * r], y = pos[2 * r + 1];
         if (!std::isfinite(x) || !std::isfinite(y))
-            throw ParameterError("order = '" + curve + "': body " + std::to_string(bodies.id[r]) + " (row " +
-                                 std::to_string(r) + ") has a non-finite position");
+            throw ParameterError("order = '" + curve + "': body " + std::to_string(ids ? ids[r] : int64_t(r)) +
+                                 " (row " + std::to_string(r) + ") has a non-finite position");
         xmin = std::min(xmin, x);
         xmax = std::max(xmax, x);
         ymin = std::min(ymin, y);
         ymax = std::max(ymax, y);
     }
+    if (n < 2) return order;
     constexpr int kBits = 16;
     constexpr double kCells = double(1u << kBits);
     // One scale for both axes (square cells), so that the curve follows the geometry.
@@ -69,14 +68,18 @@ std::vector<int64_t> Scene::curveOrder(const std::string& curve) const {
     const double scale = span > 0 && std::isfinite(span) ? (kCells - 1.0) / span : 0.0;
     std::vector<uint64_t> key(n);
     for (std::size_t r = 0; r < n; ++r) {
-        const uint32_t qx = uint32_t(std::min(kCells - 1.0, std::floor((bodies.pos[2 * r] - xmin) * scale)));
-        const uint32_t qy = uint32_t(std::min(kCells - 1.0, std::floor((bodies.pos[2 * r + 1] - ymin) * scale)));
+        const uint32_t qx = uint32_t(std::min(kCells - 1.0, std::floor((pos[2 * r] - xmin) * scale)));
+        const uint32_t qy = uint32_t(std::min(kCells - 1.0, std::floor((pos[2 * r + 1] - ymin) * scale)));
         if (curve == "hilbert") key[r] = hilbertKey(qx, qy, kBits);
         else if (curve == "morton") key[r] = spread(qx) | (spread(qy) << 1);
         else key[r] = (uint64_t(qy) << 32) | qx;
     }
     std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return key[a] < key[b]; });
     return order;
+}
+
+std::vector<int64_t> Scene::curveOrder(const std::string& curve) const {
+    return curveOrderOf(bodies.pos.data(), bodies.size(), curve, bodies.id.data());
 }
 
 std::vector<int64_t> Scene::reorderBodies(const std::vector<int64_t>& order) {

@@ -52,6 +52,11 @@ struct TimingEntry {
     long calls;
 };
 
+// The order of a space-filling curve through n positions (x0 y0 x1 y1 ...), as
+// Scene::curveOrder; ids (optional) name the bodies in messages.
+std::vector<int64_t> curveOrderOf(const double* pos, std::size_t n, const std::string& curve,
+                                  const int64_t* ids = nullptr);
+
 class Scene {
   public:
     BodyStore bodies;

@@ -619,6 +619,13 @@ BOOST_PYTHON_MODULE(_mesolith) {
     bp::def("checkpoint_from_bytes", checkpointFromBytes);
 
     bp::def("registered_engines", registeredEngines);
+    // The curve order of positions (a C-contiguous (N, 2) float64 array): lattice builders.
+    bp::def("curve_order_of", +[](np::ndarray pos, const std::string& curve) {
+        if (pos.get_nd() != 2 || pos.shape(1) != 2 || pos.get_dtype() != np::dtype::get_builtin<double>() ||
+            !(pos.get_flags() & np::ndarray::C_CONTIGUOUS))
+            throw ParameterError("curve_order_of: pos must be a C-contiguous (N, 2) float64 array");
+        return int64Array(curveOrderOf(reinterpret_cast<const double*>(pos.get_data()), std::size_t(pos.shape(0)), curve));
+    });
     bp::def("engine_info", engineInfo);
 
     bp::class_<Engine, std::shared_ptr<Engine>, boost::noncopyable>("Engine", bp::no_init)

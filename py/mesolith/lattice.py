@@ -75,11 +75,12 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     Both are symmetric under both mirrors (for odd ny); the corners of "inset" are sharp (2
     bonds), those of "outset" blunt (3 bonds).
 
-    order: None (default: bodies in the order they are built, row by row, and bonds in
-    increasing (i, j)), or "hilbert", "morton", "rows": the scene is reordered once built
-    (scene.reorder, the whole scene), and the returned ids, bonds and boundary groups are the
-    rows after it, so they can be given to engines as usual. Bodies keep their stable ids
-    (scene.bodies.id: the build order).
+    order: None (default: bodies row by row, bonds in increasing (i, j)), or "hilbert",
+    "morton", "rows": the sample's bodies are added in the order of that curve through the
+    sites (the curve of scene.reorder) and its bonds sorted by (min, max) body, so that the
+    returned ids, bonds and boundary groups are rows in that order, ready for the engines.
+    Bodies already in the scene do not move. The ids (scene.bodies.id) are the creation order,
+    i.e. that curve order.
     """
     if order is not None and order not in ("hilbert", "morton", "rows"):
         raise _mesolith.ParameterError("order = %r is out of range: allowed None, 'hilbert', 'morton' or 'rows'"
@@ -144,6 +145,17 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     else:
         pts, pairs = _rotated(W, H, r0, h, math.radians(angle))
     n = len(pts)
+    if order is not None:
+        # Built directly in the order of a space-filling curve through the sites (the curve of
+        # scene.reorder, on the sites before the origin shift): sites permuted, pairs renumbered and sorted by
+        # (min, max), their i/j roles kept. Bodies already in the scene do not move.
+        perm = _mesolith.curve_order_of(np.ascontiguousarray(pts, dtype=np.float64), order)
+        pts = pts[perm]
+        new_of_old = np.empty_like(perm)
+        new_of_old[perm] = np.arange(n, dtype=perm.dtype)
+        pairs = new_of_old[pairs].astype(pairs.dtype)
+        del new_of_old, perm
+        pairs = np.ascontiguousarray(pairs[np.lexsort((pairs.max(axis=1), pairs.min(axis=1)))])
     pts += np.asarray(origin, dtype=float)  # in place: the sites are ours
     I = mass * r0 * r0 / 8.0 if inertia is None else _check_pos("inertia", inertia)
     ids = scene.bodies.add_many(pts, mass=mass, radius=0.5 * r0, inertia=I)
@@ -168,13 +180,6 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     bottom = bottom[np.argsort(rel[bottom, 0], kind="stable")] + ids[0]
     left = left[np.argsort(rel[left, 1], kind="stable")] + ids[0]
     right = right[np.argsort(rel[right, 1], kind="stable")] + ids[0]
-
-    if order is not None:
-        # Body order for locality (scene.reorder): the whole scene is reordered once built and
-        # the sample's rows are mapped, so that what it returns names the same bodies and bonds.
-        body_row, link_row = scene.reorder(order)
-        ids, bonds = body_row[ids], link_row[bonds]
-        top, bottom, left, right = (body_row[g] for g in (top, bottom, left, right))
 
     return Sample(ids=ids, bonds=bonds, top=top, bottom=bottom, left=left, right=right, r0=r0,
                   width=xmax - xmin, height=ymax - ymin, E=float(E), nu=float(nu), Kr=float(Kr), Ks=float(Ks),

@@ -51,20 +51,50 @@ def test_bad_orders_raise_parameter_error_naming_the_allowed_values():
         ml.lattice.triangular(ml.Scene(), nx=3, ny=3, Kr=1.0, order="zigzag")
 
 
-def test_reordered_run_matches_by_id_and_groups_stay_on_their_bodies(single_thread):
+def _match(pa, pb):
+    """Rows in b of the bodies of a, by position (the same sites in another order)."""
+    ia, ib = np.lexsort((pa[:, 0], pa[:, 1])), np.lexsort((pb[:, 0], pb[:, 1]))
+    assert np.array_equal(pa[ia], pb[ib])
+    m = np.empty(len(pa), np.int64)
+    m[ia] = ib
+    return m
+
+
+def test_lattice_built_in_curve_order_is_the_same_sample(single_thread):
     a, sa = fracture_scene(nx=12, ny=12)
     b, sb = fracture_scene(order="hilbert", nx=12, ny=12)
-    # The sample's groups are rows after the reorder, naming the same bodies.
-    for g in ("top", "bottom", "left", "right", "ids"):
-        assert np.array_equal(b.bodies.id[getattr(sb, g)], a.bodies.id[getattr(sa, g)]), g
-    assert np.array_equal(b.interactions.id[sb.bonds], a.interactions.id[sa.bonds])
+    m = _match(a.bodies.pos, b.bodies.pos)
+    assert not np.array_equal(m, np.arange(len(m)))
+    # The sample's groups are rows of b naming the same sites, in the same order (along the edge).
+    for g in ("top", "bottom", "left", "right"):
+        assert np.array_equal(getattr(sb, g), m[getattr(sa, g)]), g
+    # The same bonds (same i/j roles), sorted by (min, max) row; the ids are the creation order.
+    ia, ja = m[a.interactions.i], m[a.interactions.j]
+    ib, jb = b.interactions.i, b.interactions.j
+    assert sorted(zip(ia.tolist(), ja.tolist())) == sorted(zip(ib.tolist(), jb.tolist()))
+    key = np.minimum(ib, jb).astype(np.int64) * len(m) + np.maximum(ib, jb)
+    assert np.all(np.diff(key) > 0)
+    assert np.array_equal(b.bodies.id, np.arange(len(m)))
+    assert np.array_equal(b.engine("top").bodies, sb.top)
+    # Bodies already in a scene stay where they are.
+    c = ml.Scene()
+    c.bodies.add((-100.0, 0.0))
+    sc = ml.lattice.triangular(c, nx=5, ny=5, Kr=1.0, order="morton")
+    assert c.bodies.pos[0, 0] == -100.0 and sc.ids.min() == 1
+
+
+def test_reordered_run_matches_by_id_and_groups_stay_on_their_bodies(single_thread):
+    a, sa = fracture_scene(nx=12, ny=12)
+    b, sb = fracture_scene(nx=12, ny=12)
+    body_row, link_row = b.reorder("hilbert")
     assert not np.array_equal(b.bodies.id, np.arange(len(b.bodies)))
-    # The engines' groups: the top row moves at the prescribed velocity.
-    top = b.engine("top")
-    assert np.array_equal(b.bodies.id[np.asarray(top.bodies)], a.bodies.id[sa.top])
+    assert np.array_equal(b.bodies.id[body_row[sb.top]], a.bodies.id[sa.top])
+    # The engines' groups follow: the top row of b is the top row of a, by id.
+    top = np.asarray(b.engine("top").bodies)
+    assert np.array_equal(b.bodies.id[top], a.bodies.id[sa.top])
     a.run(steps=2400, progress=False)  # bonds break from step ~2200 on
     b.run(steps=2400, progress=False)
-    assert np.all(b.bodies.vel[sb.top, 1] == -0.02)
+    assert np.all(b.bodies.vel[top, 1] == -0.02)
     r = b.bodies.rows(a.bodies.id)
     # Force sums over up to six links per body are added in another order: round-off only.
     assert np.abs(a.bodies.pos - b.bodies.pos[r]).max() < 1e-9
@@ -148,7 +178,9 @@ def test_reordered_and_compacted_run_is_the_same_with_one_and_two_threads():
 def test_vtk_output_names_bodies_and_links_by_id(tmp_path):
     vtk = pytest.importorskip("vtkmodules.vtkIOXML")
     from vtkmodules.util.numpy_support import vtk_to_numpy
-    scene, s = fracture_scene(order="hilbert", nx=4, ny=4)
+    scene, s = fracture_scene(nx=4, ny=4)
+    scene.reorder("hilbert")
+    assert not np.array_equal(scene.bodies.id, np.arange(len(scene.bodies)))
     scene.engines = scene.engines + [ml.record.VTK(directory=str(tmp_path), name="r", every=1)]
     scene.run(steps=1, progress=False)
     for part, ids in (("particles", scene.bodies.id), ("links", scene.interactions.id)):
