@@ -1,6 +1,9 @@
 #include "InteractionStore.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
+#include <unordered_set>
 #include <cstring>
 
 #include "BodyStore.hpp"
@@ -217,6 +220,7 @@ void InteractionStore::ensureTheta0() {
 
 void InteractionStore::reserve(std::size_t n) {
     for (auto* v : {&i, &j, &material}) v->reserve(n);
+    id.reserve(n);
     for (auto* v : {&state, &kind}) v->reserve(n);
     L0.reserve(n);
     if (hasArms())
@@ -257,6 +261,8 @@ void InteractionStore::pushLink(long a, long c, double len, double ai, double aj
         if (th) theta0.push_back(0.0);
     }
     material.push_back(m);
+    id.push_back(nextId++);
+    if (ranked) rank.push_back(rankNext++);
     if (hist) {
         us0.push_back(0.0);
         vt.push_back(0.0);
@@ -339,6 +345,8 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     compact(i, drop, 1);
     compact(j, drop, 1);
     compact(material, drop, 1);
+    compact(id, drop, 1);
+    compact(rank, drop, 1);
     compact(state, drop, 1);
     compact(kind, drop, 1);
     compact(slipValid, drop, 1);
@@ -348,10 +356,88 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     ++topologyVersion;
 }
 
+void InteractionStore::permute(const std::vector<int64_t>& order) {
+    forEachColumn([&](const char*, auto& col, std::size_t width) {
+        if (col.empty()) return;  // a lazy column not in use
+        std::remove_reference_t<decltype(col)> out(col.size());
+        for (std::size_t r = 0; r < order.size(); ++r)
+            for (std::size_t c = 0; c < width; ++c) out[width * r + c] = col[width * std::size_t(order[r]) + c];
+        col.swap(out);
+    });
+    if (ranked) {
+        std::vector<int64_t> out(rank.size());
+        for (std::size_t r = 0; r < order.size(); ++r) out[r] = rank[std::size_t(order[r])];
+        rank.swap(out);
+    }
+    ++topologyVersion;
+}
+
+void InteractionStore::ensureRank() {
+    if (ranked) return;
+    rank.resize(size());
+    for (std::size_t k = 0; k < size(); ++k) rank[k] = int64_t(k);
+    rankNext = int64_t(size());
+    ranked = true;
+}
+
+void InteractionStore::dropRank() {
+    std::vector<int64_t>().swap(rank);
+    ranked = false;
+    rankNext = 0;
+}
+
+void InteractionStore::appendFrom(InteractionStore& src, const std::vector<int64_t>& rows) {
+    if (rows.empty()) return;
+    // Lazy columns to the union of both (an empty store keeps its columns empty: the copy
+    // below then gives it src's, or none).
+    if (src.hasArms() && !hasArms()) ensureArms();
+    if (hasArms() && !src.hasArms()) src.ensureArms();
+    if (!src.theta0.empty() && theta0.empty()) ensureTheta0();
+    if (!theta0.empty() && src.theta0.empty()) src.ensureTheta0();
+    if (src.hasHistory() && !hasHistory()) ensureHistory();
+    if (hasHistory() && !src.hasHistory()) src.ensureHistory();
+    if (!src.force.empty() && force.empty()) ensureOutputs();
+    if (!force.empty() && src.force.empty()) src.ensureOutputs();
+    forEachColumn([&](const char* name, auto& col, std::size_t w) {
+        using V = std::decay_t<decltype(col)>;
+        if (std::strcmp(name, "material") == 0) return;
+        src.forEachColumn([&](const char* n2, auto& scol, std::size_t) {
+            if constexpr (std::is_same_v<std::decay_t<decltype(scol)>, V>) {
+                if (std::strcmp(n2, name) != 0 || scol.empty()) return;
+                for (int64_t r : rows)
+                    col.insert(col.end(), scol.begin() + std::ptrdiff_t(w * std::size_t(r)),
+                               scol.begin() + std::ptrdiff_t(w * std::size_t(r + 1)));
+            }
+        });
+    });
+    for (int64_t r : rows) material.push_back(intern(src.mat(std::size_t(r))));
+    if (ranked && src.ranked)
+        for (int64_t r : rows) rank.push_back(src.rank[std::size_t(r)]);
+    ++topologyVersion;
+}
+
+std::string InteractionStore::checkIds() {
+    if (id.size() != size())
+        return "the id column has " + std::to_string(id.size()) + " rows, expected " + std::to_string(size());
+    std::unordered_set<int64_t> seen;
+    seen.reserve(size());
+    int64_t top = -1;
+    for (int64_t v : id) {
+        if (v < 0) return "link id " + std::to_string(v) + " is negative";
+        if (!seen.insert(v).second) return "link id " + std::to_string(v) + " appears twice";
+        top = std::max(top, v);
+    }
+    nextId = std::max(nextId, top + 1);
+    return "";
+}
+
 void InteractionStore::clear() {
     i.clear();
     j.clear();
     material.clear();
+    id.clear();
+    nextId = 0;
+    dropRank();
     state.clear();
     kind.clear();
     slipValid.clear();

@@ -39,7 +39,7 @@ enum class EventKind : uint8_t { TensileBreak = 0, ShearBreak = 1, SlipOnset = 2
 struct LinkEvent {
     long step;
     double time;
-    int32_t link, i, j;
+    int32_t link, i, j;  // stable ids (interactions.id, bodies.id) of the link and its bodies
     uint8_t kind;        // EventKind
     uint8_t from, to;    // LinkState before and after
     double energy;       // strain energy released (breaks) or stored in the released spring (slip)
@@ -51,6 +51,11 @@ struct TimingEntry {
     double seconds;
     long calls;
 };
+
+// The order of a space-filling curve through n positions (x0 y0 x1 y1 ...), as
+// Scene::curveOrder; ids (optional) name the bodies in messages.
+std::vector<int64_t> curveOrderOf(const double* pos, std::size_t n, const std::string& curve,
+                                  const int64_t* ids = nullptr);
 
 class Scene {
   public:
@@ -151,6 +156,39 @@ class Scene {
         std::string type, label, role;
     };
     static std::vector<SavedEngine> savedEngines(const Checkpoint& c);
+
+    // Body order and link compaction (core/Reorder.cpp; doc/ARCHITECTURE.md, "Body order").
+    // reorderBodies: the body at row order[r] moves to row r, in every body column; link
+    // endpoints follow, and the links are re-sorted by (min(i, j), max(i, j)) of the new rows
+    // (stable: ties keep their order; i and j keep their roles), every link column with them;
+    // every engine's remap() is told both maps. Ids (bodies.id, interactions.id) move with
+    // their rows. ParameterError (nothing changes) unless order is a permutation of 0..N-1.
+    // Returns the new row of each old link row.
+    std::vector<int64_t> reorderBodies(const std::vector<int64_t>& order);
+    // The order of a space-filling curve through the body positions: "hilbert", "morton" (Z)
+    // or "rows" (by y, then x), on integer keys of the positions quantized to a 2^16 x 2^16
+    // grid over their bounding box (ties keep the current order): deterministic.
+    // ParameterError on another name or a non-finite position.
+    std::vector<int64_t> curveOrder(const std::string& curve) const;
+
+    // Link compaction. A broken bond that has departed (state Departing: no force, nothing
+    // reads it until the pair touches again) and is now farther apart than kParkBeyond L0 is
+    // parked: moved with all its columns from `interactions` to `parkedLinks`, so that the
+    // per-step loops (bond laws, fracture, friction, collider, damping) no longer visit it.
+    // friction.States returns a parked link (returnParkedLinks) at its first call where the
+    // pair is closer than kReturnWithin L0 (before it could touch: r < L0), to the place it
+    // had among the others (InteractionStore::rank), and contact.Grid counts parked links
+    // as links of their bodies: the run is the same, bit for bit. Contacts are not parked
+    // (contact.Grid removes separated ones). Engines are told the new link rows (remap).
+    // Returns the number parked; contact.Grid(compact_every=N) calls it every N steps.
+    static constexpr double kParkBeyond = 1.25, kReturnWithin = 1.1;
+    InteractionStore parkedLinks;
+    long linksParkedTotal = 0, linksReturnedTotal = 0;  // counts so far (diagnostics, not saved)
+    std::size_t compactLinks();
+    // Returns the parked links whose pair is within kReturnWithin L0 (all = true: every one;
+    // done before a checkpoint is written and before a reorder). Returns how many; linkRow
+    // (if given) gets the new row of each link row before the call (empty: none returned).
+    std::size_t returnParkedLinks(bool all = false, std::vector<int64_t>* linkRow = nullptr);
 
     // Published name of an engine: its label, or its registry name.
     static std::string labelOf(const Engine& e);

@@ -55,7 +55,7 @@ def _check_pos(name, v, allow_zero=False):
 
 def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None, Km=None,
                eps_m=None, C=0.5, D=1.0 / 6.0, mu_s=0.6, mu_d=0.5, angle=0.0, origin=(0.0, 0.0),
-               inertia=None, rows="offset"):
+               inertia=None, rows="offset", order=None):
     """Builds a rectangular sample of the triangular lattice and bonds nearest neighbours.
 
     nx particles per row, ny rows, spacing r0 (= particle diameter; radius r0/2), alternate rows
@@ -74,7 +74,17 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     puts nx + 1 in the odd rows, sticking out by r0/2 on both sides (nx ny + ny // 2 bodies).
     Both are symmetric under both mirrors (for odd ny); the corners of "inset" are sharp (2
     bonds), those of "outset" blunt (3 bonds).
+
+    order: None (default: bodies row by row, bonds in increasing (i, j)), or "hilbert",
+    "morton", "rows": the sample's bodies are added in the order of that curve through the
+    sites (the curve of scene.reorder) and its bonds sorted by (min, max) body, so that the
+    returned ids, bonds and boundary groups are rows in that order, ready for the engines.
+    Bodies already in the scene do not move. The ids (scene.bodies.id) are the creation order,
+    i.e. that curve order.
     """
+    if order is not None and order not in ("hilbert", "morton", "rows"):
+        raise _mesolith.ParameterError("order = %r is out of range: allowed None, 'hilbert', 'morton' or 'rows'"
+                                       % (order,))
     nx = _check_int("nx", nx, 2)
     ny = _check_int("ny", ny, 2)
     r0 = _check_pos("r0", r0)
@@ -135,6 +145,17 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     else:
         pts, pairs = _rotated(W, H, r0, h, math.radians(angle))
     n = len(pts)
+    if order is not None:
+        # Built directly in the order of a space-filling curve through the sites (the curve of
+        # scene.reorder, on the sites before the origin shift): sites permuted, pairs renumbered and sorted by
+        # (min, max), their i/j roles kept. Bodies already in the scene do not move.
+        perm = _mesolith.curve_order_of(np.ascontiguousarray(pts, dtype=np.float64), order)
+        pts = pts[perm]
+        new_of_old = np.empty_like(perm)
+        new_of_old[perm] = np.arange(n, dtype=perm.dtype)
+        pairs = new_of_old[pairs].astype(pairs.dtype)
+        del new_of_old, perm
+        pairs = np.ascontiguousarray(pairs[np.lexsort((pairs.max(axis=1), pairs.min(axis=1)))])
     pts += np.asarray(origin, dtype=float)  # in place: the sites are ours
     I = mass * r0 * r0 / 8.0 if inertia is None else _check_pos("inertia", inertia)
     ids = scene.bodies.add_many(pts, mass=mass, radius=0.5 * r0, inertia=I)
