@@ -73,6 +73,10 @@ class Engine {
     long calls = 0;
     // Set by the scene when prepare() must run before the next action().
     bool needsPrepare = true;
+    // The engine may change any column of the scene without announcing it (Python engines):
+    // the scene drops the caches derived from the columns after each of its calls
+    // (Scene::epoch).
+    bool opaque = false;
 };
 
 // Parameters every engine has (every, label), appended to each declaration.

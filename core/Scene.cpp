@@ -1,7 +1,9 @@
 #include "Scene.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 #include "Errors.hpp"
@@ -25,7 +27,41 @@ void Scene::setTime(double t) {
 
 std::string Scene::labelOf(const Engine& e) { return e.label.empty() ? e.info().name : e.label; }
 
-void Scene::invalidate() { forcesValid_ = false; }
+void Scene::invalidate() {
+    forcesValid_ = false;
+    touchColumns();
+}
+
+uint64_t Scene::nextEpoch() {
+    static std::atomic<uint64_t> next{1};
+    return next.fetch_add(1, std::memory_order_relaxed);
+}
+
+const std::vector<int32_t>& Scene::nonIntactLinks() {
+    const InteractionStore& L = interactions;
+    const std::size_t n = L.size();
+    if (nonIntactValid_ && nonIntactEpoch_ == epoch_ && nonIntactTopology_ == L.topologyVersion &&
+        nonIntactSize_ == n)
+        return nonIntact_;
+    nonIntact_.clear();
+    const uint8_t* st = L.state.data();
+    std::size_t k = 0;
+    // Eight states at a time: an intact lattice is a run of zero bytes.
+    for (; k + 8 <= n; k += 8) {
+        uint64_t w;
+        std::memcpy(&w, st + k, 8);
+        if (!w) continue;
+        for (std::size_t q = k; q < k + 8; ++q)
+            if (st[q] != uint8_t(LinkState::Intact)) nonIntact_.push_back(int32_t(q));
+    }
+    for (; k < n; ++k)
+        if (st[k] != uint8_t(LinkState::Intact)) nonIntact_.push_back(int32_t(k));
+    nonIntactValid_ = true;
+    nonIntactEpoch_ = epoch_;
+    nonIntactTopology_ = L.topologyVersion;
+    nonIntactSize_ = n;
+    return nonIntact_;
+}
 
 const Adjacency& Scene::adjacency() {
     if (!adjacency_.current(bodies.size(), interactions)) adjacency_.build(bodies.size(), interactions);
@@ -35,6 +71,7 @@ const Adjacency& Scene::adjacency() {
 void Scene::runEngine(Engine& e) {
     // Exclusive time: what nested force evaluations took is booked on the force engines.
     timed(e, [&] { e.action(*this); });
+    if (e.opaque) touchColumns();  // it may have changed any column
 }
 
 void Scene::prepareEngines() {
@@ -82,6 +119,7 @@ void Scene::refreshLinkOutputs() {
 }
 
 void Scene::computeForces(bool withViscous) {
+    if (!inAdvance_) touchColumns();  // a script's static evaluation: the columns may have changed
     prepareEngines();
     const bool outputs = linkOutputsWanted();
     if (outputs) interactions.ensureOutputs();  // also for friction.Coulomb, which writes its links'
@@ -113,7 +151,14 @@ void Scene::computeForces(bool withViscous) {
 void Scene::advance(long steps) {
     if (steps < 0) throw ParameterError("steps = " + std::to_string(steps) + " is out of range: allowed steps >= 0");
     checkEngineList();
+    touchColumns();  // the columns may have changed since the last call
     prepareEngines();
+    struct InAdvance {  // restored on exceptions too
+        bool& flag;
+        bool before;
+        ~InAdvance() { flag = before; }
+    } guard{inAdvance_, inAdvance_};
+    inAdvance_ = true;
     for (long n = 0; n < steps; ++n) {
         if (!forcesValid_) computeForces();
         ++step;

@@ -117,6 +117,42 @@ class Scene {
     // Called by state engines when they changed any link state.
     void markLinksChanged() { linksChanged_ = true; }
 
+    // Caches derived from the columns. The engines run inside advance() change the columns
+    // only in ways they announce (a link leaving state A: linksLeftIntact(); a change of the
+    // set of links: interactions.topologyVersion); anything else (a script or test writing
+    // into the columns, a checkpoint load, a Python engine) may change anything. epoch() is a
+    // number that changes whenever such an unannounced change may have happened: at every
+    // advance() call, invalidate(), computeForces() called from outside advance(), after every
+    // opaque engine (Engine::opaque: Python engines) and in a new or restored scene; it is
+    // unique over all scenes of the process. A cache built at the same epoch (and, where it
+    // depends on them, the same topologyVersion and sizes) is current.
+    uint64_t epoch() const { return epoch_; }
+    void touchColumns() { epoch_ = nextEpoch(); }
+    // The links not in state A (intact), in increasing index order: what the friction engines,
+    // the state engines and the collider visit instead of every link. Rebuilt (one scan of the
+    // states) when the epoch, the topology or the link count changed, or after
+    // linksLeftIntact(). Links only leave state A inside a step (fracture.Combined, a new
+    // contact); no engine makes a link intact again.
+    const std::vector<int32_t>& nonIntactLinks();
+    // Called by an engine that set a link that was intact to another state.
+    void linksLeftIntact() { nonIntactValid_ = false; }
+    // A map entry (energy ledger, published values) looked up by name once per epoch: engines
+    // that write the same entries at every step keep one SlotCache per entry and write
+    // through slot(...) (the entry is created, at 0, where operator[] would create it).
+    struct SlotCache {
+        uint64_t epoch = 0;
+        const std::map<std::string, double>* map = nullptr;
+        double* p = nullptr;
+    };
+    double& slot(std::map<std::string, double>& m, const char* key, SlotCache& c) {
+        if (c.epoch != epoch_ || c.map != &m) {
+            c.p = &m[key];
+            c.map = &m;
+            c.epoch = epoch_;
+        }
+        return *c.p;
+    }
+
     const Adjacency& adjacency();
     std::vector<TimingEntry> timing() const;
     void resetTiming();
@@ -154,6 +190,8 @@ class Scene {
 
     // Published name of an engine: its label, or its registry name.
     static std::string labelOf(const Engine& e);
+    // The same, without a copy (valid while the engine and its label are).
+    static const std::string& labelRef(const Engine& e) { return e.label.empty() ? e.info().name : e.label; }
 
   private:
     void prepareEngines();
@@ -166,6 +204,13 @@ class Scene {
     bool linksChanged_ = false;
     bool forcesZero_ = false;
     bool linkOutputsCurrent_ = false;  // force, geom hold the outputs of the last evaluation
+    static uint64_t nextEpoch();
+    uint64_t epoch_ = nextEpoch();
+    bool inAdvance_ = false;  // advance() is running (its force evaluations keep the epoch)
+    std::vector<int32_t> nonIntact_;
+    bool nonIntactValid_ = false;
+    uint64_t nonIntactEpoch_ = 0, nonIntactTopology_ = 0;
+    std::size_t nonIntactSize_ = 0;
     Adjacency adjacency_;
     double nestedSeconds_ = 0.0;
     std::string pendingSave_;

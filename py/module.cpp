@@ -192,6 +192,7 @@ class PyEngine : public Engine {
         // What a Python engine reads is not known: the bond engines keep the links' force and
         // geom up to date while one is in the list.
         info_.readsLinkOutputs = true;
+        opaque = true;  // and what it changes is not known either (Scene::epoch)
         Declaration<PyEngine> d(info_);
         declareCommon(d);
         for (auto& p : info_.params) p.set(*this, p.defaultValue);

@@ -51,49 +51,55 @@ void GridCollider::action(Scene& s) {
     InteractionStore& L = s.interactions;
     const std::size_t nb = b.size();
     if (nb < 2) return;
-    // Candidates: bodies with a non-intact link or with no link at all.
-    std::vector<uint8_t> cand(nb, 0), linked(nb, 0);
-    bool any = false;
-    for (std::size_t k = 0; k < L.size(); ++k) {
-        linked[L.i[k]] = linked[L.j[k]] = 1;
-        if (L.state[k] != uint8_t(LinkState::Intact)) {
-            cand[L.i[k]] = cand[L.j[k]] = 1;
-            any = true;
-        }
+    // Which bodies have no link at all: derived from the set of links (cached per epoch and
+    // topology, Scene::epoch).
+    if (linkedEpoch_ != s.epoch() || linkedVersion_ != L.topologyVersion || linked_.size() != nb ||
+        linkedLinks_ != L.size()) {
+        linked_.assign(nb, 0);
+        for (std::size_t k = 0; k < L.size(); ++k) linked_[L.i[k]] = linked_[L.j[k]] = 1;
+        anyUnlinked_ = std::find(linked_.begin(), linked_.end(), uint8_t(0)) != linked_.end();
+        linkedEpoch_ = s.epoch();
+        linkedVersion_ = L.topologyVersion;
+        linkedLinks_ = L.size();
     }
-    for (std::size_t i = 0; i < nb; ++i)
-        if (!linked[i]) {
-            cand[i] = 1;
-            any = true;
-        }
-    if (always) {
-        std::fill(cand.begin(), cand.end(), 1);
-        any = true;
+    // Candidates: bodies with a non-intact link or with no link at all (before the removals).
+    const std::vector<int32_t>& broken = s.nonIntactLinks();
+    const bool any = always || anyUnlinked_ || !broken.empty();
+    if (any) {
+        cand_.assign(nb, 0);
+        if (always) std::fill(cand_.begin(), cand_.end(), 1);
+        for (const int32_t k : broken) cand_[L.i[k]] = cand_[L.j[k]] = 1;
+        if (anyUnlinked_)
+            for (std::size_t i = 0; i < nb; ++i)
+                if (!linked_[i]) cand_[i] = 1;
     }
 
-    // Remove separated contacts first (never bonds: a broken bond keeps its history).
-    std::vector<uint8_t> drop(L.size(), 0);
+    // Remove separated contacts first (never bonds: a broken bond keeps its history). Contacts
+    // are never intact, so the links not intact are all that need looking at.
     bool anyDrop = false;
-    for (std::size_t k = 0; k < L.size(); ++k) {
+    for (const int32_t kk : broken) {
+        const std::size_t k = std::size_t(kk);
         if (L.kind[k] != uint8_t(LinkKind::Contact) || L.state[k] != uint8_t(LinkState::Departing)) continue;
         const long i = L.i[k], j = L.j[k];
         const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
         const double reach = (b.radius[i] + b.radius[j]) * (1.0 + margin);
         if (dx * dx + dy * dy > reach * reach) {
-            drop[k] = 1;
+            if (!anyDrop) drop_.assign(L.size(), 0);
+            drop_[k] = 1;
             anyDrop = true;
         }
     }
     if (anyDrop) {
-        L.remove(drop);
-        for (uint8_t d : drop) removed += d;
+        L.remove(drop_);
+        for (uint8_t d : drop_) removed += d;
         s.markLinksChanged();
     }
     if (!any) {
-        s.published["contact.found"] = double(found);
-        s.published["contact.removed"] = double(removed);
+        s.slot(s.published, "contact.found", pubFound_) = double(found);
+        s.slot(s.published, "contact.removed", pubRemoved_) = double(removed);
         return;
     }
+    const std::vector<uint8_t>& cand = cand_;
 
     if (pairsVersion_ != L.topologyVersion) {
         pairs_.clear();
@@ -135,17 +141,22 @@ void GridCollider::action(Scene& s) {
     const long nx = long(std::min(fx, kMaxCell)) + 1, ny = long(std::min(fy, kMaxCell)) + 1;
     auto cellX = [&](std::size_t i) { return long(std::min((b.pos[2 * i] - xmin) / cell, kMaxCell)); };
     auto cellY = [&](std::size_t i) { return long(std::min((b.pos[2 * i + 1] - ymin) / cell, kMaxCell)); };
-    std::vector<int64_t> start;
-    std::vector<int32_t> items(nb);
-    std::vector<int64_t> keys;  // sparse: key of each occupied cell (cy nx + cx), ascending
+    // Work arrays kept between calls (no allocation per call once they have grown).
+    std::vector<int64_t>& start = start_;
+    std::vector<int32_t>& items = items_;
+    std::vector<int64_t>& keys = keys_;  // sparse: key of each occupied cell (cy nx + cx), ascending
+    items.resize(nb);
+    keys.clear();
     if (dense) {
         gridCells = nx * ny;
         start.assign(std::size_t(nx * ny) + 1, 0);
         for (std::size_t i = 0; i < nb; ++i) ++start[cellY(i) * nx + cellX(i) + 1];
         for (long c = 0; c < nx * ny; ++c) start[c + 1] += start[c];
-        std::vector<int64_t> fill(start.begin(), start.end() - 1);
+        std::vector<int64_t>& fill = fill_;
+        fill.assign(start.begin(), start.end() - 1);
         for (std::size_t i = 0; i < nb; ++i) items[fill[cellY(i) * nx + cellX(i)]++] = int32_t(i);
     } else {
+        start.clear();
         std::vector<std::pair<int64_t, int32_t>> kb(nb);
         for (std::size_t i = 0; i < nb; ++i) kb[i] = {int64_t(cellY(i)) * nx + cellX(i), int32_t(i)};
         std::sort(kb.begin(), kb.end());
@@ -177,9 +188,17 @@ void GridCollider::action(Scene& s) {
         hi = start[c + 1];
     };
 
-    // Material of a new contact from the first link of either body.
-    std::vector<int64_t> firstLink(nb, -1);
-    for (std::size_t k = L.size(); k-- > 0;) firstLink[L.i[k]] = firstLink[L.j[k]] = int64_t(k);
+    // Material of a new contact from the first link of either body (derived from the set of
+    // links: cached per epoch and topology).
+    if (firstEpoch_ != s.epoch() || firstVersion_ != L.topologyVersion || firstLink_.size() != nb ||
+        firstLinks_ != L.size()) {
+        firstLink_.assign(nb, -1);
+        for (std::size_t k = L.size(); k-- > 0;) firstLink_[L.i[k]] = firstLink_[L.j[k]] = int64_t(k);
+        firstEpoch_ = s.epoch();
+        firstVersion_ = L.topologyVersion;
+        firstLinks_ = L.size();
+    }
+    const std::vector<int64_t>& firstLink = firstLink_;
     bool added = false;
     for (std::size_t i = 0; i < nb; ++i) {
         if (!cand[i]) continue;
@@ -215,9 +234,9 @@ void GridCollider::action(Scene& s) {
         pairsVersion_ = L.topologyVersion;  // pairs_ already holds the new ones
         s.markLinksChanged();
     }
-    s.published["contact.found"] = double(found);
-    s.published["contact.removed"] = double(removed);
-    s.published["contact.grid_cells"] = double(gridCells);
+    s.slot(s.published, "contact.found", pubFound_) = double(found);
+    s.slot(s.published, "contact.removed", pubRemoved_) = double(removed);
+    s.slot(s.published, "contact.grid_cells", pubCells_) = double(gridCells);
 }
 
 // The counts so far (published), so that a restarted run goes on counting.

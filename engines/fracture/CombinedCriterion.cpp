@@ -31,33 +31,96 @@ void CombinedCriterion::declare(Declaration<CombinedCriterion>& d) {
         .nonNegative();
 }
 
+namespace {
+
+// A cheap test that a link certainly does not break: with a = 1/Fr0, b = 1/Fs0, m = 1/M0
+// (rounded), c' = Fr a + (|Fs| b + |M| m) and S' = |Fr a| + (|Fs| b + |M| m), every one of the
+// three quotients of criterion() is within 2 ulp of its product, and each of the two sums adds
+// an ulp of S, so |c - c'| <= 8 u S' (u = 2^-53) up to underflow (< 1e-300), where c is the
+// criterion exactly as criterion() computes it. So c' + kSlack (S' + 1) < 1 implies c < 1,
+// far from the boundary (kSlack = 1e-12 is 1000 times that bound). Overflow or NaN anywhere
+// makes c' or S' infinite or NaN and the test false: such links get the exact check. The
+// test is a filter only: whether a link breaks is decided by criterion() itself, so the
+// decisions (and the bits) are those of the exact check of every link.
+constexpr double kSlack = 1e-12;
+
+using Recip = StrengthRecip;
+
+inline Recip recip(const Material& mt) { return {1.0 / mt.Fr0, 1.0 / mt.Fs0, 1.0 / mt.M0}; }
+
+// Flags the blocks of kBlock links of [0, n) in which some link may meet the criterion
+// (states not looked at: a broken link only makes its block take the exact check). One
+// material: the reciprocals are constants and the loop has no gathers; several: gathered per
+// link. Compiled for AVX-512, AVX2 and the baseline (chosen at load time, target_clones): the
+// filter's own rounding never reaches a decision (see kSlack), so every variant gives the same
+// bits.
+constexpr std::size_t kBlock = 256;
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(MESOLITH_NO_CLONES)
+#define MESOLITH_FILTER_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define MESOLITH_FILTER_CLONES
+#endif
+
+MESOLITH_FILTER_CLONES
+void flagBlocks(const double* F, std::size_t n, const Recip r, uint8_t* flag) {
+    for (std::size_t k0 = 0, blk = 0; k0 < n; k0 += kBlock, ++blk) {
+        const std::size_t k1 = std::min(n, k0 + kBlock);
+        int64_t hit = 0;
+        for (std::size_t k = k0; k < k1; ++k) {
+            const double x = F[3 * k] * r.a;
+            const double t = std::fabs(F[3 * k + 1]) * r.b + std::fabs(F[3 * k + 2]) * r.m;
+            hit |= int64_t(!((x + t) + kSlack * ((std::fabs(x) + t) + 1.0) < 1.0));
+        }
+        flag[blk] = hit != 0;
+    }
+}
+
+MESOLITH_FILTER_CLONES
+void flagBlocks(const double* F, const int32_t* mat, const Recip* rec, std::size_t n, uint8_t* flag) {
+    for (std::size_t k0 = 0, blk = 0; k0 < n; k0 += kBlock, ++blk) {
+        const std::size_t k1 = std::min(n, k0 + kBlock);
+        int64_t hit = 0;
+        for (std::size_t k = k0; k < k1; ++k) {
+            const Recip& r = rec[mat[k]];
+            const double x = F[3 * k] * r.a;
+            const double t = std::fabs(F[3 * k + 1]) * r.b + std::fabs(F[3 * k + 2]) * r.m;
+            hit |= int64_t(!((x + t) + kSlack * ((std::fabs(x) + t) + 1.0) < 1.0));
+        }
+        flag[blk] = hit != 0;
+    }
+}
+
+}  // namespace
+
 void CombinedCriterion::action(Scene& s) {
     s.refreshLinkOutputs();  // a no-op in a step: the bond engines wrote them (readsLinkOutputs)
     const InteractionStore& L = s.interactions;
     const std::size_t n = L.size();
     bool changed = false;
     // Serial scan: breaks are rare, and the order of events must not depend on threads. First a
-    // branch-free pass over a block of links that only asks whether any intact link of the block
-    // meets the criterion (the same expression, so the same decision; breaking a link changes no
-    // other link's forces), then the block again, link by link, where one does.
-    const uint8_t* st = L.state.data();
+    // branch-free pass over every link with the filter flagBlocks (which only rules out links
+    // that certainly do not break), then each block it did not rule out, link by link, with the
+    // exact criterion, in increasing order (breaking a link changes no other link's forces, so
+    // each decision is that of a check of every link in order).
     const double* F = L.force.data();
     const int32_t* mat = L.material.data();
-    const Material* mats = L.materials.data();
-    constexpr std::size_t kBlock = 64;
-    for (std::size_t k0 = 0; k0 < n; k0 += kBlock) {
-        const std::size_t k1 = std::min(n, k0 + kBlock);
-        int hit = 0;
-        for (std::size_t k = k0; k < k1; ++k) {
-            const Material& m = mats[mat[k]];
-            const double c = criterion(F[3 * k], F[3 * k + 1], F[3 * k + 2], m.Fr0, m.Fs0, m.M0);
-            hit |= (st[k] == uint8_t(LinkState::Intact)) & !(c < 1.0);
-        }
-        if (hit) changed |= breakBlock(s, k0, k1);
+    const std::size_t nm = L.materials.size();
+    recip_.resize(nm);
+    for (std::size_t q = 0; q < nm; ++q) recip_[q] = recip(L.materials[q]);
+    const Recip* rec = recip_.data();
+    const std::size_t nBlocks = (n + kBlock - 1) / kBlock;
+    flags_.resize(nBlocks);
+    if (nm == 1) flagBlocks(F, n, rec[0], flags_.data());
+    else if (nm > 1) flagBlocks(F, mat, rec, n, flags_.data());
+    for (std::size_t blk = 0; blk < nBlocks; ++blk)
+        if (flags_[blk]) changed |= breakBlock(s, blk * kBlock, std::min(n, (blk + 1) * kBlock));
+    s.slot(s.published, "fracture.broken_tension", pubTension_) = double(broken_tension);
+    s.slot(s.published, "fracture.broken_shear", pubShear_) = double(broken_shear);
+    if (changed) {
+        s.linksLeftIntact();
+        s.markLinksChanged();
     }
-    s.published["fracture.broken_tension"] = double(broken_tension);
-    s.published["fracture.broken_shear"] = double(broken_shear);
-    if (changed) s.markLinksChanged();
 }
 
 bool CombinedCriterion::breakBlock(Scene& s, std::size_t k0, std::size_t k1) {

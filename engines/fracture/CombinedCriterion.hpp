@@ -3,10 +3,19 @@
 #pragma once
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+
+#include <vector>
 
 #include "core/Engine.hpp"
+#include "core/Scene.hpp"
 
 namespace mesolith {
+
+// 1/Fr0, 1/Fs0, 1/M0 of a material (the filter of CombinedCriterion::action).
+struct StrengthRecip {
+    double a, b, m;
+};
 
 class CombinedCriterion : public EngineT<CombinedCriterion> {
   public:
@@ -23,6 +32,9 @@ class CombinedCriterion : public EngineT<CombinedCriterion> {
   private:
     // Breaks the intact links of [k0, k1) that meet the criterion, in order; true if any.
     bool breakBlock(Scene& s, std::size_t k0, std::size_t k1);
+    std::vector<StrengthRecip> recip_;
+    std::vector<uint8_t> flags_;  // per block of links: may break (work array of action)  // 1/Fr0, 1/Fs0, 1/M0 per material (work array of action)
+    Scene::SlotCache pubTension_, pubShear_;
 };
 
 // The criterion value Fr/Fr0 + |Fs|/Fs0 + |M|/M0 (Fr > 0 in tension); the link breaks at >= 1.

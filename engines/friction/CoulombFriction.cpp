@@ -31,8 +31,19 @@ void CoulombFriction::action(Scene& s) {
     const std::size_t n = L.size();
     double eContact = 0.0, eSpring = 0.0, work = 0.0;
     L.ensureOutputs();  // it writes the force and geom of the links it handles
-    // Serial: only the broken links in contact are visited; the order is fixed.
-    for (std::size_t k = 0; k < n; ++k) {
+    // Serial: only the links that are not intact are visited, in increasing index order (the
+    // order of the sums). An intact link only gets slipValid = 0 (when there is a history):
+    // no engine gives an intact link another value, so once per epoch (Scene::epoch: after
+    // anything may have changed the columns) every link is swept as before, and otherwise only
+    // the list of the others (Scene::nonIntactLinks) is.
+    if (sweptEpoch_ != s.epoch()) {
+        if (L.hasHistory())
+            for (std::size_t k = 0; k < n; ++k)
+                if (L.state[k] == uint8_t(LinkState::Intact)) L.slipValid[k] = 0;
+        sweptEpoch_ = s.epoch();
+    }
+    for (const int32_t kk : s.nonIntactLinks()) {
+        const std::size_t k = std::size_t(kk);
         const uint8_t st = L.state[k];
         // Without friction history (every link intact so far) slipValid is 0 everywhere.
         if (st != uint8_t(LinkState::Sliding) && L.hasHistory()) L.slipValid[k] = 0;
@@ -86,9 +97,10 @@ void CoulombFriction::action(Scene& s) {
         b.torque[i] += Fs * L.armI(k);
         b.torque[j] += Fs * L.armJ(k);
     }
-    s.energy.dissipated["friction"] += work;
-    s.energy.strain["contact"] += eContact;
-    s.energy.strain["friction_spring"] += eSpring;
+    // The ledger entries, looked up by name once per epoch (Scene::slot).
+    s.slot(s.energy.dissipated, "friction", work_) += work;
+    s.slot(s.energy.strain, "contact", contact_) += eContact;
+    s.slot(s.energy.strain, "friction_spring", spring_) += eSpring;
 }
 
 MESOLITH_REGISTER_ENGINE(CoulombFriction);

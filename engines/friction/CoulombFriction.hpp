@@ -3,6 +3,7 @@
 // friction mu_d |Fr| against the slip (B); no moment.
 #pragma once
 #include "core/Engine.hpp"
+#include "core/Scene.hpp"
 
 namespace mesolith {
 
@@ -11,6 +12,10 @@ class CoulombFriction : public EngineT<CoulombFriction> {
     static constexpr const char* kName = "friction.Coulomb";
     static void declare(Declaration<CoulombFriction>& d);
     void action(Scene& s) override;
+
+  private:
+    uint64_t sweptEpoch_ = 0;  // the epoch of the last sweep over every link (see action)
+    Scene::SlotCache work_, contact_, spring_;
 };
 
 }  // namespace mesolith

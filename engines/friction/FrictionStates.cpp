@@ -36,9 +36,11 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
 void FrictionStates::action(Scene& s) {
     InteractionStore& L = s.interactions;
     const BodyStore& b = s.bodies;
-    const std::size_t n = L.size();
     bool changed = false;
-    for (std::size_t k = 0; k < n; ++k) {
+    // The links that are not intact, in increasing order (Scene::nonIntactLinks): the rules
+    // move links among B, C and D only, so the list does not change while it is walked.
+    for (const int32_t kk : s.nonIntactLinks()) {
+        const std::size_t k = std::size_t(kk);
         const uint8_t st = L.state[k];
         if (st == uint8_t(LinkState::Intact)) continue;
         L.ensureHistory();
@@ -123,15 +125,15 @@ void FrictionStates::action(Scene& s) {
         // separation it is lost to friction.
         if (energy > 0.0) {
             if (ev == EventKind::SlipOnset) s.energy.released += energy;
-            else s.energy.dissipated["friction"] += energy;
+            else s.slot(s.energy.dissipated, "friction", dissipated_) += energy;
         }
         if (ev == EventKind::SlipOnset || log_all) s.addEvent(k, ev, st, to, energy);
     }
-    s.published["friction.slips"] = double(slips);
-    s.published["friction.locks"] = double(locks);
-    s.published["friction.departs"] = double(departs);
-    s.published["friction.touches"] = double(touches);
-    s.published["friction.reanchors"] = double(reanchors);
+    s.slot(s.published, "friction.slips", pub_[0]) = double(slips);
+    s.slot(s.published, "friction.locks", pub_[1]) = double(locks);
+    s.slot(s.published, "friction.departs", pub_[2]) = double(departs);
+    s.slot(s.published, "friction.touches", pub_[3]) = double(touches);
+    s.slot(s.published, "friction.reanchors", pub_[4]) = double(reanchors);
     if (changed) s.markLinksChanged();
 }
 

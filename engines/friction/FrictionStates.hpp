@@ -1,6 +1,7 @@
 // The state transitions of broken links, rules (c)-(h) of Wang et al. (2000).
 #pragma once
 #include "core/Engine.hpp"
+#include "core/Scene.hpp"
 
 namespace mesolith {
 
@@ -16,6 +17,9 @@ class FrictionStates : public EngineT<FrictionStates> {
     bool log_all = false;
     long slips = 0, locks = 0, departs = 0, touches = 0;
     long reanchors = 0;  // rolling contacts re-anchored (see action)
+
+  private:
+    Scene::SlotCache pub_[5], dissipated_;
 };
 
 }  // namespace mesolith

@@ -57,9 +57,17 @@ void VelocityLoad::action(Scene& s) {
         fx -= s.bodies.force[2 * id];
         fy -= s.bodies.force[2 * id + 1];
     }
-    const std::string name = Scene::labelOf(*this);
-    s.published[name + ".fx"] = fx;
-    s.published[name + ".fy"] = fy;
+    // The published names, made once per label (not a string per step) and looked up once per
+    // epoch (Scene::slot).
+    const std::string& label = Scene::labelRef(*this);
+    if (label != name_) {
+        name_ = label;
+        nameFx_ = name_ + ".fx";
+        nameFy_ = name_ + ".fy";
+        pubFx_ = pubFy_ = Scene::SlotCache{};
+    }
+    s.slot(s.published, nameFx_.c_str(), pubFx_) = fx;
+    s.slot(s.published, nameFy_.c_str(), pubFy_) = fy;
 }
 
 MESOLITH_REGISTER_ENGINE(VelocityLoad);

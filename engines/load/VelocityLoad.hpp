@@ -1,7 +1,10 @@
 // Prescribed velocity of a group of bodies (blocked degrees of freedom); with zero velocity,
 // fixed bodies.
 #pragma once
+#include <string>
+
 #include "core/Engine.hpp"
+#include "core/Scene.hpp"
 
 namespace mesolith {
 
@@ -20,6 +23,8 @@ class VelocityLoad : public EngineT<VelocityLoad> {
   private:
     uint32_t mask_ = 0;
     void apply(Scene& s) const;
+    std::string name_ = std::string(1, '\0'), nameFx_, nameFy_;  // published names (label + ".fx", ...)
+    Scene::SlotCache pubFx_, pubFy_;
 };
 
 }  // namespace mesolith
