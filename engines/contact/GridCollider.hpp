@@ -23,6 +23,10 @@ class GridCollider : public EngineT<GridCollider> {
     long found = 0, removed = 0;
     long gridCells = 0;       // cells of the last grid (occupied cells when sparse)
     bool sparseGrid = false;  // the last grid kept only its occupied cells
+    // Neighbour lists with a skin (a Verlet list): the skin as a fraction of the largest
+    // diameter; 0 = search the grid at every call.
+    double skin = 0.1;
+    long listBuilds = 0;  // times the lists were built (diagnostics, not saved)
 
   private:
     std::unordered_set<uint64_t> pairs_;
@@ -41,6 +45,26 @@ class GridCollider : public EngineT<GridCollider> {
     std::vector<int64_t> start_, fill_, keys_;
     std::vector<int32_t> items_;
     Scene::SlotCache pubFound_, pubRemoved_, pubCells_;
+    // Neighbour lists with a skin (see buildLists in the .cpp): body i's unlinked neighbours
+    // within 2 rmax (1 + margin) + skin at the positions listX0_ of the build, in CSR form.
+    std::vector<int64_t> listStart_;
+    std::vector<int32_t> listBody_;
+    std::vector<double> listX0_;
+    std::size_t listNb_ = 0;
+    uint64_t listVersion_ = ~uint64_t(0);
+    double listRmax_ = -1.0, listMargin_ = -1.0, listSkin_ = -1.0;
+    struct Hit {
+        long row, col;
+        int64_t j;
+        bool operator<(const Hit& o) const {
+            return row != o.row ? row < o.row : col != o.col ? col < o.col : j < o.j;
+        }
+    };
+    std::vector<Hit> hits_;
+    static bool skinUsable(double extent, double cell, double skinLength);
+    bool listsCurrent(const BodyStore& b, const InteractionStore& L, double rmax, double skinLength);
+    void buildLists(const BodyStore& b, const InteractionStore& L, double rmax, double skinLength, double xmin,
+                    double ymin);
 };
 
 }  // namespace mesolith
