@@ -46,12 +46,12 @@ const std::vector<int32_t>& Scene::nonIntactLinks() {
     nonIntact_.clear();
     const uint8_t* st = L.state.data();
     std::size_t k = 0;
-    // Eight states at a time: an intact lattice is a run of zero bytes.
-    for (; k + 8 <= n; k += 8) {
-        uint64_t w;
-        std::memcpy(&w, st + k, 8);
-        if (!w) continue;
-        for (std::size_t q = k; q < k + 8; ++q)
+    // 32 states at a time: an intact lattice is a run of zero bytes.
+    for (; k + 32 <= n; k += 32) {
+        uint64_t w[4];
+        std::memcpy(w, st + k, 32);
+        if (!(w[0] | w[1] | w[2] | w[3])) continue;
+        for (std::size_t q = k; q < k + 32; ++q)
             if (st[q] != uint8_t(LinkState::Intact)) nonIntact_.push_back(int32_t(q));
     }
     for (; k < n; ++k)

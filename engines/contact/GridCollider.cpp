@@ -60,14 +60,12 @@ void GridCollider::action(Scene& s) {
     InteractionStore& L = s.interactions;
     const std::size_t nb = b.size();
     if (nb < 2) return;
-    // Which bodies have no link at all: derived from the set of links (cached per epoch and
-    // topology, Scene::epoch).
-    if (linkedEpoch_ != s.epoch() || linkedVersion_ != L.topologyVersion || linked_.size() != nb ||
-        linkedLinks_ != L.size()) {
+    // Which bodies have no link at all: derived from the set of links, so cached per topology
+    // (interactions.topologyVersion, and the counts), as pairs_ is.
+    if (linkedVersion_ != L.topologyVersion || linked_.size() != nb || linkedLinks_ != L.size()) {
         linked_.assign(nb, 0);
         for (std::size_t k = 0; k < L.size(); ++k) linked_[L.i[k]] = linked_[L.j[k]] = 1;
         anyUnlinked_ = std::find(linked_.begin(), linked_.end(), uint8_t(0)) != linked_.end();
-        linkedEpoch_ = s.epoch();
         linkedVersion_ = L.topologyVersion;
         linkedLinks_ = L.size();
     }
@@ -151,12 +149,10 @@ void GridCollider::action(Scene& s) {
     auto cellX = [&](std::size_t i) { return long(std::min((b.pos[2 * i] - xmin) / cell, kMaxCell)); };
     auto cellY = [&](std::size_t i) { return long(std::min((b.pos[2 * i + 1] - ymin) / cell, kMaxCell)); };
     // Material of a new contact from the first link of either body (derived from the set of
-    // links: cached per epoch and topology).
-    if (firstEpoch_ != s.epoch() || firstVersion_ != L.topologyVersion || firstLink_.size() != nb ||
-        firstLinks_ != L.size()) {
+    // links: cached per topology).
+    if (firstVersion_ != L.topologyVersion || firstLink_.size() != nb || firstLinks_ != L.size()) {
         firstLink_.assign(nb, -1);
         for (std::size_t k = L.size(); k-- > 0;) firstLink_[L.i[k]] = firstLink_[L.j[k]] = int64_t(k);
-        firstEpoch_ = s.epoch();
         firstVersion_ = L.topologyVersion;
         firstLinks_ = L.size();
     }

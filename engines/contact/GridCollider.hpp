@@ -31,14 +31,14 @@ class GridCollider : public EngineT<GridCollider> {
   private:
     std::unordered_set<uint64_t> pairs_;
     uint64_t pairsVersion_ = ~uint64_t(0);
-    // Derived from the set of links, cached per epoch and topology (Scene::epoch): which
-    // bodies have a link, and the first link of each body (the material of new contacts).
+    // Derived from the set of links, cached per topology (as pairs_): which bodies have a
+    // link, and the first link of each body (the material of new contacts).
     std::vector<uint8_t> linked_;
     bool anyUnlinked_ = false;
-    uint64_t linkedEpoch_ = 0, linkedVersion_ = 0;
+    uint64_t linkedVersion_ = ~uint64_t(0);
     std::size_t linkedLinks_ = 0;
     std::vector<int64_t> firstLink_;
-    uint64_t firstEpoch_ = 0, firstVersion_ = 0;
+    uint64_t firstVersion_ = ~uint64_t(0);
     std::size_t firstLinks_ = 0;
     // Work arrays of action (kept to avoid allocations per call).
     std::vector<uint8_t> cand_, drop_;
