@@ -1,6 +1,9 @@
 #include "Scene.hpp"
 
 #include <atomic>
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <cpuid.h>
+#endif
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -31,6 +34,53 @@ void Scene::invalidate() {
     forcesValid_ = false;
     touchColumns();
 }
+
+namespace detail {
+
+bool timerUsesTsc() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    // CPUID 0x80000007, EDX bit 8: the TSC runs at a constant rate in every power state.
+    if (__get_cpuid(0x80000000u, &a, &b, &c, &d) && a >= 0x80000007u && __get_cpuid(0x80000007u, &a, &b, &c, &d))
+        return (d >> 8) & 1u;
+#endif
+    return false;
+}
+
+double tickSeconds() {
+    static const double spt = [] {
+        if (!timerUsesTsc()) return 1e-9;  // steady_clock nanoseconds
+        // Ticks against steady_clock over 5 ms, once per process. Each end is a counter read
+        // between two clock reads, the tightest of 7 tries (a try the scheduler interrupted is
+        // wide and left out): about 1e-5 relative.
+        using clk = std::chrono::steady_clock;
+        auto pair = [](uint64_t& tick, double& sec) {
+            double best = HUGE_VAL;
+            for (int n = 0; n < 7; ++n) {
+                const auto a = clk::now();
+                const uint64_t t = timerTicks();
+                const auto b = clk::now();
+                const double w = std::chrono::duration<double>(b - a).count();
+                if (w < best) {
+                    best = w;
+                    tick = t;
+                    sec = std::chrono::duration<double>(a.time_since_epoch()).count() + 0.5 * w;
+                }
+            }
+        };
+        uint64_t t0 = 0, t1 = 0;
+        double s0 = 0.0, s1 = 0.0;
+        pair(t0, s0);
+        const auto start = clk::now();
+        while (clk::now() - start < std::chrono::milliseconds(5)) {
+        }
+        pair(t1, s1);
+        return t1 > t0 && s1 > s0 ? (s1 - s0) / double(t1 - t0) : 1e-9;
+    }();
+    return spt;
+}
+
+}  // namespace detail
 
 uint64_t Scene::nextEpoch() {
     static std::atomic<uint64_t> next{1};
@@ -151,6 +201,7 @@ void Scene::computeForces(bool withViscous) {
 void Scene::advance(long steps) {
     if (steps < 0) throw ParameterError("steps = " + std::to_string(steps) + " is out of range: allowed steps >= 0");
     checkEngineList();
+    detail::tickSeconds();  // the timers' calibration (once per process), before any timed call
     touchColumns();  // the columns may have changed since the last call
     prepareEngines();
     struct InAdvance {  // restored on exceptions too

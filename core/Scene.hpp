@@ -217,12 +217,31 @@ class Scene {
     std::function<void()> pendingSaveDone_;  // wall time of engine calls so far, for exclusive timing
 };
 
+namespace detail {
+// The engine timers' clock: the processor's invariant time-stamp counter where there is one
+// (x86-64; a read costs about 10 ns here against 40 ns for steady_clock, and the timers read
+// the clock twice per engine call, about 16 times per step of the fracture case), else
+// steady_clock in nanoseconds. tickSeconds() converts (calibrated once against steady_clock).
+bool timerUsesTsc();
+double tickSeconds();
+inline uint64_t timerTicks() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    static const bool tsc = timerUsesTsc();
+    if (tsc) return __builtin_ia32_rdtsc();
+#endif
+    return uint64_t(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+            .count());
+}
+}  // namespace detail
+
 template <class F>
 void Scene::timed(Engine& e, F&& fn) {
     const double nested0 = nestedSeconds_;
-    auto t0 = std::chrono::steady_clock::now();
+    const uint64_t t0 = detail::timerTicks();
     fn();
-    const double dtWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const uint64_t t1 = detail::timerTicks();
+    const double dtWall = double(t1 - t0) * detail::tickSeconds();
     e.wallSeconds += dtWall - (nestedSeconds_ - nested0);
     nestedSeconds_ = nested0 + dtWall;
     ++e.calls;

@@ -4,6 +4,7 @@
 // must give the bits of the plain algorithm.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -270,4 +271,22 @@ TEST(Friction, CoulombClearsTheSlipOfLinksMadeIntactFromOutside) {
     L.state[std::size_t(sliding)] = uint8_t(LinkState::Intact);
     s->computeForces();  // a static evaluation from outside: friction.Coulomb runs once
     EXPECT_EQ(L.slipValid[std::size_t(sliding)], 0);
+}
+
+// The engine timers (a time-stamp counter where there is one, calibrated against steady_clock)
+// add up to no more than the wall time of the run and to most of it.
+TEST(Scene, EngineTimersAddUpToTheWallTime) {
+    auto s = crushed(20, 20, 0.05, 0.1);
+    s->advance(10);
+    s->resetTiming();
+    const auto t0 = std::chrono::steady_clock::now();
+    s->advance(1500);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double sum = 0.0;
+    for (const TimingEntry& t : s->timing()) {
+        EXPECT_GE(t.seconds, 0.0) << t.label;
+        sum += t.seconds;
+    }
+    EXPECT_LE(sum, 1.02 * wall);
+    EXPECT_GE(sum, 0.5 * wall);
 }
