@@ -62,6 +62,12 @@ void GridCollider::action(Scene& s) {
     if (nb < 2) return;
     // Which bodies have no link at all: derived from the set of links, so cached per topology
     // (interactions.topologyVersion, and the counts), as pairs_ is.
+    // The scene too: an engine moved to another scene (whose version may be the same number)
+    // starts over.
+    if (cacheScene_ != &s) {
+        cacheScene_ = &s;
+        pairsVersion_ = linkedVersion_ = firstVersion_ = listVersion_ = ~uint64_t(0);
+    }
     if (linkedVersion_ != L.topologyVersion || linked_.size() != nb || linkedLinks_ != L.size()) {
         linked_.assign(nb, 0);
         for (std::size_t k = 0; k < L.size(); ++k) linked_[L.i[k]] = linked_[L.j[k]] = 1;

@@ -31,6 +31,7 @@ class GridCollider : public EngineT<GridCollider> {
   private:
     std::unordered_set<uint64_t> pairs_;
     uint64_t pairsVersion_ = ~uint64_t(0);
+    const Scene* cacheScene_ = nullptr;  // the scene the caches below were derived from
     // Derived from the set of links, cached per topology (as pairs_): which bodies have a
     // link, and the first link of each body (the material of new contacts).
     std::vector<uint8_t> linked_;
