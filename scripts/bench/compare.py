@@ -548,6 +548,8 @@ def write_report(data, md_path, png_path, json_rel, cmd):
         for f in abs_:
             with open(f) as fh:
                 ab = json.load(fh)
+            if not (isinstance(ab.get("a"), dict) and "timing_median_s" in ab["a"]):
+                continue  # another script's results (ab_engines.py: per-engine tables of its own)
             ta, tb = ab["a"]["timing_median_s"], ab["b"]["timing_median_s"]
             ch = sorted(ta, key=lambda e: -abs(ta[e] - tb.get(e, 0.0)))[:3]
             w("| %s | `%s %s` | %s | %s | %s | **%.3f** | %d | %s |" % (
