@@ -36,6 +36,22 @@ file(GLOB_RECURSE MESOLITH_ENGINE_SOURCES CONFIGURE_DEPENDS engines/*.cpp)
 add_library(mesolith_core OBJECT ${MESOLITH_CORE_SOURCES} ${MESOLITH_ENGINE_SOURCES})
 target_include_directories(mesolith_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(mesolith_core PRIVATE -Wall -Wextra)
+# No contraction of a * b + c into FMA anywhere: the vector kernels give the scalar code's bits
+# only if both round every product (doc/performance.md, "SIMD kernels"). The baseline x86-64
+# has no FMA, so this changes no bits of the plain sources.
+add_compile_options(-ffp-contract=off)
+target_compile_options(mesolith_core PRIVATE -ffp-contract=off)
+# The per-ISA kernels (runtime dispatch, core/Simd.hpp): only these sources get the AVX flags, and
+# they include no inline code of the project (engines/bond/BondKernelSimd.hpp says why).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  file(GLOB MESOLITH_AVX2_SOURCES CONFIGURE_DEPENDS engines/*/*Avx2.cpp)
+  file(GLOB MESOLITH_AVX512_SOURCES CONFIGURE_DEPENDS engines/*/*Avx512.cpp)
+  set_source_files_properties(${MESOLITH_AVX2_SOURCES} PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  set_source_files_properties(${MESOLITH_AVX512_SOURCES} PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-ffp-contract=off")
+else()
+  target_compile_definitions(mesolith_core PRIVATE MESOLITH_NO_SIMD)
+endif()
 target_link_libraries(mesolith_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen ${VTK_LIBRARIES})
 
 # The Boost.Python module, placed in <build>/python/mesolith/ (the package py/mesolith adds

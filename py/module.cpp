@@ -11,6 +11,7 @@
 
 #include "core/Errors.hpp"
 #include "core/Scene.hpp"
+#include "core/Simd.hpp"
 
 namespace bp = boost::python;
 namespace np = boost::python::numpy;
@@ -587,6 +588,11 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("reals", checkpointReals);
     bp::def("read_checkpoint", readCheckpoint);
     bp::def("checkpoint_from_bytes", checkpointFromBytes);
+
+    // The SIMD level of the vector kernels (core/Simd.hpp): the same bits at every level.
+    bp::def("simd", +[] { return std::string(simd::name(simd::active())); });
+    bp::def("simd_supported", +[] { return std::string(simd::name(simd::supported())); });
+    bp::def("set_simd", +[](const std::string& level) { simd::set(level); });
 
     bp::def("registered_engines", registeredEngines);
     bp::def("engine_info", engineInfo);

@@ -23,6 +23,14 @@
 //     (3 doubles) that is added to the forces afterwards.
 // Broken links (not intact) contribute nothing: adding +-0 to a sum that is not -0 leaves it
 // unchanged, so skipping them gives the same bits (the split path still fills their slots).
+//
+// Vector kernels (core/Simd.hpp level avx2 or avx512, a SimdBlock given): each chunk is cut into
+// blocks of bondsimd::kBlock links; a vector kernel (engines/bond/BondKernelAvx*.cpp) computes
+// the block's per-link results into small arrays (structure of arrays, the links' bits of the
+// scalar kernel: same operations in the same order, no FMA), the last few links of a block that
+// do not fill a vector go through the scalar kernel, and the scatter and energy sums below then
+// consume the block in link order exactly as they consume the scalar kernel's results: the same
+// sums in the same order, so the same bits at every level and thread count.
 #pragma once
 #include <algorithm>
 #include <vector>
@@ -34,18 +42,40 @@
 #include "core/LinkGeometry.hpp"
 #include "core/Reduce.hpp"
 #include "core/Scene.hpp"
+#include "core/Simd.hpp"
+#include "engines/bond/BondKernelSimd.hpp"
 #include "engines/bond/BondScratch.hpp"
 #include "engines/bond/LinearBond.hpp"
 
 namespace mesolith {
 
+// A vector version of the bond engine's kernel (fn null: the scalar kernel only).
+struct SimdBlock {
+    bondsimd::BlockFn fn = nullptr;
+    int lanes = 1;
+    int kernel = 0;  // bondsimd::Kernel
+    bondsimd::LinkArgs args{};
+};
+
+// The vector function of the active SIMD level (null at level scalar) and its lanes.
+inline bondsimd::BlockFn simdBlockFn(int& lanes) {
+    switch (simd::active()) {
+        case simd::Level::Avx512: lanes = 8; return bondsimd::blockAvx512;
+        case simd::Level::Avx2: lanes = 4; return bondsimd::blockAvx2;
+        default: lanes = 1; return nullptr;
+    }
+}
+
 namespace detail {
 
 // Links [k0, k1) of one range, in increasing order. kOutputs: write interactions.force and geom
 // of the intact links; kScatter: add the forces to the bodies (fo: 2 per body, to: 1 per body);
-// kSplit: bodies flagged in w.boundary go to the side buffer from slot `slot` on.
-template <bool kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, class Kernel>
-void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double* fo, double* to, Kernel& kernel) {
+// kSplit: bodies flagged in w.boundary go to the side buffer from slot `slot` on. kVec: the
+// per-link results come block by block from vec (its vector kernel, the scalar kernel for the
+// block's last links that do not fill a vector), otherwise from the scalar kernel link by link.
+template <bool kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, bool kVec, class Kernel>
+void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double* fo, double* to, Kernel& kernel,
+               const SimdBlock* vec) {
     InteractionStore& L = s.interactions;
     const long nl = long(L.size());
     const double* pos = s.bodies.pos.data();
@@ -57,55 +87,117 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
     double* sb = kSplit ? w.side.data() : nullptr;
     double* F = kOutputs ? L.force.data() : nullptr;
     double* G = kOutputs ? L.geom.data() : nullptr;
+    // The body of the last link's i (ci >= 0): its force and torque sums are kept in cfx, cfy, ct
+    // (not in fo, to) while consecutive links share it, the usual case in a lattice: the same
+    // additions in the same order, without a store and reload per link.
+    long ci = -1;
+    double cfx = 0.0, cfy = 0.0, ct = 0.0;
+    double er = 0.0, es = 0.0, em = 0.0;
+    // Link k (intact) with result o: its contributions to its bodies, energies and outputs.
+    auto consume = [&](long k, long i, long j, const BondResult& o) {
+        if constexpr (kScatter) {
+            er += o.energy_r;
+            if constexpr (kShearEnergy) es += o.energy_s;
+            if constexpr (kBendEnergy) em += o.energy_m;
+            if (kSplit && bnd[i]) {
+                sb[3 * slot] = -o.fjx;
+                sb[3 * slot + 1] = -o.fjy;
+                sb[3 * slot + 2] = o.ti;
+                ++slot;
+            } else {
+                if (i != ci) {  // body i's running sums into registers (the last one's back)
+                    if (ci >= 0) fo[2 * ci] = cfx, fo[2 * ci + 1] = cfy, to[ci] = ct;
+                    ci = i, cfx = fo[2 * i], cfy = fo[2 * i + 1], ct = to[i];
+                }
+                cfx -= o.fjx;
+                cfy -= o.fjy;
+                ct += o.ti;
+            }
+            if (kSplit && bnd[j]) {
+                sb[3 * slot] = o.fjx;
+                sb[3 * slot + 1] = o.fjy;
+                sb[3 * slot + 2] = o.tj;
+                ++slot;
+            } else if (j == ci) {
+                cfx += o.fjx;
+                cfy += o.fjy;
+                ct += o.tj;
+            } else {
+                fo[2 * j] += o.fjx;
+                fo[2 * j + 1] += o.fjy;
+                to[j] += o.tj;
+            }
+        }
+        if constexpr (kOutputs) {
+            F[3 * k] = o.Fr;
+            F[3 * k + 1] = o.Fs;
+            F[3 * k + 2] = o.M;
+            G[3 * k] = o.dr;
+            G[3 * k + 1] = o.ds;
+            G[3 * k + 2] = o.dtheta;
+        }
+    };
+    // A link that is not intact: the friction law's business (Table 1).
+    auto skip = [&](long i, long j) {
+        if constexpr (kScatter && kSplit) {  // keep the slots in step: zero contributions
+            for (const long b : {i, j})
+                if (bnd[b]) {
+                    sb[3 * slot] = sb[3 * slot + 1] = sb[3 * slot + 2] = 0.0;
+                    ++slot;
+                }
+        }
+    };
+    [[maybe_unused]] alignas(64) bondsimd::BlockOut blk;
     for (long c = c0; c < c1; ++c) {
-        double er = 0.0, es = 0.0, em = 0.0;
+        er = es = em = 0.0;
         const long end = std::min(nl, (c + 1) * long(kReduceChunk));
-        for (long k = c * long(kReduceChunk); k < end; ++k) {
-            const long i = li[k], j = lj[k];
-            if (st[k] != uint8_t(LinkState::Intact)) {  // the friction law's business (Table 1)
-                if constexpr (kScatter && kSplit) {      // keep the slots in step: zero contributions
-                    for (const long b : {i, j})
-                        if (bnd[b]) {
-                            sb[3 * slot] = sb[3 * slot + 1] = sb[3 * slot + 2] = 0.0;
-                            ++slot;
-                        }
+        if constexpr (kVec) {
+            for (long b0 = c * long(kReduceChunk); b0 < end; b0 += bondsimd::kBlock) {
+                const long b1 = std::min(end, b0 + bondsimd::kBlock);
+                const long nv = (b1 - b0) / vec->lanes * vec->lanes;
+                bool any = false;
+                for (long k = b0; k < b0 + nv; ++k) any |= st[k] == uint8_t(LinkState::Intact);
+                if (any) vec->fn(vec->args, vec->kernel, kOutputs, b0, nv, blk);
+                for (long k = b0 + nv; k < b1; ++k) {  // the scalar kernel for the rest
+                    if (st[k] != uint8_t(LinkState::Intact)) continue;
+                    const long i = li[k], j = lj[k], q = k - b0;
+                    const double dx = pos[2 * j] - pos[2 * i], dy = pos[2 * j + 1] - pos[2 * i + 1];
+                    const BondResult o = kernel(L, k, dx, dy, th[i], th[j]);
+                    blk.fjx[q] = o.fjx, blk.fjy[q] = o.fjy, blk.ti[q] = o.ti, blk.tj[q] = o.tj;
+                    blk.er[q] = o.energy_r, blk.es[q] = o.energy_s, blk.em[q] = o.energy_m;
+                    blk.Fr[q] = o.Fr, blk.Fs[q] = o.Fs, blk.M[q] = o.M;
+                    blk.dr[q] = o.dr, blk.ds[q] = o.ds, blk.dth[q] = o.dtheta;
                 }
-                continue;
+                for (long k = b0; k < b1; ++k) {
+                    const long i = li[k], j = lj[k];
+                    if (st[k] != uint8_t(LinkState::Intact)) {
+                        skip(i, j);
+                        continue;
+                    }
+                    const long q = k - b0;
+                    BondResult o;  // the block's result: only the fields consume() reads
+                    o.fjx = blk.fjx[q], o.fjy = blk.fjy[q], o.ti = blk.ti[q], o.tj = blk.tj[q];
+                    o.energy_r = blk.er[q];
+                    o.energy_s = kShearEnergy ? blk.es[q] : 0.0;
+                    o.energy_m = kBendEnergy ? blk.em[q] : 0.0;
+                    if constexpr (kOutputs) {
+                        o.Fr = blk.Fr[q], o.Fs = blk.Fs[q], o.M = blk.M[q];
+                        o.dr = blk.dr[q], o.ds = blk.ds[q], o.dtheta = blk.dth[q];
+                    } else {
+                        o.Fr = o.Fs = o.M = o.dr = o.ds = o.dtheta = 0.0;
+                    }
+                    consume(k, i, j, o);
+                }
             }
-            const double dx = pos[2 * j] - pos[2 * i], dy = pos[2 * j + 1] - pos[2 * i + 1];
-            const BondResult o = kernel(L, k, dx, dy, th[i], th[j]);
-            if constexpr (kScatter) {
-                er += o.energy_r;
-                if constexpr (kShearEnergy) es += o.energy_s;
-                if constexpr (kBendEnergy) em += o.energy_m;
-                if (kSplit && bnd[i]) {
-                    sb[3 * slot] = -o.fjx;
-                    sb[3 * slot + 1] = -o.fjy;
-                    sb[3 * slot + 2] = o.ti;
-                    ++slot;
-                } else {
-                    fo[2 * i] -= o.fjx;
-                    fo[2 * i + 1] -= o.fjy;
-                    to[i] += o.ti;
+        } else {
+            for (long k = c * long(kReduceChunk); k < end; ++k) {
+                const long i = li[k], j = lj[k];
+                if (st[k] != uint8_t(LinkState::Intact)) {
+                    skip(i, j);
+                    continue;
                 }
-                if (kSplit && bnd[j]) {
-                    sb[3 * slot] = o.fjx;
-                    sb[3 * slot + 1] = o.fjy;
-                    sb[3 * slot + 2] = o.tj;
-                    ++slot;
-                } else {
-                    fo[2 * j] += o.fjx;
-                    fo[2 * j + 1] += o.fjy;
-                    to[j] += o.tj;
-                }
-            }
-            if constexpr (kOutputs) {
-                F[3 * k] = o.Fr;
-                F[3 * k + 1] = o.Fs;
-                F[3 * k + 2] = o.M;
-                G[3 * k] = o.dr;
-                G[3 * k + 1] = o.ds;
-                G[3 * k + 2] = o.dtheta;
+                const double dx = pos[2 * j] - pos[2 * i], dy = pos[2 * j + 1] - pos[2 * i + 1];
+                consume(k, i, j, kernel(L, k, dx, dy, th[i], th[j]));
             }
         }
         if constexpr (kScatter) {
@@ -114,10 +206,20 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
             w.partial[3 * c + 2] = em;
         }
     }
+    if constexpr (kScatter)
+        if (ci >= 0) fo[2 * ci] = cfx, fo[2 * ci + 1] = cfy, to[ci] = ct;
+}
+
+// The range with the scalar or the vector kernel.
+template <bool kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, class Kernel>
+void bondRangeAny(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double* fo, double* to, Kernel& kernel,
+                  const SimdBlock* vec) {
+    if (vec) bondRange<kOutputs, kScatter, kSplit, kShearEnergy, kBendEnergy, true>(s, w, c0, c1, slot, fo, to, kernel, vec);
+    else bondRange<kOutputs, kScatter, kSplit, kShearEnergy, kBendEnergy, false>(s, w, c0, c1, slot, fo, to, kernel, vec);
 }
 
 template <bool kOutputs, bool kShearEnergy, bool kBendEnergy, class Kernel>
-void bondForces(Scene& s, BondScratch& w, Kernel& kernel) {
+void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) {
     BodyStore& b = s.bodies;
     const InteractionStore& L = s.interactions;
     const long nb = long(b.size()), nl = long(L.size());
@@ -135,7 +237,7 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel) {
     double* fo = direct ? b.force.data() : w.acc.data();
     double* to = direct ? b.torque.data() : w.acc.data() + 2 * nb;
     if (T == 1) {
-        bondRange<kOutputs, true, false, kShearEnergy, kBendEnergy>(s, w, 0, nChunks, 0, fo, to, kernel);
+        bondRangeAny<kOutputs, true, false, kShearEnergy, kBendEnergy>(s, w, 0, nChunks, 0, fo, to, kernel, vec);
     } else {
 #pragma omp parallel num_threads(T)
         {
@@ -147,8 +249,8 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel) {
             nt = omp_get_num_threads();
 #endif
             for (int r = tid; r < T; r += nt)
-                bondRange<kOutputs, true, true, kShearEnergy, kBendEnergy>(s, w, w.rangeChunk[r], w.rangeChunk[r + 1],
-                                                                           w.entryStart[r], fo, to, kernel);
+                bondRangeAny<kOutputs, true, true, kShearEnergy, kBendEnergy>(s, w, w.rangeChunk[r], w.rangeChunk[r + 1],
+                                                                              w.entryStart[r], fo, to, kernel, vec);
         }
         // Boundary bodies: their slots in link order, onto +0 (nobody else wrote them).
         const int64_t ne = int64_t(w.entryBody.size());
@@ -187,26 +289,29 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel) {
 // kBendEnergy = false: the kernel's energy_s (energy_m) is +0 for every link and is not summed
 // (a sum from +0 of +0 terms is +0: the same bits). The links' force and geom are written only
 // when the scene wants them (Scene::linkOutputsWanted).
+// vec: the kernel's vector version (SimdBlock::fn null or vec null: the scalar kernel only).
 template <bool kShearEnergy = true, bool kBendEnergy = true, class Kernel>
-void bondLoop(Scene& s, BondScratch& w, Kernel&& kernel) {
+void bondLoop(Scene& s, BondScratch& w, Kernel&& kernel, const SimdBlock* vec = nullptr) {
+    if (vec && !vec->fn) vec = nullptr;
     if (s.linkOutputsWanted()) {
         s.interactions.ensureOutputs();
-        detail::bondForces<true, kShearEnergy, kBendEnergy>(s, w, kernel);
+        detail::bondForces<true, kShearEnergy, kBendEnergy>(s, w, kernel, vec);
     } else {
-        detail::bondForces<false, kShearEnergy, kBendEnergy>(s, w, kernel);
+        detail::bondForces<false, kShearEnergy, kBendEnergy>(s, w, kernel, vec);
     }
 }
 
 // Only the links' force and geom, from the current state (Scene::refreshLinkOutputs): the same
 // kernel, so the same bits as bondLoop writes; bodies and energies untouched.
 template <class Kernel>
-void bondOutputs(Scene& s, BondScratch& w, Kernel&& kernel) {
+void bondOutputs(Scene& s, BondScratch& w, Kernel&& kernel, const SimdBlock* vec = nullptr) {
+    if (vec && !vec->fn) vec = nullptr;
     s.interactions.ensureOutputs();
     const long nl = long(s.interactions.size());
     const long nChunks = long((nl + kReduceChunk - 1) / kReduceChunk);
 #pragma omp parallel for schedule(static) if (nl >= kParallelMin)
     for (long c = 0; c < nChunks; ++c)
-        detail::bondRange<true, false, false, true, true>(s, w, c, c + 1, 0, nullptr, nullptr, kernel);
+        detail::bondRangeAny<true, false, false, true, true>(s, w, c, c + 1, 0, nullptr, nullptr, kernel, vec);
 }
 
 }  // namespace mesolith

@@ -21,14 +21,28 @@ namespace {
 const auto centralKernel = [](const InteractionStore& L, long k, double dx, double dy, double, double) {
     return centralBond(dx, dy, L.L0[k], L.mat(k).Kr);
 };
+
+
+// The kernel's vector version at the active SIMD level (none at level scalar): the same bits.
+SimdBlock centralVec(const Scene& s) {
+    SimdBlock v;
+    v.fn = simdBlockFn(v.lanes);
+    v.kernel = bondsimd::Central;
+    v.args = linkArgs(s);
+    return v;
+}
 }  // namespace
 
 void CentralBond::action(Scene& s) {
     // No shear or bending energies (+0 from centralBond): not summed, the same bits.
-    bondLoop<false, false>(s, w_, centralKernel);
+    const SimdBlock vec = centralVec(s);
+    bondLoop<false, false>(s, w_, centralKernel, &vec);
 }
 
-void CentralBond::writeLinkOutputs(Scene& s) { bondOutputs(s, w_, centralKernel); }
+void CentralBond::writeLinkOutputs(Scene& s) {
+    const SimdBlock vec = centralVec(s);
+    bondOutputs(s, w_, centralKernel, &vec);
+}
 
 MESOLITH_REGISTER_ENGINE(CentralBond);
 

@@ -1,6 +1,7 @@
 #include "LinearBond.hpp"
 
 #include <algorithm>
+#include <cstddef>
 
 #include "core/LinkGeometry.hpp"
 #include "core/Reduce.hpp"
@@ -35,6 +36,29 @@ void LinearBond::declare(Declaration<LinearBond>& d) {
             "kernel, for tests and timing)");
 }
 
+// The columns the vector kernels read.
+bondsimd::LinkArgs linkArgs(const Scene& s) {
+    const InteractionStore& L = s.interactions;
+    bondsimd::LinkArgs a{};
+    a.pos = s.bodies.pos.data();
+    a.theta = s.bodies.theta.data();
+    a.li = L.i.data();
+    a.lj = L.j.data();
+    a.state = L.state.data();
+    a.n0 = L.n0.data();
+    a.theta0 = L.theta0.empty() ? nullptr : L.theta0.data();  // every link's +0: not subtracted
+    a.L0 = L.L0.data();
+    a.armI = L.hasArms() ? L.armI_.data() : nullptr;  // 0.5 L0
+    a.armJ = L.hasArms() ? L.armJ_.data() : nullptr;
+    a.material = L.material.data();
+    a.mats = reinterpret_cast<const double*>(L.materials.data());
+    a.matStride = int32_t(sizeof(Material) / sizeof(double));
+    a.offKr = int32_t(offsetof(Material, Kr) / sizeof(double));
+    a.offKs = int32_t(offsetof(Material, Ks) / sizeof(double));
+    a.offKm = int32_t(offsetof(Material, Km) / sizeof(double));
+    return a;
+}
+
 namespace {
 // kOutputsOnly: only the links' force and geom (writeLinkOutputs).
 template <bool kShear, bool kBend, bool kOutputsOnly = false>
@@ -60,8 +84,16 @@ void linearLoop(Scene& s, BondScratch& w) {
         const double ai = aI ? aI[k] : 0.5 * len, aj = aJ ? aJ[k] : 0.5 * len;
         return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, len, ai, aj, m.Kr, m.Ks, m.Km);
     };
-    if constexpr (kOutputsOnly) bondOutputs(s, w, kernel);
-    else bondLoop<kShear, kBend>(s, w, kernel);
+    // Its vector version at the active SIMD level (none at level scalar): the same bits.
+    SimdBlock vec;
+    vec.fn = simdBlockFn(vec.lanes);
+    vec.kernel = kShear && kBend ? bondsimd::LinearFull
+                 : kShear        ? bondsimd::LinearShear
+                 : kBend         ? bondsimd::LinearBend
+                                 : bondsimd::LinearNone;
+    vec.args = linkArgs(s);
+    if constexpr (kOutputsOnly) bondOutputs(s, w, kernel, &vec);
+    else bondLoop<kShear, kBend>(s, w, kernel, &vec);
 }
 }  // namespace
 

@@ -6,6 +6,7 @@
 
 #include "core/Engine.hpp"
 #include "core/LinkGeometry.hpp"
+#include "engines/bond/BondKernelSimd.hpp"
 #include "engines/bond/BondScratch.hpp"
 
 namespace mesolith {
@@ -105,6 +106,9 @@ inline BondResult linearBond(double dx, double dy, double uix, double uiy, doubl
     const double psiJ = std::atan2(ujx * dy - ujy * dx, ujx * dx + ujy * dy);
     return linearBondFromAngles(dx, dy, psiI, psiJ, L0, ai, aj, Kr, Ks, Km);
 }
+
+// The columns of the scene the vector bond kernels read (engines/bond/BondKernelSimd.hpp).
+bondsimd::LinkArgs linkArgs(const Scene& s);
 
 class LinearBond : public EngineT<LinearBond> {
   public:

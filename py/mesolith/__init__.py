@@ -31,6 +31,31 @@ InstabilityError = _mesolith.InstabilityError
 StateError = _mesolith.StateError
 CheckpointError = _mesolith.CheckpointError
 
+
+def simd():
+    """The SIMD level the bond and integrator kernels use now: 'scalar', 'avx2' or 'avx512'
+    (the best the CPU supports, capped by the environment variable MESOLITH_SIMD). Every level
+    gives the same bits; the level changes the speed only."""
+    return _mesolith.simd()
+
+
+def simd_supported():
+    """The best SIMD level this CPU supports ('scalar', 'avx2' or 'avx512')."""
+    return _mesolith.simd_supported()
+
+
+def set_simd(level):
+    """Sets the SIMD level ('scalar', 'avx2' or 'avx512'); raises ParameterError naming the
+    parameter and the allowed values when the level is unknown or above the CPU's."""
+    if not isinstance(level, str):
+        raise ParameterError("simd = %r is not a SIMD level: allowed 'scalar', 'avx2', 'avx512'" % (level,))
+    _mesolith.set_simd(level)
+
+
+if _os.environ.get("MESOLITH_SIMD", "") not in ("", "scalar", "avx2", "avx512"):
+    import warnings as _warnings
+    _warnings.warn("MESOLITH_SIMD=%r is not a SIMD level (scalar, avx2, avx512): ignored" % _os.environ["MESOLITH_SIMD"])
+
 from .calibration import calibrate, moduli  # noqa: E402
 from .scene import Scene, LinkState  # noqa: E402
 from .engines import PyEngine, engine_names, engine_class  # noqa: E402
@@ -52,5 +77,5 @@ from .stability import critical_dt  # noqa: E402
 __all__ = [
     "Scene", "LinkState", "PyEngine", "calibrate", "moduli", "lattice", "analysis", "defects", "seismic", "integrate", "bond",
     "load", "damping", "record", "fracture", "friction", "contact", "ParameterError", "InstabilityError", "StateError", "CheckpointError", "output_dir",
-    "engine_names", "engine_class", "critical_dt", "presets",
+    "engine_names", "engine_class", "critical_dt", "presets", "simd", "simd_supported", "set_simd",
 ]

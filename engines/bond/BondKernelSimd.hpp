@@ -1,0 +1,51 @@
+// The vector (AVX2 / AVX-512) bond kernels' interface: plain data only. The per-ISA sources
+// (BondKernelAvx2.cpp, BondKernelAvx512.cpp, compiled with -mavx2 / -mavx512f ...) include this
+// header, <immintrin.h>, <cmath>, <cstdint> and BondKernelSimd.inl, nothing else: no inline
+// function or template of the project's headers may be compiled with those flags, or the linker
+// could keep an AVX copy of it for the whole program (doc/performance.md, "SIMD kernels").
+#pragma once
+#include <cstdint>
+
+namespace mesolith {
+namespace bondsimd {
+
+// Links per block: a divisor of kReduceChunk (2048), so that no block straddles two energy chunks.
+constexpr long kBlock = 128;
+
+// The kernels (the scalar ones they reproduce bit for bit): LinearBond's linearBondVariant<kShear,
+// kBend> with bondAngles, and CentralBond's centralBond.
+enum Kernel : int { LinearNone = 0, LinearShear = 1, LinearBend = 2, LinearFull = 3, Central = 4 };
+
+// The columns the kernels read (raw pointers into the scene's columns).
+struct LinkArgs {
+    const double* pos;     // 2 per body
+    const double* theta;   // 1 per body
+    const int32_t* li;     // bodies of each link
+    const int32_t* lj;
+    const uint8_t* state;  // LinkState: 0 intact (only intact links' results are used)
+    const double* n0;      // 2 per link
+    const double* theta0;  // 2 per link, or null: every link's is +0
+    const double* L0;
+    const double* armI;    // or null: 0.5 L0
+    const double* armJ;
+    const int32_t* material;  // per link, index into mats
+    const double* mats;       // the material table, matStride doubles per material
+    int32_t matStride, offKr, offKs, offKm;
+};
+
+// Per-link results of one block, structure of arrays (entry q is link k0 + q). Filled for the
+// intact links; the other entries hold garbage. es (em) only for kernels with shear (bending)
+// energy; Fr .. dth only when outputs are asked for.
+struct alignas(64) BlockOut {
+    double fjx[kBlock], fjy[kBlock], ti[kBlock], tj[kBlock];
+    double er[kBlock], es[kBlock], em[kBlock];
+    double Fr[kBlock], Fs[kBlock], M[kBlock], dr[kBlock], ds[kBlock], dth[kBlock];
+};
+
+// Links k0 .. k0 + n - 1 (n a multiple of the lanes: 4 for AVX2, 8 for AVX-512, n <= kBlock).
+using BlockFn = void (*)(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
+void blockAvx2(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
+void blockAvx512(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
+
+}  // namespace bondsimd
+}  // namespace mesolith

@@ -1,0 +1,159 @@
+// The vector bond kernels, written once over a small set of vector primitives that the including
+// source defines for its instruction set (BondKernelAvx2.cpp, BondKernelAvx512.cpp) before it
+// includes this file, inside an anonymous namespace:
+//   W (lanes), V (doubles), I (int32 indices), Mask, and
+//   vset vload vstore vadd vsub vmul vdiv vsqrt vneg vabs vgt vle mand mor mbits vblend
+//   iload iadd imuladd vgather vdeint.
+// Every operation is the scalar code's IEEE operation on the same operands in the same order
+// (no FMA: the sources are compiled with -ffp-contract=off), so every lane gives the bits of the
+// scalar kernel. The scalar code: linearBondVariant, linearBondFromAngles, linkForceOnJ
+// (engines/bond/LinearBond.hpp, core/LinkGeometry.hpp), bondAngles, fastAtan2, wrapAngle
+// (core/LinkGeometry.hpp), centralBond (engines/bond/CentralBond.hpp). Keep them in step.
+// Lanes outside fastAtan2's small-angle test, and lanes wrapAngle must wrap, are finished by the
+// scalar formulas below (std::atan2, the same wrap), for intact links only.
+
+constexpr double kPi = 3.14159265358979323846, kTwoPi = 2.0 * kPi;
+constexpr unsigned kFull = (1u << W) - 1u;
+
+// The scalar wrapAngle's rare branch (x > pi or x <= -pi).
+inline double wrapSlow(double x) {
+    x -= kTwoPi * std::floor((x + kPi) / kTwoPi);
+    if (x <= -kPi) x += kTwoPi;
+    return x;
+}
+
+// fastAtan2 per lane; `live`: the lanes whose results are used (intact links).
+inline V atan2V(V s, V c, unsigned live) {
+    const Mask fast = mand(vgt(c, vset(0.0)), vle(vabs(s), vmul(vset(0.0625), c)));
+    const V z = vdiv(s, c), z2 = vmul(z, z), z4 = vmul(z2, z2), z8 = vmul(z4, z4);
+    const V a = vsub(vset(1.0), vmul(z2, vset(1.0 / 3.0)));
+    const V b = vsub(vset(1.0 / 5.0), vmul(z2, vset(1.0 / 7.0)));
+    const V c2 = vsub(vset(1.0 / 9.0), vmul(z2, vset(1.0 / 11.0)));
+    const V d = vsub(vset(1.0 / 13.0), vmul(z2, vset(1.0 / 15.0)));
+    V res = vmul(z, vadd(vadd(a, vmul(z4, b)), vmul(z8, vadd(c2, vmul(z4, d)))));
+    const unsigned slow = ~mbits(fast) & live & kFull;
+    if (slow) {
+        alignas(64) double ss[W], cc[W], rr[W];
+        vstore(ss, s), vstore(cc, c), vstore(rr, res);
+        for (int l = 0; l < W; ++l)
+            if (slow >> l & 1u) rr[l] = std::atan2(ss[l], cc[l]);
+        res = vload(rr);
+    }
+    return res;
+}
+
+// wrapAngle per lane.
+inline V wrapV(V x, unsigned live) {
+    const unsigned out = mbits(mor(vgt(x, vset(kPi)), vle(x, vset(-kPi)))) & live;
+    if (out) {
+        alignas(64) double xx[W];
+        vstore(xx, x);
+        for (int l = 0; l < W; ++l)
+            if (out >> l & 1u) xx[l] = wrapSlow(xx[l]);
+        x = vload(xx);
+    }
+    return x;
+}
+
+template <int K, bool kOut>
+void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolith::bondsimd::BlockOut& o) {
+    const V half = vset(0.5), zero = vset(0.0);
+    for (long q = 0; q < n; q += W) {
+        const long k = k0 + q;
+        unsigned live = 0;
+        for (int l = 0; l < W; ++l) live |= unsigned(a.state[k + l] == 0) << l;
+        const I ii = iload(a.li + k), jj = iload(a.lj + k);
+        const I i2 = iadd(ii, ii), j2 = iadd(jj, jj);
+        const V dx = vsub(vgather(a.pos, j2), vgather(a.pos, i2));
+        const V dy = vsub(vgather(a.pos + 1, j2), vgather(a.pos + 1, i2));
+        const I mk = imuladd(iload(a.material + k), a.matStride, 0);
+        const V len = vload(a.L0 + k);
+        const V Kr = vgather(a.mats + a.offKr, mk);
+        const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
+        const V dr = vsub(r, len);
+        const V Fr = vmul(Kr, dr);
+        V fjx, fjy, ti = zero, tj = zero, ds = zero, dth = zero, Fs = zero, M = zero;
+        if constexpr (K == mesolith::bondsimd::Central) {
+            const V f = vdiv(vneg(Fr), r);
+            fjx = vmul(f, dx);
+            fjy = vmul(f, dy);
+        } else {
+            const V inv = vdiv(vset(1.0), r);
+            const V nx = vmul(dx, inv), ny = vmul(dy, inv);
+            if constexpr (K == mesolith::bondsimd::LinearNone) {
+                fjx = vmul(vneg(Fr), nx);
+                fjy = vmul(vneg(Fr), ny);
+            } else {
+                V thI = vgather(a.theta, ii), thJ = vgather(a.theta, jj);
+                if (a.theta0) {
+                    V t0i, t0j;
+                    vdeint(a.theta0 + 2 * k, t0i, t0j);
+                    thI = vsub(thI, t0i);
+                    thJ = vsub(thJ, t0j);
+                }
+                V n0x, n0y;
+                vdeint(a.n0 + 2 * k, n0x, n0y);
+                const V beta = atan2V(vsub(vmul(n0x, dy), vmul(n0y, dx)), vadd(vmul(n0x, dx), vmul(n0y, dy)), live);
+                const V psiI = wrapV(vsub(beta, thI), live), psiJ = wrapV(vsub(beta, thJ), live);
+                const V ai = a.armI ? vload(a.armI + k) : vmul(half, len);
+                const V aj = a.armJ ? vload(a.armJ + k) : vmul(half, len);
+                ds = vadd(vmul(ai, psiI), vmul(aj, psiJ));
+                dth = vsub(psiI, psiJ);
+                const V Ks = vgather(a.mats + a.offKs, mk), Km = vgather(a.mats + a.offKm, mk);
+                Fs = vmul(Ks, ds);
+                M = vmul(Km, dth);
+                if constexpr (K == mesolith::bondsimd::LinearBend) {  // no shear
+                    fjx = vmul(vneg(Fr), nx);
+                    fjy = vmul(vneg(Fr), ny);
+                    ti = M;
+                    tj = vneg(M);
+                    vstore(o.em + q, vmul(vmul(vmul(half, Km), dth), dth));
+                } else {  // linkForceOnJ(Fr, Fs, ai + aj, r, nx, ny)
+                    const V ft = vdiv(vmul(Fs, vadd(ai, aj)), r);
+                    fjx = vadd(vmul(vneg(Fr), nx), vmul(ft, ny));
+                    fjy = vsub(vmul(vneg(Fr), ny), vmul(ft, nx));
+                    if constexpr (K == mesolith::bondsimd::LinearFull) {
+                        ti = vadd(vmul(Fs, ai), M);
+                        tj = vsub(vmul(Fs, aj), M);
+                        vstore(o.em + q, vmul(vmul(vmul(half, Km), dth), dth));
+                    } else {
+                        ti = vmul(Fs, ai);
+                        tj = vmul(Fs, aj);
+                    }
+                    vstore(o.es + q, vmul(vmul(vmul(half, Ks), ds), ds));
+                }
+            }
+        }
+        vstore(o.fjx + q, fjx);
+        vstore(o.fjy + q, fjy);
+        vstore(o.ti + q, ti);
+        vstore(o.tj + q, tj);
+        vstore(o.er + q, vmul(vmul(vmul(half, Kr), dr), dr));
+        if constexpr (kOut) {
+            vstore(o.Fr + q, Fr);
+            vstore(o.Fs + q, Fs);
+            vstore(o.M + q, M);
+            vstore(o.dr + q, dr);
+            vstore(o.ds + q, ds);
+            vstore(o.dth + q, dth);
+        }
+    }
+}
+
+template <bool kOut>
+void dispatchKernel(const mesolith::bondsimd::LinkArgs& a, int kernel, long k0, long n,
+                    mesolith::bondsimd::BlockOut& o) {
+    switch (kernel) {
+        case mesolith::bondsimd::LinearFull: blockKernel<mesolith::bondsimd::LinearFull, kOut>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearShear: blockKernel<mesolith::bondsimd::LinearShear, kOut>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearBend: blockKernel<mesolith::bondsimd::LinearBend, kOut>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearNone: blockKernel<mesolith::bondsimd::LinearNone, kOut>(a, k0, n, o); break;
+        default: blockKernel<mesolith::bondsimd::Central, kOut>(a, k0, n, o);
+    }
+}
+
+inline void blockAny(const mesolith::bondsimd::LinkArgs& a, int kernel, bool outputs, long k0, long n,
+                     mesolith::bondsimd::BlockOut& o) {
+    if (outputs) dispatchKernel<true>(a, kernel, k0, n, o);
+    else dispatchKernel<false>(a, kernel, k0, n, o);
+}
