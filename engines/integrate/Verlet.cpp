@@ -8,6 +8,8 @@
 #include "core/Errors.hpp"
 #include "core/Reduce.hpp"
 #include "core/Scene.hpp"
+#include "core/Simd.hpp"
+#include "engines/integrate/VerletSimd.hpp"
 
 namespace mesolith {
 
@@ -51,22 +53,31 @@ void Verlet::action(Scene& s) {
     const double* I = b.inertia.data();
     const uint32_t* fl = b.flags.data();
 
-    // Work of the supports at blocked dofs: -F . dx, half with the force at t, half at t+dt.
+    // Work of the supports at blocked dofs: -F . dx, half with the force at t, half at t+dt. The
+    // flags are scanned 32 at a time (a vectorised OR): most bodies have none.
     auto supportWork = [&]() {
         double w = 0.0;
-        for (long i = 0; i < n; ++i) {
-            const uint32_t fi = fl[i];
-            if (!fi) continue;
-            if (fi & BlockX) w -= f[2 * i] * vel[2 * i] * dt;
-            if (fi & BlockY) w -= f[2 * i + 1] * vel[2 * i + 1] * dt;
-            if (fi & BlockRotation) w -= tq[i] * om[i] * dt;
+        constexpr long kScan = 32;
+        for (long i0 = 0; i0 < n; i0 += kScan) {
+            const long i1 = std::min(n, i0 + kScan);
+            uint32_t any = 0;
+            for (long i = i0; i < i1; ++i) any |= fl[i];
+            if (!any) continue;
+            for (long i = i0; i < i1; ++i) {
+                const uint32_t fi = fl[i];
+                if (!fi) continue;
+                if (fi & BlockX) w -= f[2 * i] * vel[2 * i] * dt;
+                if (fi & BlockY) w -= f[2 * i + 1] * vel[2 * i + 1] * dt;
+                if (fi & BlockRotation) w -= tq[i] * om[i] * dt;
+            }
         }
         return 0.5 * w;
     };
     double work = supportWork();
 
     // v += dt/2 a on the free degrees of freedom. Computed for every dof and kept by a select
-    // (not a branch), so the loop vectorises; the same bits as the branchy form.
+    // (not a branch); the same bits as the branchy form. The vector loops (VerletKernel.inl) do
+    // the same operations: keep them in step.
     auto halfKick = [&](long i) {
         const uint32_t fi = fl[i];
         const double im = 1.0 / m[i];
@@ -77,13 +88,36 @@ void Verlet::action(Scene& s) {
         om[i] = (fi & BlockRotation) ? om[i] : w;
     };
 
+    // The vector loops of the active SIMD level (core/Simd.hpp; none at level scalar): the same
+    // operations on every body, so the same bits (engines/integrate/VerletKernel.inl).
+    verletsimd::KickDriftFn kickDrift = nullptr;
+    verletsimd::KickCheckFn kickCheck = nullptr;
+    switch (simd::active()) {
+        case simd::Level::Avx512:
+            kickDrift = verletsimd::kickDriftAvx512, kickCheck = verletsimd::kickCheckAvx512;
+            break;
+        case simd::Level::Avx2: kickDrift = verletsimd::kickDriftAvx2, kickCheck = verletsimd::kickCheckAvx2; break;
+        default: break;
+    }
+    const verletsimd::Args va{pos, vel, th, om, f, tq, m, I, fl, dt, h, BlockX, BlockY, BlockRotation};
+    constexpr long kPart = 2048;  // bodies per piece of the vector loops on threads
+    const long nPart = (n + kPart - 1) / kPart;
+    const bool par = n >= kParallelMin;
+
     // Half kick with a(t+), then drift (eq. 8).
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (long i = 0; i < n; ++i) {
-        halfKick(i);
-        pos[2 * i] += dt * vel[2 * i];
-        pos[2 * i + 1] += dt * vel[2 * i + 1];
-        th[i] += dt * om[i];
+    if (kickDrift && !par) {
+        kickDrift(va, 0, n);
+    } else if (kickDrift) {
+#pragma omp parallel for schedule(static)
+        for (long p = 0; p < nPart; ++p) kickDrift(va, p * kPart, std::min(n, (p + 1) * kPart));
+    } else {
+#pragma omp parallel for schedule(static) if (par)
+        for (long i = 0; i < n; ++i) {
+            halfKick(i);
+            pos[2 * i] += dt * vel[2 * i];
+            pos[2 * i + 1] += dt * vel[2 * i + 1];
+            th[i] += dt * om[i];
+        }
     }
 
     Engine* visc = s.viscous();
@@ -92,10 +126,20 @@ void Verlet::action(Scene& s) {
     // Second half kick (eq. 10): explicit, or with the implicit viscous force (eq. 11).
     if (visc) s.timed(*visc, [&] { visc->implicitKick(s, h); });
     long bad = n;
-#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= kParallelMin)
-    for (long i = 0; i < n; ++i) {
-        if (!visc) halfKick(i);
-        if (!std::isfinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1]) && i < bad) bad = i;
+    if (kickCheck && !par) {
+        bad = kickCheck(va, 0, n, !visc);
+    } else if (kickCheck) {
+#pragma omp parallel for schedule(static) reduction(min : bad)
+        for (long p = 0; p < nPart; ++p) {
+            const long i1 = std::min(n, (p + 1) * kPart), b = kickCheck(va, p * kPart, i1, !visc);
+            if (b < i1 && b < bad) bad = b;
+        }
+    } else {
+#pragma omp parallel for schedule(static) reduction(min : bad) if (par)
+        for (long i = 0; i < n; ++i) {
+            if (!visc) halfKick(i);
+            if (!std::isfinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1]) && i < bad) bad = i;
+        }
     }
     if (bad < n) {
         // Name where it started: a body whose position is already non-finite (its velocity went

@@ -1,0 +1,237 @@
+// The vector kernels (core/Simd.hpp: AVX2, AVX-512) give the scalar kernels' bits: bond.Linear
+// (all four kernel variants), bond.Central and integrate.Verlet, on deformed lattices with large
+// rotations and bond angles (the atan2 and wrap fallbacks), broken links, theta0 and arms on
+// some links, the links' outputs on and off, 1 and 2 threads, at every level this CPU supports.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/Errors.hpp"
+#include "core/Reduce.hpp"
+#include "core/LinkGeometry.hpp"
+#include "core/Scene.hpp"
+#include "core/Simd.hpp"
+#include "engines/bond/LinearBond.hpp"
+#include "test_util.hpp"
+
+using namespace mesolith;
+namespace {
+
+// Restores the SIMD level when it goes out of scope.
+struct LevelGuard {
+    simd::Level saved = simd::active();
+    ~LevelGuard() { simd::set(saved); }
+};
+
+std::vector<simd::Level> levels() {
+    std::vector<simd::Level> v;
+    for (int l = 0; l <= int(simd::supported()); ++l) v.push_back(simd::Level(l));
+    return v;
+}
+
+// An n x n lattice (n = 60: 3600 bodies, ~10 500 links, above kParallelMin, so 2 threads split
+// the links; n = 100: 10 000 bodies, so the integrator's loops run on the threads too) with Ks, Km
+// as given, deformed: positions perturbed by up to 0.01, and every 11th body by up to `shake`
+// (spacing 1: bond angles beyond fastAtan2's 3.6 degrees on some links), spins up to +-12 rad on
+// every 5th body (psi beyond +-pi: wrapAngle's slow branch), every 7th link broken, theta0 and
+// arms set on some links.
+std::unique_ptr<Scene> deformed(double Ks, double Km, const std::string& bond, double shake, int n = 60) {
+    auto s = std::make_unique<Scene>();
+    BondParams p;
+    p.Kr = 1000;
+    p.Ks = Ks;
+    p.Km = Km;
+    IdList top, bottom;
+    mtest::triangularLattice(*s, n, n, bottom, top, [&](long a, long) {
+        BondParams q = p;
+        q.Kr = 1000 + (a % 3);  // a few materials
+        return q;
+    });
+    auto& b = s->bodies;
+    auto& L = s->interactions;
+    std::mt19937_64 g(777);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    for (std::size_t a = 0; a < b.size(); ++a) {
+        const double d = a % 11 == 0 ? shake : 0.01;
+        b.pos[2 * a] += d * U(g);
+        b.pos[2 * a + 1] += d * U(g);
+        b.theta[a] = (a % 5 == 0 ? 12.0 : 0.05) * U(g);
+        b.vel[2 * a] = 0.05 * U(g);
+        b.vel[2 * a + 1] = 0.05 * U(g);
+        b.omega[a] = 0.1 * U(g);
+        b.mass[a] = 1.0 + 0.3 * U(g);  // not powers of two: 1/m and tq/I round
+        b.inertia[a] = 0.15 + 0.05 * U(g);
+    }
+    for (std::size_t k = 0; k < L.size(); k += 7) L.state[k] = uint8_t(LinkState::Departing);
+    L.ensureTheta0();
+    for (std::size_t k = 0; k < L.size(); k += 3) L.theta0[2 * k] = 0.3 * U(g), L.theta0[2 * k + 1] = -4.0 * U(g);
+    std::vector<int64_t> ids;
+    std::vector<double> arms;
+    for (std::size_t k = 1; k < L.size(); k += 5) ids.push_back(int64_t(k)), arms.push_back(0.3 + 0.1 * U(g));
+    L.setArms(0, ids.data(), ids.size(), arms.data(), arms.size());
+    s->engines.push_back(mtest::make("integrate.Verlet"));
+    s->engines.push_back(bond == "bond.Linear" ? mtest::make(bond, "reduced", true) : mtest::make(bond));
+    s->engines.push_back(mtest::make("load.Velocity", "bodies", bottom, "dofs", std::string("xyt")));
+    s->setDt(0.001);
+    return s;
+}
+
+struct Snapshot {
+    std::vector<double> pos, vel, theta, omega, force, torque, lforce, lgeom;
+    std::map<std::string, double> energy;
+};
+
+Snapshot snap(const Scene& s) {
+    return {s.bodies.pos, s.bodies.vel, s.bodies.theta, s.bodies.omega, s.bodies.force, s.bodies.torque,
+            s.interactions.force, s.interactions.geom, s.energySummary()};
+}
+
+void expectSame(const Snapshot& a, const Snapshot& b) {
+    EXPECT_TRUE(mtest::sameBits(a.pos, b.pos));
+    EXPECT_TRUE(mtest::sameBits(a.vel, b.vel));
+    EXPECT_TRUE(mtest::sameBits(a.theta, b.theta));
+    EXPECT_TRUE(mtest::sameBits(a.omega, b.omega));
+    EXPECT_TRUE(mtest::sameBits(a.force, b.force));
+    EXPECT_TRUE(mtest::sameBits(a.torque, b.torque));
+    EXPECT_TRUE(mtest::sameBits(a.lforce, b.lforce));
+    EXPECT_TRUE(mtest::sameBits(a.lgeom, b.lgeom));
+    ASSERT_EQ(a.energy.size(), b.energy.size());
+    for (auto& [k, v] : a.energy) EXPECT_EQ(std::memcmp(&v, &b.energy.at(k), sizeof v), 0) << k;
+}
+
+// The scene's forces once (bond engine alone), then `steps` steps of the whole list.
+Snapshot runAt(simd::Level level, int threads, double Ks, double Km, const std::string& bond, bool outputs,
+               int steps, int n) {
+    simd::set(level);
+    omp_set_num_threads(threads);
+    auto s = deformed(Ks, Km, bond, 0.15, n);
+    s->linkOutputRequests = outputs ? 1 : 0;
+    s->computeForces();
+    Snapshot first = snap(*s);
+    s->advance(steps);
+    Snapshot last = snap(*s);
+    // Both in one snapshot: the first evaluation's forces and the state after the steps.
+    last.force.insert(last.force.end(), first.force.begin(), first.force.end());
+    last.torque.insert(last.torque.end(), first.torque.begin(), first.torque.end());
+    last.lforce.insert(last.lforce.end(), first.lforce.begin(), first.lforce.end());
+    for (auto& [k, v] : first.energy) last.energy["first." + k] = v;
+    return last;
+}
+
+}  // namespace
+
+// The test scene reaches the vector kernels' rare paths: intact links outside fastAtan2's
+// small-angle test (std::atan2) and angles that wrapAngle must wrap.
+TEST(Simd, TestSceneHitsTheScalarFallbacks) {
+    auto s = deformed(300, 40, "bond.Linear", 0.15);
+    const auto& L = s->interactions;
+    const auto& b = s->bodies;
+    long slowAtan = 0, wraps = 0, intact = 0;
+    for (std::size_t k = 0; k < L.size(); ++k) {
+        if (L.state[k] != 0) continue;
+        ++intact;
+        const long i = L.i[k], j = L.j[k];
+        const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
+        const double sn = L.n0[2 * k] * dy - L.n0[2 * k + 1] * dx, c = L.n0[2 * k] * dx + L.n0[2 * k + 1] * dy;
+        slowAtan += !(c > 0.0 && std::fabs(sn) <= 0.0625 * c);
+        const double beta = fastAtan2(sn, c);
+        for (const double x : {beta - (b.theta[i] - L.theta0I(k)), beta - (b.theta[j] - L.theta0J(k))})
+            wraps += x > M_PI || x <= -M_PI;
+    }
+    EXPECT_GT(slowAtan, 100) << "of " << intact;
+    EXPECT_LT(slowAtan, intact / 4) << "of " << intact;  // most lanes take the vector path
+    EXPECT_GT(wraps, 100);
+    EXPECT_GT(L.size(), std::size_t(kParallelMin));
+}
+
+// Every supported level gives the scalar level's bits: forces, torques, energies, link outputs
+// and 10 steps of motion, for the four bond.Linear kernels and bond.Central, outputs on and off,
+// 1 and 2 threads (and 2 threads on a lattice large enough for the integrator's threads).
+TEST(Simd, EveryLevelGivesTheScalarBits) {
+    LevelGuard lg;
+    mtest::ThreadGuard tg;
+    std::printf("SIMD levels tested: up to %s\n", simd::name(simd::supported()));
+    struct Case { double Ks, Km; const char* bond; };
+    for (const Case c : {Case{300, 40, "bond.Linear"}, Case{300, 0, "bond.Linear"}, Case{0, 40, "bond.Linear"},
+                         Case{0, 0, "bond.Linear"}, Case{300, 40, "bond.Central"}})
+        for (const bool outputs : {false, true})
+            for (const int threads : {1, 2}) {
+                SCOPED_TRACE(testing::Message() << c.bond << " Ks " << c.Ks << " Km " << c.Km << " outputs " << outputs
+                                                << " threads " << threads);
+                const int n = threads == 2 && outputs && c.Ks > 0 && c.Km > 0 && c.bond[5] == 'L' ? 100 : 60;
+                const Snapshot ref = runAt(simd::Level::Scalar, threads, c.Ks, c.Km, c.bond, outputs, 10, n);
+                EXPECT_EQ(ref.lforce.empty(), !outputs);
+                double fmax = 0;
+                for (double f : ref.force) fmax = std::max(fmax, std::fabs(f));
+                EXPECT_GT(fmax, 1.0);  // a deformed scene with real forces
+                for (const simd::Level l : levels()) {
+                    if (l == simd::Level::Scalar) continue;
+                    SCOPED_TRACE(simd::name(l));
+                    expectSame(ref, runAt(l, threads, c.Ks, c.Km, c.bond, outputs, 10, n));
+                }
+            }
+}
+
+// The links' outputs evaluated on demand (Scene::refreshLinkOutputs: bondOutputs) at every level
+// are the bits the scalar kernel writes.
+TEST(Simd, OnDemandLinkOutputsAtEveryLevel) {
+    LevelGuard lg;
+    std::vector<double> refF, refG;
+    for (const simd::Level l : levels()) {
+        simd::set(l);
+        auto s = deformed(300, 40, "bond.Linear", 0.15);
+        s->computeForces();
+        EXPECT_TRUE(s->interactions.force.empty());
+        s->refreshLinkOutputs();
+        if (l == simd::Level::Scalar) {
+            refF = s->interactions.force, refG = s->interactions.geom;
+            EXPECT_FALSE(refF.empty());
+        } else {
+            EXPECT_TRUE(mtest::sameBits(refF, s->interactions.force)) << simd::name(l);
+            EXPECT_TRUE(mtest::sameBits(refG, s->interactions.geom)) << simd::name(l);
+        }
+    }
+}
+
+// The vector integrator keeps the scalar one's checks: a non-finite velocity names the body.
+TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
+    LevelGuard lg;
+    for (const simd::Level l : levels()) {
+        SCOPED_TRACE(simd::name(l));
+        simd::set(l);
+        auto s = deformed(300, 40, "bond.Linear", 0.01);
+        s->bodies.vel[2 * 1234 + 1] = std::nan("");
+        try {
+            s->advance(1);
+            ADD_FAILURE() << "no InstabilityError";
+        } catch (const InstabilityError& e) {
+            EXPECT_TRUE(mtest::contains(e.what(), "body 1234 ")) << e.what();
+        }
+    }
+}
+
+TEST(Simd, LevelNamesAndErrors) {
+    LevelGuard lg;
+    EXPECT_STREQ(simd::name(simd::Level::Scalar), "scalar");
+    EXPECT_STREQ(simd::name(simd::Level::Avx2), "avx2");
+    EXPECT_STREQ(simd::name(simd::Level::Avx512), "avx512");
+    EXPECT_LE(int(simd::active()), int(simd::supported()));
+    simd::set("scalar");
+    EXPECT_EQ(simd::active(), simd::Level::Scalar);
+    try {
+        simd::set("sse9");
+        ADD_FAILURE() << "no ParameterError";
+    } catch (const ParameterError& e) {
+        EXPECT_TRUE(mtest::contains(e.what(), "simd = 'sse9'")) << e.what();
+        EXPECT_TRUE(mtest::contains(e.what(), "'scalar'")) << e.what();
+    }
+    EXPECT_EQ(simd::active(), simd::Level::Scalar);  // unchanged on error
+    if (simd::supported() != simd::Level::Avx512) EXPECT_THROW(simd::set("avx512"), ParameterError);
+}
