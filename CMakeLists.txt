@@ -67,6 +67,13 @@ endif()
 if(MESOLITH_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+  # The per-ISA objects define only their entry points: no weak (inline, template) definition
+  # that the linker could pick for the whole program (engines/bond/BondKernelSimd.hpp).
+  if(MESOLITH_AVX2_SOURCES OR MESOLITH_AVX512_SOURCES)
+    add_test(NAME SimdObjects.DefineOnlyTheirEntryPoints
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/check_simd_objects.sh "$<TARGET_OBJECTS:mesolith_core>"
+      COMMAND_EXPAND_LISTS)
+  endif()
 endif()
 
 # The libFuzzer target of the checkpoint loader (clang only; tests/fuzz/run.sh).
