@@ -87,11 +87,6 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
     double* sb = kSplit ? w.side.data() : nullptr;
     double* F = kOutputs ? L.force.data() : nullptr;
     double* G = kOutputs ? L.geom.data() : nullptr;
-    // The body of the last link's i (ci >= 0): its force and torque sums are kept in cfx, cfy, ct
-    // (not in fo, to) while consecutive links share it, the usual case in a lattice: the same
-    // additions in the same order, without a store and reload per link.
-    long ci = -1;
-    double cfx = 0.0, cfy = 0.0, ct = 0.0;
     double er = 0.0, es = 0.0, em = 0.0;
     // Link k (intact) with result o: its contributions to its bodies, energies and outputs.
     auto consume = [&](long k, long i, long j, const BondResult& o) {
@@ -105,23 +100,15 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                 sb[3 * slot + 2] = o.ti;
                 ++slot;
             } else {
-                if (i != ci) {  // body i's running sums into registers (the last one's back)
-                    if (ci >= 0) fo[2 * ci] = cfx, fo[2 * ci + 1] = cfy, to[ci] = ct;
-                    ci = i, cfx = fo[2 * i], cfy = fo[2 * i + 1], ct = to[i];
-                }
-                cfx -= o.fjx;
-                cfy -= o.fjy;
-                ct += o.ti;
+                fo[2 * i] -= o.fjx;
+                fo[2 * i + 1] -= o.fjy;
+                to[i] += o.ti;
             }
             if (kSplit && bnd[j]) {
                 sb[3 * slot] = o.fjx;
                 sb[3 * slot + 1] = o.fjy;
                 sb[3 * slot + 2] = o.tj;
                 ++slot;
-            } else if (j == ci) {
-                cfx += o.fjx;
-                cfy += o.fjy;
-                ct += o.tj;
             } else {
                 fo[2 * j] += o.fjx;
                 fo[2 * j + 1] += o.fjy;
@@ -189,7 +176,7 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                     consume(k, i, j, o);
                 }
             }
-        } else {
+        } else {  // the scalar kernel link by link
             for (long k = c * long(kReduceChunk); k < end; ++k) {
                 const long i = li[k], j = lj[k];
                 if (st[k] != uint8_t(LinkState::Intact)) {
@@ -206,8 +193,6 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
             w.partial[3 * c + 2] = em;
         }
     }
-    if constexpr (kScatter)
-        if (ci >= 0) fo[2 * ci] = cfx, fo[2 * ci + 1] = cfy, to[ci] = ct;
 }
 
 // The range with the scalar or the vector kernel.
