@@ -134,11 +134,11 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                 }
         }
     };
-    [[maybe_unused]] alignas(64) bondsimd::BlockOut blk;
     for (long c = c0; c < c1; ++c) {
         er = es = em = 0.0;
         const long end = std::min(nl, (c + 1) * long(kReduceChunk));
         if constexpr (kVec) {
+            alignas(64) bondsimd::BlockOut blk;  // (uninitialised: filled before it is read)
             for (long b0 = c * long(kReduceChunk); b0 < end; b0 += bondsimd::kBlock) {
                 const long b1 = std::min(end, b0 + bondsimd::kBlock);
                 const long nv = (b1 - b0) / vec->lanes * vec->lanes;
