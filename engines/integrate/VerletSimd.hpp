@@ -24,7 +24,7 @@ struct Args {
 // Bodies [i0, i1): half kick (v += h F/m, omega += h M/I on the free dofs) and drift
 // (x += dt v, theta += dt omega).
 using KickDriftFn = void (*)(const Args& a, long i0, long i1);
-// Bodies [i0, i1): the half kick if `kick`, then the first body whose
+// Bodies [i0, i1): the half kick if `kick` (every body), and the first body whose
 // vel.x + vel.y + omega + pos.x + pos.y is not finite (i1 if none).
 using KickCheckFn = long (*)(const Args& a, long i0, long i1, bool kick);
 

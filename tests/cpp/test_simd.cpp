@@ -200,9 +200,11 @@ TEST(Simd, OnDemandLinkOutputsAtEveryLevel) {
     }
 }
 
-// The vector integrator keeps the scalar one's checks: a non-finite velocity names the body.
+// The vector integrator keeps the scalar one's checks: a non-finite velocity names the body,
+// and the state the error leaves (every body kicked) is the same at every level.
 TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
     LevelGuard lg;
+    std::vector<double> refVel;
     for (const simd::Level l : levels()) {
         SCOPED_TRACE(simd::name(l));
         simd::set(l);
@@ -214,6 +216,10 @@ TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
         } catch (const InstabilityError& e) {
             EXPECT_TRUE(mtest::contains(e.what(), "body 1234 ")) << e.what();
         }
+        std::vector<double> v = s->bodies.vel;
+        v[2 * 1234 + 1] = 0.0;  // the NaN itself (its payload is not compared)
+        if (l == simd::Level::Scalar) refVel = v;
+        else EXPECT_TRUE(mtest::sameBits(refVel, v));
     }
 }
 
