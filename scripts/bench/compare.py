@@ -397,15 +397,17 @@ def marginal_bpp(data, rec):
 
 # Static cost model of the bond kernel (engines/bond/LinearBond.cpp, core/InteractionStore.hpp,
 # core/LinkGeometry.hpp, engines/bond/LinearBond.hpp), per intact bond per step.
+# The layout of the benchmark lattice (equal radii, theta0 all +0, arms exactly L0/2: those
+# columns are not stored; link outputs not read in the throughput case: not written).
 BYTES_BOND_LOOP_READ = {
-    "state (uint8)": 1, "i, j (int32)": 8, "n0 (2 double)": 16, "theta0 (2 double)": 16, "L0": 8,
-    "armI, armJ": 16, "Kr, Ks, Km": 24,
+    "state (uint8)": 1, "i, j (int32)": 8, "n0 (2 double)": 16, "L0": 8, "material index (int32)": 4,
 }
-BYTES_BOND_LOOP_WRITE = {"link_ (fjx, fjy, ti, tj)": 32, "force (Fr, Fs, M)": 24, "geom (dr, ds, dtheta)": 24}
-BYTES_GATHER = {"adj.link (int32) + adj.side (int8), 2 entries": 10, "link_ read back": 32}
-# per body, shared by ~3 bonds: pos (16) + theta (8) read in the bond loop, adj.start (8),
-# force + torque read-modify-write (2 x 24)
-BYTES_PER_BODY = 16 + 8 + 8 + 48
+# The fracture case also writes force (Fr, Fs, M) and geom (dr, ds, dtheta): 48 B per link.
+BYTES_BOND_LOOP_WRITE = {}
+BYTES_GATHER = {}  # the loop adds each link's result straight onto its bodies (no per-link buffer)
+# per body, shared by ~3 bonds: pos (16) + theta (8) read in the bond loop, force + torque
+# read-modify-write (2 x 24); the material table (a few entries) stays in L1.
+BYTES_PER_BODY = 16 + 8 + 48
 FLOPS_PER_BOND = 75  # counted by hand, see the report text
 
 
@@ -607,21 +609,22 @@ def write_report(data, md_path, png_path, json_rel, cmd):
       "`LinearBond::action` and the columns of `InteractionStore`:\n")
     w("- bond loop, streamed reads: " + ", ".join("%s %d B" % kv for kv in BYTES_BOND_LOOP_READ.items()) +
       " = **%d B**;" % rd)
-    w("- bond loop, streamed writes: " + ", ".join("%s %d B" % kv for kv in BYTES_BOND_LOOP_WRITE.items()) +
-      " = **%d B** (another %d B if the write-allocate of these lines is counted);" % (wr, wr))
-    w("- per-body gather: " + ", ".join("%s %d B" % kv for kv in BYTES_GATHER.items()) + " = **%d B**;" % ga)
+    w("- bond loop, streamed writes: none in the throughput case (the links' force and geom, 48 B, are written "
+      "only while an engine reads them: the fracture case); no per-link buffer and no gather pass (each link's "
+      "result is added straight onto its two bodies);")
     w("- per body (about 3 bonds share one): pos and theta read in the bond loop (the lattice order makes "
-      "these gathers cache hits after the first touch), adj.start, force and torque read-modify-write = "
+      "these gathers cache hits after the first touch), force and torque read-modify-write = "
       "%d B per body, about %d B per bond." % (BYTES_PER_BODY, BYTES_PER_BODY // 3))
     bpb = rd + wr + ga + BYTES_PER_BODY // 3
-    w("\nTotal about **%d B per bond-step** (%d B with write-allocate). Floating-point work per bond, counted "
-      "from the source: 2 for d, 4 for cross and dot products, about 30 for `fastAtan2` (one division and a "
-      "degree-17 odd polynomial by Horner), 4 for the two psi, sqrt, 1/r and the radial, shear and bending "
-      "displacements and forces (about 12), the force on j and the two moments (about 12), the three "
-      "energies and their sums (about 12), the gather (6): about **%d flops per bond-step**, an arithmetic "
-      "intensity of about %.2f flop/B, far below the ridge point of a core (a few flop/B even at cache "
-      "bandwidth): the kernel is bandwidth-bound, not compute-bound.\n" % (bpb, bpb + wr, FLOPS_PER_BOND,
-                                                                          FLOPS_PER_BOND / bpb))
+    w("\nTotal about **%d B per bond-step**. Floating-point work per bond, counted from the source: 2 for d, "
+      "4 for cross and dot products, about 30 for `fastAtan2` (a degree-15 odd polynomial by Estrin's scheme), "
+      "4 for the two psi, the square root, the divisions and the radial, shear and bending displacements and "
+      "forces (about 12), the force on j and the two moments (about 12), the three energies and their sums "
+      "(about 12): about **%d flops per bond-step**, an arithmetic intensity of about %.1f flop/B. At the "
+      "add/multiply rate of an AVX-512 core that is near the ridge point, but the kernel's real limit is "
+      "neither: it is the divider (the square root and the divisions of each bond), which the SIMD kernels "
+      "(doc section \"SIMD kernels\" below) run 4 or 8 lanes wide.\n" % (bpb, FLOPS_PER_BOND,
+                                                                        FLOPS_PER_BOND / bpb))
     w("| scene | working set of the kernel | bandwidth for that size (triad) | bond.Linear ns / bond-step | "
       "achieved GB/s (by the count above) | share of the roof | roof for the bond kernel alone | whole step, 1 thread |")
     w("|---|---|---|---|---|---|---|---|")
@@ -650,17 +653,19 @@ def write_report(data, md_path, png_path, json_rel, cmd):
         r = sorted(rs, key=lambda r: r["particle_steps_per_s"])[len(rs) // 2]
         nsb = 1e9 * r["timing"]["bond.Linear"] / (r["bonds"] * r["steps"])
         w("\nAt L(25,51) everything is in cache and the kernel stays well below the cache roof: there it is "
-          "limited by its instructions (per bond a division in fastAtan2, 1/r, a square root, the branches of "
-          "the angle wrap and the intact-state test, scalar code): %.0f flops in %.1f ns is %.1f GFLOP/s on "
-          "one core." % (FLOPS_PER_BOND, nsb, FLOPS_PER_BOND / nsb))
-    w("\nSo by this count the bond kernel runs at the share of its bandwidth roof given above; the rest of the "
-      "step (integrate.Verlet, about a fifth of the time) streams the body columns once more. (The byte count of this "
-      "section is of the layout before the material table, the optional columns and the scatter; the bond loop "
-      "now streams about 60 B per bond-step, see the sections \"After this run\" at the end, and is bound by its "
-      "instructions rather than by memory.) For scale: LAMMPS case A spends about 5 ns per bond-step in its "
-      "Bond section (its RESULTS.md), 4 to 5 times less than bond.Linear, because a harmonic bond reads only "
-      "the two positions and its bond-list entry and adds straight into f (no reference angles, per-link "
-      "stiffnesses, stored outputs, moments or second gather pass).\n")
+          "limited by its instructions (the square root and the divisions of each bond): %.0f flops in %.1f ns "
+          "is %.1f GFLOP/s on one core." % (FLOPS_PER_BOND, nsb, FLOPS_PER_BOND / nsb))
+    nsM = None
+    rsM = runs_of(data, "M", "throughput", "mesolith-1t")
+    if rsM:
+        rM = sorted(rsM, key=lambda r: r["particle_steps_per_s"])[len(rsM) // 2]
+        nsM = 1e9 * rM["timing"]["bond.Linear"] / (rM["bonds"] * rM["steps"])
+    w("\nSo by this count the bond kernel uses the share of its bandwidth roof given above and is bound by its "
+      "instructions, not by memory; the rest of the step (integrate.Verlet) streams the body columns once more. "
+      "For scale: LAMMPS case A spends about 5 ns per bond-step in its Bond section (its RESULTS.md)%s, for a "
+      "harmonic bond that reads only the two positions and its bond-list entry (no reference angles, shear, "
+      "moments or rotations).\n" % ("" if nsM is None else
+                                      ", bond.Linear %.1f ns at L(200,400) in this run" % nsM))
     w("Memory at this layout (scripts/bench/memory.py measures it): the link store of an intact lattice of equal "
       "radii holds 38 B per link (i, j, state, kind, L0, n0, a material index into the table of distinct "
       "parameter sets); the arms (when not exactly L0/2), theta0 (when not all +0), the friction history (from "
