@@ -91,12 +91,24 @@ def oblique_crack(scene, sample, length, angle, center=None):
 @dataclass
 class FaultSet:
     """A population of random faults: per fault its end points, length and angle (degrees),
-    and the interaction ids of all bonds they cut."""
+    and the interaction ids of all bonds they cut; owner[k]: the index of the (longest) fault
+    that cuts bonds[k]."""
     p0: np.ndarray
     p1: np.ndarray
     length: np.ndarray
     angle: np.ndarray
     bonds: np.ndarray
+    owner: np.ndarray = None
+
+    def fault_of_links(self, links):
+        """The fault index of each link id in `links` (-1 for a link no fault cut)."""
+        links = np.asarray(links, dtype=np.int64)
+        out = np.full(links.shape, -1, np.int64)
+        if self.bonds.size:
+            k = np.clip(np.searchsorted(self.bonds, links), 0, self.bonds.size - 1)
+            hit = self.bonds[k] == links
+            out[hit] = self.owner[k[hit]]
+        return out
 
 
 def power_law_lengths(rng, n, gamma, lmin, lmax):
@@ -146,8 +158,11 @@ def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0):
     p0, p1 = centres - half, centres + half
     cut_ids = [segment_cuts(scene, a, b, sample.bonds) for a, b in zip(p0, p1)]
     allcut = np.unique(np.concatenate(cut_ids)) if cut_ids else np.zeros(0, np.int64)
+    owner = np.full(allcut.size, -1, np.int64)
+    for f in np.argsort(lengths, kind="stable"):  # the longest fault that cuts a bond owns it
+        owner[np.searchsorted(allcut, cut_ids[f])] = f
     cut(scene, allcut)
-    return FaultSet(p0=p0, p1=p1, length=lengths, angle=angles, bonds=allcut)
+    return FaultSet(p0=p0, p1=p1, length=lengths, angle=angles, bonds=allcut, owner=owner)
 
 
 def weibull(scene, bonds, modulus, seed=0, strengths=True, stiffness=False):

@@ -69,7 +69,7 @@ def paper_sample(scene, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], rows=DEFAULTS[
 
 def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_after=10.0, eta=0.6, fracture=True,
                         csv_every=10, vtk_every=0, platens=DEFAULTS["platens"], vtk_name=None, amplitude=0.0,
-                        period=1.0, stress_every=None):
+                        period=1.0, stress_every=None, platen_speed=None):
     """Engines of the paper's compression test: sigma1 = rate t on top and bottom; with lam > 0
     a confining pressure sigma2 = lam sigma1 on the sides for t < hold_after, then constant
     (Figs. 7-8); pairwise viscosity eta (eq. 11); with fracture, criterion (7), the friction
@@ -80,20 +80,31 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     axial stress (the loading and unloading of the LURR study, Figs. 15-16).
     stress_every: interval of record.VirialStress (an output: no effect on the run), by default
     gcd(csv_every, 10), the steps where the CSV and run_to_failure (check_every = 10) read it;
-    every step it would cost about a seventh of a step of the paper's run."""
+    every step it would cost about a seventh of a step of the paper's run.
+    platen_speed: displacement control instead of the axial stress ramp: the top and bottom rows
+    move towards each other, each at this speed (load.Velocity on y, and on x too with rough
+    platens; a strain rate eps' is platen_speed = eps' h0 / 2, h0 the distance between the
+    rows); rate then applies only to the confining pressure (sigma2 = lam rate t until
+    hold_after) and the perturbation is not used."""
     if platens not in ("rough", "free"):
         raise _mesolith.ParameterError("platens = %r is out of range: allowed 'rough' or 'free'" % (platens,))
     ml = _ml()
     e = [ml.integrate.Verlet()]
     ends = np.concatenate([sample.top, sample.bottom])
-    if platens == "rough":
+    if platen_speed is not None:  # displacement control: the platens move at a fixed speed
+        v = float(platen_speed)
+        dofs = "xy" if platens == "rough" else "y"
+        e += [ml.load.Velocity(bodies=sample.top, velocity=(0.0, -v), dofs=dofs, label="platen_top"),
+              ml.load.Velocity(bodies=sample.bottom, velocity=(0.0, v), dofs=dofs, label="platen_bottom")]
+    elif platens == "rough":
         e.append(ml.load.Velocity(bodies=ends, velocity=(0.0, 0.0), dofs="x", label="platens"))
     e.append(ml.bond.Linear())
     if fracture:
         e.append(ml.friction.Coulomb())
     wave = dict(amplitude=amplitude, period=period) if amplitude else {}
-    e += [ml.load.Stress(bodies=sample.top, direction=(0.0, -1.0), rate=rate, label="axial", **wave),
-          ml.load.Stress(bodies=sample.bottom, direction=(0.0, 1.0), rate=rate, label="axial_bottom", **wave)]
+    if platen_speed is None:
+        e += [ml.load.Stress(bodies=sample.top, direction=(0.0, -1.0), rate=rate, label="axial", **wave),
+              ml.load.Stress(bodies=sample.bottom, direction=(0.0, 1.0), rate=rate, label="axial_bottom", **wave)]
     if lam > 0:
         left, right = sample.left, sample.right
         if platens == "rough":  # the corner bodies cannot move sideways: load the others
@@ -109,7 +120,7 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     e += [ml.record.SampleStrain(top=sample.top, bottom=sample.bottom, left=sample.left, right=sample.right),
           ml.record.VirialStress(every=int(stress_every or math.gcd(int(csv_every), 10)))]
     if out is not None:
-        cols = ["time", "step", "axial.stress", "stress.axial", "stress.xx", "strain.axial", "strain.lateral"]
+        cols = ["time", "step"] + (["axial.stress"] if platen_speed is None else ["platen_top.fy"]) + ["stress.axial", "stress.xx", "strain.axial", "strain.lateral"]
         if lam > 0:
             cols.append("confining.stress")
         if fracture:
@@ -594,13 +605,19 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
     parser.add_argument("--nx", type=int, default=nx)
     parser.add_argument("--ny", type=int, default=ny)
     parser.add_argument("--t-end", type=float, default=400.0)
+    parser.add_argument("--strain-rate", type=float, default=None,
+                        help="displacement control at this axial strain rate (default: the paper's sigma1 = 0.2 t)")
+    parser.add_argument("--eta", type=float, default=PAPER["eta"], help="pairwise viscosity (the paper's 0.6)")
+    parser.add_argument("--fault-mu-s", type=float, default=None, help="static friction of the faults (default 0.6)")
+    parser.add_argument("--fault-mu-d", type=float, default=None, help="sliding friction of the faults (default 0.5)")
     return parser
 
 
 def seismic_options(args):
     """seismicity_run keyword arguments from add_seismic_arguments' options."""
     return dict(nx=args.nx, ny=args.ny, weibull=args.weibull or None, gap=args.gap,
-                distance=args.distance * PAPER["r0"], t_max=args.t_end)
+                distance=args.distance * PAPER["r0"], t_max=args.t_end, strain_rate=args.strain_rate, eta=args.eta,
+                fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d)
 
 
 def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], density=SEISMIC["density"],
@@ -608,7 +625,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    lam=SEISMIC["lam"], hold_after=SEISMIC["hold_after"], amplitude=0.0, period=1.0, t_max=400.0,
                    vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05,
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
-                   rate=PAPER["rate"]):
+                   rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
@@ -629,7 +646,12 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     fault contacts under almost no shear release down to 1e-23 of the energy of a bond break,
     which would put ordinary single-bond breaks at M ~ 15. The break energies have a floor
     (a bond stretched to eps_m), so M = 0 at the smallest earthquake with a break keeps the
-    paper's scale; slip-only earthquakes below it get M < 0 (they are below any mc)."""
+    paper's scale; slip-only earthquakes below it get M < 0 (they are below any mc).
+
+    Variants (not the paper's): strain_rate: displacement control, the platens approach at a
+    fixed axial strain rate (compression_engines(platen_speed=...)), the confinement as above;
+    eta: the pairwise viscosity (the paper's 0.6); fault_mu_s, fault_mu_d: the static and
+    sliding friction of the fault contacts (None: the lattice's 0.6, 0.5)."""
     import mesolith.plot as mplot
     ml = _ml()
     os.makedirs(out, exist_ok=True)
@@ -641,8 +663,18 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     faults = ml.defects.random_faults(scene, sample, density, gamma, lmin_r0 * r0, lmax_r0 * r0, seed=seed)
     if weibull:  # heterogeneous strengths, an independent stream of the same seed
         ml.defects.weibull(scene, sample.bonds, weibull, seed=WEIBULL_SEED_OFFSET + seed)
-    eng = compression_engines(sample, out=out, name=name, rate=rate, lam=lam, hold_after=hold_after,
-                              csv_every=csv_every, vtk_every=vtk_every, amplitude=amplitude, period=period)
+    fl = scene.interactions
+    if fault_mu_s is not None:
+        fl.set("mu_s", float(fault_mu_s), faults.bonds)
+    if fault_mu_d is not None:
+        fl.set("mu_d", float(fault_mu_d), faults.bonds)
+    speed = None
+    if strain_rate is not None:
+        p0 = scene.bodies.pos
+        speed = 0.5 * float(strain_rate) * float(p0[sample.top, 1].mean() - p0[sample.bottom, 1].mean())
+    eng = compression_engines(sample, out=out, name=name, rate=rate, lam=lam, hold_after=hold_after, eta=eta,
+                              csv_every=csv_every, vtk_every=vtk_every, amplitude=amplitude, period=period,
+                              platen_speed=speed)
     cpath = os.path.join(out, name + "_catalog.csv")
     eng.append(ml.record.Catalog(path=cpath, micro_path=os.path.join(out, name + "_micro.csv"), gap=gap,
                                  distance=distance))
@@ -657,6 +689,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
         cat["M"] = 2.0 / 3.0 * np.log10(E / e_ref)
     run.update(faults=int(len(faults.length)), fault_bonds=int(len(faults.bonds)), bonds=int(len(sample.bonds)),
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
-               density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull)
+               density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull, strain_rate=strain_rate, eta=eta,
+               fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d)
     return {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,
             "sample": sample, "faults": faults, "snapshots": snaps}

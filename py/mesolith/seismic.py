@@ -543,3 +543,39 @@ def slope_bootstrap(values, x, n_boot=1000, seed=0, level=95.0):
     return {"value": _slope(x, mean(v)), "ci": [float(np.percentile(reps, lo)), float(np.percentile(reps, hi))]
             if reps.size else [None, None], "boot_error": float(reps.std(ddof=1)) if reps.size > 1 else None,
             "p_positive": float(np.mean(reps > 0)) if reps.size else None}
+
+
+# ---- what the earthquakes are: mechanisms and the faults that slip in them -------------------
+
+def fault_involvement(micro, fault_of_link, fault_length, n_earthquakes=None):
+    """Per earthquake of a micro-event log (read_catalog of record.Catalog's micro_path, with its
+    'earthquake' column), how much of it is slip on the pre-existing faults. fault_of_link(links)
+    gives the fault index of each link id (-1: not a fault; defects.FaultSet.fault_of_links),
+    fault_length the length of each fault. Returns a dict of arrays indexed by earthquake id:
+    'energy' (all micro-events), 'break_energy' (tensile and shear breaks), 'slip_energy'
+    (slips anywhere), 'fault_slip_energy' (slips of fault links), 'faults' (number of distinct
+    faults with a slip), 'longest' (length of the longest fault with a slip, 0 if none) and
+    'fault_slip_links' (distinct fault links that slipped)."""
+    eq = np.asarray(micro["earthquake"], np.int64)
+    n = int(n_earthquakes if n_earthquakes is not None else (eq.max() + 1 if eq.size else 0))
+    if eq.size and (eq.min() < 0 or eq.max() >= n):
+        raise _mesolith.ParameterError("fault_involvement: earthquake ids outside [0, %d)" % n)
+    mech = np.asarray(micro["mechanism"])
+    E = np.asarray(micro["energy"], float)
+    links = np.asarray(micro["link"], np.int64)
+    f = np.asarray(fault_of_link(links), np.int64)
+    length = np.asarray(fault_length, float)
+    slip = mech == "slip"
+    fs = slip & (f >= 0)
+    out = {"energy": np.bincount(eq, weights=E, minlength=n),
+           "break_energy": np.bincount(eq[~slip], weights=E[~slip], minlength=n),
+           "slip_energy": np.bincount(eq[slip], weights=E[slip], minlength=n),
+           "fault_slip_energy": np.bincount(eq[fs], weights=E[fs], minlength=n),
+           "faults": np.zeros(n, np.int64), "longest": np.zeros(n), "fault_slip_links": np.zeros(n, np.int64)}
+    for q in np.unique(eq[fs]):
+        sel = fs & (eq == q)
+        ff = np.unique(f[sel])
+        out["faults"][q] = ff.size
+        out["longest"][q] = length[ff].max()
+        out["fault_slip_links"][q] = np.unique(links[sel]).size
+    return out

@@ -357,3 +357,67 @@ def test_a_gof_mc_of_a_pooled_catalog_sits_in_the_roll_off_and_flattens_the_tren
     assert g["mc"] < 0.66 <= m["mc"]
     assert g["points"][3]["pooled"].b < 1.65 - 3 * g["points"][3]["pooled"].sigma
     assert g["slope"]["value"] < 0.95 * 0.15 < m["slope"]["value"]
+
+
+# ---- what the earthquakes are: fault slip against breaks; the loading variants -----------------
+
+def test_fault_involvement_hand_made():
+    """Two earthquakes: 0 = a break plus slips of links 0 and 1 (fault 1, length 8) and of link 5
+    (no fault); 1 = a slip of link 2 (fault 0, length 3) twice. The energies split by mechanism
+    and by fault, and 'longest' / 'faults' / 'fault_slip_links' count the faults that slipped."""
+    m = {"earthquake": np.array([0, 0, 0, 0, 1, 1]), "link": np.array([9, 0, 1, 5, 2, 2]),
+         "mechanism": np.array(["tensile", "slip", "slip", "slip", "slip", "slip"]),
+         "energy": np.array([4.0, 1.0, 2.0, 8.0, 0.5, 0.25])}
+    fault_of = {0: 1, 1: 1, 2: 0}
+    f = ml.seismic.fault_involvement(m, lambda L: np.array([fault_of.get(int(k), -1) for k in L]), [3.0, 8.0])
+    assert list(f["energy"]) == [15.0, 0.75]
+    assert list(f["break_energy"]) == [4.0, 0.0]
+    assert list(f["slip_energy"]) == [11.0, 0.75]
+    assert list(f["fault_slip_energy"]) == [3.0, 0.75]
+    assert list(f["faults"]) == [1, 1] and list(f["longest"]) == [8.0, 3.0]
+    assert list(f["fault_slip_links"]) == [2, 1]
+    with pytest.raises(ml.ParameterError, match="earthquake ids"):
+        ml.seismic.fault_involvement(m, lambda L: -np.ones(len(L), int), [1.0], n_earthquakes=1)
+
+
+def test_fault_owner_is_the_longest_fault_that_cuts_the_bond():
+    """FaultSet.owner: every cut bond belongs to a fault that cuts it, the longest of those;
+    fault_of_links gives -1 for uncut links."""
+    sc = ml.Scene(dt=0.01)
+    smp = ml.lattice.triangular(sc, nx=20, ny=30, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075)
+    fs = ml.defects.random_faults(sc, smp, 0.01, 1.5, 8.0, 40.0, seed=5)
+    assert fs.owner.shape == fs.bonds.shape and fs.owner.min() >= 0
+    sc2 = ml.Scene(dt=0.01)
+    smp2 = ml.lattice.triangular(sc2, nx=20, ny=30, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075)
+    cuts = [set(ml.defects.segment_cuts(sc2, a, b, smp2.bonds).tolist()) for a, b in zip(fs.p0, fs.p1)]
+    shared = 0
+    for k, f in zip(fs.bonds, fs.owner):
+        assert k in cuts[f]
+        others = [g for g in range(len(cuts)) if k in cuts[g]]
+        shared += len(others) > 1
+        assert fs.length[f] == max(fs.length[g] for g in others)
+    assert shared > 0  # the test sees crossing faults
+    uncut = np.setdiff1d(np.asarray(smp.bonds), fs.bonds)[:5]
+    assert list(fs.fault_of_links(uncut)) == [-1] * 5
+    assert list(fs.fault_of_links(fs.bonds[:3])) == list(fs.owner[:3])
+
+
+def test_displacement_control_and_fault_friction(tmp_path):
+    """strain_rate: the platens approach at the given strain rate (measured shortening rate within
+    2 % of it before the peak) and the measured stress rises then falls with no axial stress
+    engine; fault_mu_s / fault_mu_d set the friction of the fault contacts only."""
+    import mesolith.experiments as ex
+    import mesolith.plot as mplot
+    res = ex.seismicity_run(str(tmp_path), "d", nx=15, ny=25, density=0.004, seed=3, strain_rate=5e-4,
+                            fault_mu_s=0.3, fault_mu_d=0.2, t_max=60.0)
+    ser = mplot.read_csv(str(tmp_path / "d.csv"))
+    t, eps = ser["time"], -ser["strain.axial"]
+    early = (t > 2.0) & (t < 0.8 * res["run"]["time_at_peak"])
+    rate = np.polyfit(t[early], eps[early], 1)[0]
+    assert rate == pytest.approx(5e-4, rel=0.02)
+    assert "axial.stress" not in ser and res["run"]["peak_axial_stress"] > 1.0
+    L = res["scene"].interactions
+    fb = res["faults"].bonds
+    assert np.all(L.get("mu_s", fb) == 0.3) and np.all(L.get("mu_d", fb) == 0.2)
+    other = np.setdiff1d(np.asarray(res["sample"].bonds), fb)
+    assert np.all(L.get("mu_s", other) == 0.6) and np.all(L.get("mu_d", other) == 0.5)
