@@ -182,6 +182,10 @@ def analyse(key):
 results = {key: analyse(key) for key in args.series}
 wall = time.time() - t0
 
+def F(v):
+    return "%+.3f" % v if v is not None and np.isfinite(v) else "nan"
+
+
 # ---- figures ---------------------------------------------------------------------------------
 plt = mplot._plt()
 STYLE = {"common_maxc": ("MLE, one mc (pooled maxc+0.2), pooled seeds", "C0"),
@@ -207,7 +211,7 @@ def panel(ax, key, title):
         X = fx(xs) + off
         s = trends[m]["pooled" if m.startswith("common") else "mean"]
         ax.errorbar(X, y, yerr=e, fmt="o-", ms=3, lw=1, capsize=2, color=col,
-                    label="%s: slope %+.2f [%+.2f, %+.2f]" % (lab, s["value"], s["ci"][0], s["ci"][1]))
+                    label="%s: slope %s [%s, %s]" % (lab, F(s["value"]), F(s["ci"][0]), F(s["ci"][1])))
         for xx, x in zip(X, pts):
             ax.plot(np.full(len(args.seeds), xx), table["%g" % x][m]["per_seed"], ".", ms=2, color=col, alpha=0.4)
     ax.set_xlabel(xlab + (" (c in faults per unit area)" if key == "c" else ""))
@@ -265,10 +269,6 @@ extra.update(trends={key: results[key][1] for key in results}, mc_common={key: r
              trend_x={"c": "log10 c", "gamma": "gamma", "gammaL": "gamma", "gammaN": "gamma"},
              trend_ci="95 %% percentile interval of a paired bootstrap over seeds (%d replicates)" % args.boot)
 ex.write_summary(out, runs, extra)
-def F(v):
-    return "%+.3f" % v if v is not None and np.isfinite(v) else "nan"
-
-
 for key in results:
     table, trends, info, _ = results[key]
     print("%s series: common mc %.2f (maxc + 0.2), %.2f (GOF 90 %%)" % (key, info["common_maxc"], info["common_gof"]))

@@ -128,11 +128,15 @@ def power_law_mean(gamma, lmin, lmax):
     return float(integral(1.0) / integral(0.0))
 
 
-def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0):
+def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0, angles=None, spread=0.0):
     """Faults of random position (uniform over the sample) and orientation (uniform in
     [0, 180) degrees) whose lengths follow P(l) = c l^-gamma between lmin and lmax (the
     seismicity model of Fig. 9). `density` c is the number of faults per unit area, so the
-    sample of area A gets round(c A) faults. Returns a FaultSet."""
+    sample of area A gets round(c A) faults. angles: instead of uniform orientations, fault
+    sets at these angles (degrees from the x axis), each fault in one of them (at random) plus
+    a uniform scatter of +- spread degrees; the draws of positions and lengths are the same as
+    with uniform orientations (the set and scatter come from a separate stream). Returns a
+    FaultSet."""
     for name, v in (("density", density), ("gamma", gamma), ("lmin", lmin), ("lmax", lmax)):
         try:
             float(v)
@@ -152,7 +156,16 @@ def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0):
     n = int(round(density * area))
     lengths = power_law_lengths(rng, n, gamma, lmin, lmax)
     centres = lo + rng.random((n, 2)) * (hi - lo)
-    angles = rng.random(n) * 180.0
+    uniform = rng.random(n) * 180.0
+    if angles is None:
+        angles = uniform
+    else:
+        sets = np.atleast_1d(np.asarray(angles, float))
+        if sets.size == 0 or not np.all(np.isfinite(sets)) or not (0.0 <= float(spread) <= 90.0):
+            raise _mesolith.ParameterError("angles = %r, spread = %r are out of range: allowed finite angles and "
+                                           "0 <= spread <= 90" % (angles, spread))
+        r2 = np.random.default_rng([int(seed), 7])
+        angles = (sets[r2.integers(0, sets.size, n)] + (2.0 * r2.random(n) - 1.0) * float(spread)) % 180.0
     th = np.radians(angles)
     half = 0.5 * lengths[:, None] * np.stack([np.cos(th), np.sin(th)], axis=1)
     p0, p1 = centres - half, centres + half

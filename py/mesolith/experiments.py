@@ -610,6 +610,10 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
     parser.add_argument("--eta", type=float, default=PAPER["eta"], help="pairwise viscosity (the paper's 0.6)")
     parser.add_argument("--fault-mu-s", type=float, default=None, help="static friction of the faults (default 0.6)")
     parser.add_argument("--fault-mu-d", type=float, default=None, help="sliding friction of the faults (default 0.5)")
+    parser.add_argument("--fault-angles", type=float, nargs="+", default=None,
+                        help="fault sets at these angles from the x axis, degrees (default: uniform orientations)")
+    parser.add_argument("--fault-spread", type=float, default=0.0, help="+- scatter of --fault-angles, degrees")
+    parser.add_argument("--lam", type=float, default=SEISMIC["lam"], help="confinement sigma2 / sigma1 up to t = 10")
     return parser
 
 
@@ -617,7 +621,8 @@ def seismic_options(args):
     """seismicity_run keyword arguments from add_seismic_arguments' options."""
     return dict(nx=args.nx, ny=args.ny, weibull=args.weibull or None, gap=args.gap,
                 distance=args.distance * PAPER["r0"], t_max=args.t_end, strain_rate=args.strain_rate, eta=args.eta,
-                fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d)
+                fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d, fault_angles=args.fault_angles,
+                fault_spread=args.fault_spread, lam=args.lam)
 
 
 def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], density=SEISMIC["density"],
@@ -625,7 +630,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    lam=SEISMIC["lam"], hold_after=SEISMIC["hold_after"], amplitude=0.0, period=1.0, t_max=400.0,
                    vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05,
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
-                   rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None):
+                   rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None,
+                   fault_angles=None, fault_spread=0.0):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
@@ -651,7 +657,9 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     Variants (not the paper's): strain_rate: displacement control, the platens approach at a
     fixed axial strain rate (compression_engines(platen_speed=...)), the confinement as above;
     eta: the pairwise viscosity (the paper's 0.6); fault_mu_s, fault_mu_d: the static and
-    sliding friction of the fault contacts (None: the lattice's 0.6, 0.5)."""
+    sliding friction of the fault contacts (None: the lattice's 0.6, 0.5); fault_angles,
+    fault_spread: fault sets at these angles from the x axis +- spread degrees
+    (defects.random_faults; None: uniform orientations)."""
     import mesolith.plot as mplot
     ml = _ml()
     os.makedirs(out, exist_ok=True)
@@ -660,7 +668,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                                    nu=PAPER["nu"], eps_m=eps_m, C=C, D=PAPER["D"], mu_s=DEFAULTS["mu_s"],
                                    mu_d=DEFAULTS["mu_d"], rows=DEFAULTS["rows"])
     r0 = PAPER["r0"]
-    faults = ml.defects.random_faults(scene, sample, density, gamma, lmin_r0 * r0, lmax_r0 * r0, seed=seed)
+    faults = ml.defects.random_faults(scene, sample, density, gamma, lmin_r0 * r0, lmax_r0 * r0, seed=seed,
+                                      angles=fault_angles, spread=fault_spread)
     if weibull:  # heterogeneous strengths, an independent stream of the same seed
         ml.defects.weibull(scene, sample.bonds, weibull, seed=WEIBULL_SEED_OFFSET + seed)
     fl = scene.interactions
@@ -690,6 +699,6 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     run.update(faults=int(len(faults.length)), fault_bonds=int(len(faults.bonds)), bonds=int(len(sample.bonds)),
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
                density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull, strain_rate=strain_rate, eta=eta,
-               fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d)
+               fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d, fault_angles=fault_angles, fault_spread=fault_spread)
     return {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,
             "sample": sample, "faults": faults, "snapshots": snaps}

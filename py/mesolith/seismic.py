@@ -579,3 +579,20 @@ def fault_involvement(micro, fault_of_link, fault_length, n_earthquakes=None):
         out["longest"][q] = length[ff].max()
         out["fault_slip_links"][q] = np.unique(links[sel]).size
     return out
+
+
+def gr_quality(magnitudes, mc):
+    """How well the magnitudes above mc follow one Gutenberg-Richter law: n, the Aki-Utsu b,
+    span = Mmax - mc, and the Kolmogorov-Smirnov statistic sqrt(n) D of the exponential law of
+    that b above mc (the 5 % rejection level is about 1.36 for a known law; lower with a fitted
+    b, Lilliefors: about 1.08). Returns a dict (b, n, span, ks); ks = nan with fewer than 2."""
+    m = np.asarray(magnitudes, float).ravel()
+    m = np.sort(m[np.isfinite(m) & (m >= mc - 1e-12)])
+    n = m.size
+    if n < 2:
+        return {"b": float("nan"), "n": int(n), "span": float("nan"), "ks": float("nan")}
+    beta = 1.0 / (m.mean() - mc)
+    F = 1.0 - np.exp(-beta * (m - mc))
+    k = np.arange(1, n + 1)
+    D = max(np.max(k / n - F), np.max(F - (k - 1) / n))
+    return {"b": float(beta * LOG10E), "n": int(n), "span": float(m[-1] - mc), "ks": float(np.sqrt(n) * D)}

@@ -421,3 +421,34 @@ def test_displacement_control_and_fault_friction(tmp_path):
     assert np.all(L.get("mu_s", fb) == 0.3) and np.all(L.get("mu_d", fb) == 0.2)
     other = np.setdiff1d(np.asarray(res["sample"].bonds), fb)
     assert np.all(L.get("mu_s", other) == 0.6) and np.all(L.get("mu_d", other) == 0.5)
+
+
+def test_fault_sets_at_given_angles_keep_positions_and_lengths():
+    """random_faults(angles=..., spread=...): every fault lies within spread of one of the sets
+    (both sets used), and the centres and lengths are those of the uniform draw of the same seed."""
+    def faults(**kw):
+        sc = ml.Scene(dt=0.01)
+        smp = ml.lattice.triangular(sc, nx=20, ny=30, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075)
+        return ml.defects.random_faults(sc, smp, 0.01, 2.0, 8.0, 40.0, seed=4, **kw)
+    u, o = faults(), faults(angles=[60.0, 120.0], spread=10.0)
+    assert np.allclose(u.length, o.length)
+    assert np.allclose(0.5 * (u.p0 + u.p1), 0.5 * (o.p0 + o.p1))
+    d = np.minimum(np.abs(o.angle - 60.0), np.abs(o.angle - 120.0))
+    assert d.max() <= 10.0 + 1e-9 and np.any(np.abs(o.angle - 60.0) <= 10) and np.any(np.abs(o.angle - 120.0) <= 10)
+    assert not np.allclose(u.angle, o.angle)
+    with pytest.raises(ml.ParameterError, match="spread"):
+        faults(angles=[60.0], spread=100.0)
+
+
+def test_gr_quality_accepts_one_law_and_rejects_two():
+    """gr_quality: on 2000 magnitudes of one G-R law sqrt(n) D stays below 1.36 in at least 9 of
+    10 seeds and b is recovered; a mixture of two laws (b = 0.7 and 2.5, half each) is rejected
+    (ks > 1.36) in every seed; span is Mmax - mc."""
+    ok = [ml.seismic.gr_quality(ml.seismic.synthetic_catalog(2000, 1.2, seed=s), 0.0) for s in range(10)]
+    assert sum(q["ks"] < 1.36 for q in ok) >= 9
+    assert abs(np.mean([q["b"] for q in ok]) - 1.2) < 0.03
+    for s in range(10):
+        m = np.concatenate([ml.seismic.synthetic_catalog(1000, 0.7, seed=s), ml.seismic.synthetic_catalog(1000, 2.5, seed=100 + s)])
+        q = ml.seismic.gr_quality(m, 0.0)
+        assert q["ks"] > 1.36 and q["span"] == pytest.approx(m.max())
+    assert np.isnan(ml.seismic.gr_quality([0.5], 0.0)["ks"])
