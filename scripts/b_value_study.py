@@ -46,6 +46,9 @@ shared cores (125 s). The study of doc/seismicity.md (104 runs of 50 x 101, 12-3
     ./dev run scripts/b_value_study.py --out out/b_full --nx 50 --ny 101 --lmax 32 \\
           --seeds 1 2 3 4 5 6 7 8 --series gamma c gammaL gammaN
 --reuse: take the runs already in <out>/runs (same names) instead of running them again.
+Variants of the model (experiments.add_seismic_arguments): --strain-rate (displacement control),
+--eta, --fault-mu-s, --fault-mu-d, --fault-angles, --fault-spread, --weibull, --lam; with
+--mechanisms, what the earthquakes are (fault slip or breaks; doc/seismicity.md, issue 5).
 """
 import argparse
 import json
@@ -69,6 +72,9 @@ p.add_argument("--boot", type=int, default=1000, help="bootstrap replicates")
 p.add_argument("--reuse", action="store_true", help="reuse runs found in <out>/runs")
 p.add_argument("--window", choices=["all", "pre-peak"], default="all",
                help="the earthquakes fitted: all of the run, or those starting before the stress peak")
+p.add_argument("--mechanisms", action="store_true",
+               help="per run, the shares of the earthquakes above the run's maxc + 0.2 whose energy is mostly "
+                    "fault slip / breaks, and the fault-slip share of their energy (seismic.fault_involvement)")
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
 args = p.parse_args()
 args.c_fixed, args.gamma_fixed = args.density, args.gamma
@@ -86,6 +92,31 @@ def est(e):
     if e is None or not np.isfinite(e.b):
         return None
     return {"b": e.b, "sigma": e.sigma if np.isfinite(e.sigma) else None, "mc": e.mc, "n": e.n}
+
+
+def mechanism(name, c, g, seed, cat, keep, n_fault_bonds):
+    """What the earthquakes above the run's maxc + 0.2 (of the fitted window) are: the faults
+    are drawn again on a fresh lattice (the same seed gives the same faults)."""
+    sc = ml.Scene(dt=ex.PAPER["dt"])
+    smp = ml.lattice.triangular(sc, nx=args.nx, ny=args.ny, r0=R0, mass=ex.PAPER["mass"], Kr=ex.PAPER["Kr"],
+                                nu=ex.PAPER["nu"], eps_m=ex.DEFAULTS["eps_m"], C=ex.DEFAULTS["C"], D=ex.PAPER["D"],
+                                rows=ex.DEFAULTS["rows"])
+    fs = ml.defects.random_faults(sc, smp, c, g, args.lmin * R0, args.lmax * R0, seed=seed, angles=args.fault_angles,
+                                  spread=args.fault_spread)
+    if len(fs.bonds) != n_fault_bonds:
+        raise RuntimeError("%s: the faults drawn again cut %d bonds, the run's %d" % (name, len(fs.bonds), n_fault_bonds))
+    micro = ml.seismic.read_catalog(os.path.join(rdir, name + "_micro.csv"))
+    fi = ml.seismic.fault_involvement(micro, fs.fault_of_links, fs.length / R0, n_earthquakes=cat["id"].size)
+    E = cat["energy"]
+    M = np.full(E.size, -np.inf)
+    M[keep] = 2.0 / 3.0 * np.log10(E[keep] / E_UNIT)
+    big = keep & (M >= ml.seismic.mc_maxc(M[keep], correction=0.2))
+    fault = fi["fault_slip_energy"] > 0.5 * fi["energy"]
+    brk = fi["break_energy"] > 0.5 * fi["energy"]
+    return {"n_above_mc": int(big.sum()), "fault_slip": float(fault[big].mean()), "break": float(brk[big].mean()),
+            "fault_slip_energy": float(fi["fault_slip_energy"][big].sum() / E[big].sum()),
+            "fault_links_per_fault_slip_quake_median": float(np.median(fi["fault_slip_links"][fi["fault_slip_links"] > 0]))
+            if np.any(fi["fault_slip_links"] > 0) else 0.0}
 
 
 def one(c, g, seed):
@@ -112,6 +143,8 @@ def one(c, g, seed):
     M = 2.0 / 3.0 * np.log10(E[keep] / E_UNIT)
     fits = ml.seismic.gr_fits(M)
     r = dict(r, n_events=int(M.size), b={m: est(getattr(fits, m)) for m in PER_RUN})
+    if args.mechanisms:
+        r["mechanism"] = mechanism(name, c, g, seed, cat, keep, r["fault_bonds"])
     runs.append(r)
     cache[name] = (M, r)
     print("%s: %d faults (%d cut bonds), %d earthquakes, M %.2f to %.2f, b gof %s maxc %.2f lsq %.2f, %.1f s" % (
@@ -147,6 +180,9 @@ def analyse(key):
                            "cut_bonds": [r["fault_bonds"] for r in rr],
                            "cut_fraction": float(np.mean([r["fault_bonds"] / r["bonds"] for r in rr])),
                            "mean_length_r0": mean_len(g), "n_events": [r["n_events"] for r in rr]}
+        if args.mechanisms:
+            table["%g" % x]["mechanism"] = {k: float(np.mean([r["mechanism"][k] for r in rr]))
+                                            for k in rr[0]["mechanism"]}
     info = {"scan": {}}
     for method, mc in (("common_maxc", "maxc"), ("common_gof", "gof")):
         bt = ml.seismic.b_trend(mags, xs, mc=mc, n_boot=args.boot, seed=1)
@@ -279,6 +315,9 @@ for key in results:
               "|", " ".join("%s %.2f +- %.2f" % (m, e[m]["mean"] or np.nan, e[m]["error"] or 0)
                             for m in ("common_maxc", "common_gof") + PER_RUN),
               "| n", e["common_maxc"]["n_per_seed"])
+        if "mechanism" in e:
+            print("   mechanisms (mean over seeds, above each run's maxc + 0.2):",
+                  " ".join("%s %.3f" % kv for kv in e["mechanism"].items()))
     for m, t in trends.items():
         for kind, sl in t.items():
             if kind == "shi_bolt":

@@ -572,12 +572,12 @@ def fault_involvement(micro, fault_of_link, fault_length, n_earthquakes=None):
            "slip_energy": np.bincount(eq[slip], weights=E[slip], minlength=n),
            "fault_slip_energy": np.bincount(eq[fs], weights=E[fs], minlength=n),
            "faults": np.zeros(n, np.int64), "longest": np.zeros(n), "fault_slip_links": np.zeros(n, np.int64)}
-    for q in np.unique(eq[fs]):
-        sel = fs & (eq == q)
-        ff = np.unique(f[sel])
-        out["faults"][q] = ff.size
-        out["longest"][q] = length[ff].max()
-        out["fault_slip_links"][q] = np.unique(links[sel]).size
+    if fs.any():
+        qf = np.unique(np.stack([eq[fs], f[fs]]), axis=1)      # distinct (earthquake, fault) pairs
+        out["faults"] = np.bincount(qf[0], minlength=n).astype(np.int64)
+        np.maximum.at(out["longest"], qf[0], length[qf[1]])
+        ql = np.unique(np.stack([eq[fs], links[fs]]), axis=1)  # distinct (earthquake, link) pairs
+        out["fault_slip_links"] = np.bincount(ql[0], minlength=n).astype(np.int64)
     return out
 
 
