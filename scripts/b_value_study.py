@@ -75,6 +75,8 @@ p.add_argument("--window", choices=["all", "pre-peak"], default="all",
 p.add_argument("--mechanisms", action="store_true",
                help="per run, the shares of the earthquakes above the run's maxc + 0.2 whose energy is mostly "
                     "fault slip / breaks, and the fault-slip share of their energy (seismic.fault_involvement)")
+p.add_argument("--mechanism-mc", type=float, default=None,
+               help="with --mechanisms: count the earthquakes above this M instead of each run's maxc + 0.2")
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
 args = p.parse_args()
 args.c_fixed, args.gamma_fixed = args.density, args.gamma
@@ -110,13 +112,25 @@ def mechanism(name, c, g, seed, cat, keep, n_fault_bonds):
     E = cat["energy"]
     M = np.full(E.size, -np.inf)
     M[keep] = 2.0 / 3.0 * np.log10(E[keep] / E_UNIT)
-    big = keep & (M >= ml.seismic.mc_maxc(M[keep], correction=0.2))
+    mc = args.mechanism_mc if args.mechanism_mc is not None else ml.seismic.mc_maxc(M[keep], correction=0.2)
+    big = keep & (M >= mc)
     fault = fi["fault_slip_energy"] > 0.5 * fi["energy"]
     brk = fi["break_energy"] > 0.5 * fi["energy"]
-    return {"n_above_mc": int(big.sum()), "fault_slip": float(fault[big].mean()), "break": float(brk[big].mean()),
-            "fault_slip_energy": float(fi["fault_slip_energy"][big].sum() / E[big].sum()),
-            "fault_links_per_fault_slip_quake_median": float(np.median(fi["fault_slip_links"][fi["fault_slip_links"] > 0]))
-            if np.any(fi["fault_slip_links"] > 0) else 0.0}
+    fq = big & fault
+    nan = float("nan")
+    rho = nan
+    if fq.sum() > 5:  # Spearman rank correlation of the longest slipping fault and the energy
+        def rank(v):
+            return np.argsort(np.argsort(v, kind="stable"), kind="stable").astype(float)
+        rho = float(np.corrcoef(rank(fi["longest"][fq]), rank(E[fq]))[0, 1])
+    return {"mc": float(mc), "n_above_mc": int(big.sum()), "fault_slip": float(fault[big].mean()),
+            "break": float(brk[big].mean()), "fault_slip_energy": float(fi["fault_slip_energy"][big].sum() / E[big].sum()),
+            "fault_links_per_fault_slip_quake_median": float(np.median(fi["fault_slip_links"][fq])) if fq.any() else nan,
+            "fault_links_per_fault_slip_quake_p90": float(np.percentile(fi["fault_slip_links"][fq], 90)) if fq.any() else nan,
+            "M_max_fault_slip": float(M[fq].max()) if fq.any() else nan,
+            "M95_fault_slip": float(np.percentile(M[fq], 95)) if fq.any() else nan,
+            "M95_break": float(np.percentile(M[big & brk], 95)) if (big & brk).any() else nan,
+            "rho_longest_fault_energy": rho}
 
 
 def one(c, g, seed):
@@ -181,7 +195,7 @@ def analyse(key):
                            "cut_fraction": float(np.mean([r["fault_bonds"] / r["bonds"] for r in rr])),
                            "mean_length_r0": mean_len(g), "n_events": [r["n_events"] for r in rr]}
         if args.mechanisms:
-            table["%g" % x]["mechanism"] = {k: float(np.mean([r["mechanism"][k] for r in rr]))
+            table["%g" % x]["mechanism"] = {k: float(np.nanmean([r["mechanism"][k] for r in rr]))
                                             for k in rr[0]["mechanism"]}
     info = {"scan": {}}
     for method, mc in (("common_maxc", "maxc"), ("common_gof", "gof")):
@@ -217,6 +231,7 @@ def analyse(key):
 
 results = {key: analyse(key) for key in args.series}
 wall = time.time() - t0
+
 
 def F(v):
     return "%+.3f" % v if v is not None and np.isfinite(v) else "nan"
@@ -316,7 +331,7 @@ for key in results:
                             for m in ("common_maxc", "common_gof") + PER_RUN),
               "| n", e["common_maxc"]["n_per_seed"])
         if "mechanism" in e:
-            print("   mechanisms (mean over seeds, above each run's maxc + 0.2):",
+            print("   mechanisms (mean over seeds, above the mc 'mc'):",
                   " ".join("%s %.3f" % kv for kv in e["mechanism"].items()))
     for m, t in trends.items():
         for kind, sl in t.items():
