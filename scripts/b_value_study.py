@@ -118,6 +118,8 @@ def mechanism(name, c, g, seed, cat, keep, n_fault_bonds):
     brk = fi["break_energy"] > 0.5 * fi["energy"]
     fq = big & fault
     nan = float("nan")
+    slips = (micro["mechanism"] == "slip") & (fs.fault_of_links(micro["link"]) >= 0)
+    link_slip_E = np.asarray(micro["energy"], float)[slips]
     rho = nan
     if fq.sum() > 5:  # Spearman rank correlation of the longest slipping fault and the energy
         def rank(v):
@@ -130,7 +132,20 @@ def mechanism(name, c, g, seed, cat, keep, n_fault_bonds):
             "M_max_fault_slip": float(M[fq].max()) if fq.any() else nan,
             "M95_fault_slip": float(np.percentile(M[fq], 95)) if fq.any() else nan,
             "M95_break": float(np.percentile(M[big & brk], 95)) if (big & brk).any() else nan,
-            "rho_longest_fault_energy": rho}
+            "rho_longest_fault_energy": rho,
+            "fault_links_per_fault_slip_quake_max": float(fi["fault_slip_links"][fq].max()) if fq.any() else nan,
+            # the slipping fault links of a fault-slip earthquake over the bonds its longest fault owns
+            "fault_fraction_slipping_median": float(np.median(fi["fault_slip_links"][fq] / owned_by_longest(fs, fi, fq)))
+            if fq.any() else nan,
+            "energy_per_fault_link_slip_median": float(np.median(link_slip_E)) / E_UNIT if link_slip_E.size else nan,
+            "energy_per_fault_link_slip_p99": float(np.percentile(link_slip_E, 99)) / E_UNIT if link_slip_E.size else nan}
+
+
+def owned_by_longest(fs, fi, sel):
+    """The number of cut bonds owned by the longest slipping fault of each selected earthquake."""
+    order = np.argsort(fs.length)
+    k = order[np.searchsorted(fs.length[order], fi["longest"][sel] * R0)]
+    return np.maximum(np.bincount(fs.owner, minlength=fs.length.size)[k], 1)
 
 
 def one(c, g, seed):
@@ -333,6 +348,8 @@ for key in results:
         if "mechanism" in e:
             print("   mechanisms (mean over seeds, above the mc 'mc'):",
                   " ".join("%s %.3f" % kv for kv in e["mechanism"].items()))
+    if len(table) < 2:  # one point: no trend
+        continue
     for m, t in trends.items():
         for kind, sl in t.items():
             if kind == "shi_bolt":
