@@ -46,6 +46,9 @@ shared cores (125 s). The study of doc/seismicity.md (104 runs of 50 x 101, 12-3
     ./dev run scripts/b_value_study.py --out out/b_full --nx 50 --ny 101 --lmax 32 \\
           --seeds 1 2 3 4 5 6 7 8 --series gamma c gammaL gammaN
 --reuse: take the runs already in <out>/runs (same names) instead of running them again.
+Variants of the model (experiments.add_seismic_arguments): --strain-rate (displacement control),
+--eta, --fault-mu-s, --fault-mu-d, --fault-angles, --fault-spread, --weibull, --lam; with
+--mechanisms, what the earthquakes are (fault slip or breaks; doc/seismicity.md, issue 5).
 """
 import argparse
 import json
@@ -69,6 +72,11 @@ p.add_argument("--boot", type=int, default=1000, help="bootstrap replicates")
 p.add_argument("--reuse", action="store_true", help="reuse runs found in <out>/runs")
 p.add_argument("--window", choices=["all", "pre-peak"], default="all",
                help="the earthquakes fitted: all of the run, or those starting before the stress peak")
+p.add_argument("--mechanisms", action="store_true",
+               help="per run, the shares of the earthquakes above the run's maxc + 0.2 whose energy is mostly "
+                    "fault slip / breaks, and the fault-slip share of their energy (seismic.fault_involvement)")
+p.add_argument("--mechanism-mc", type=float, default=None,
+               help="with --mechanisms: count the earthquakes above this M instead of each run's maxc + 0.2")
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
 args = p.parse_args()
 args.c_fixed, args.gamma_fixed = args.density, args.gamma
@@ -86,6 +94,58 @@ def est(e):
     if e is None or not np.isfinite(e.b):
         return None
     return {"b": e.b, "sigma": e.sigma if np.isfinite(e.sigma) else None, "mc": e.mc, "n": e.n}
+
+
+def mechanism(name, c, g, seed, cat, keep, n_fault_bonds):
+    """What the earthquakes above the run's maxc + 0.2 (of the fitted window) are: the faults
+    are drawn again on a fresh lattice (the same seed gives the same faults)."""
+    sc = ml.Scene(dt=ex.PAPER["dt"])
+    smp = ml.lattice.triangular(sc, nx=args.nx, ny=args.ny, r0=R0, mass=ex.PAPER["mass"], Kr=ex.PAPER["Kr"],
+                                nu=ex.PAPER["nu"], eps_m=ex.DEFAULTS["eps_m"], C=ex.DEFAULTS["C"], D=ex.PAPER["D"],
+                                rows=ex.DEFAULTS["rows"])
+    fs = ml.defects.random_faults(sc, smp, c, g, args.lmin * R0, args.lmax * R0, seed=seed, angles=args.fault_angles,
+                                  spread=args.fault_spread)
+    if len(fs.bonds) != n_fault_bonds:
+        raise RuntimeError("%s: the faults drawn again cut %d bonds, the run's %d" % (name, len(fs.bonds), n_fault_bonds))
+    micro = ml.seismic.read_catalog(os.path.join(rdir, name + "_micro.csv"))
+    fi = ml.seismic.fault_involvement(micro, fs.fault_of_links, fs.length / R0, n_earthquakes=cat["id"].size)
+    E = cat["energy"]
+    M = np.full(E.size, -np.inf)
+    M[keep] = 2.0 / 3.0 * np.log10(E[keep] / E_UNIT)
+    mc = args.mechanism_mc if args.mechanism_mc is not None else ml.seismic.mc_maxc(M[keep], correction=0.2)
+    big = keep & (M >= mc)
+    fault = fi["fault_slip_energy"] > 0.5 * fi["energy"]
+    brk = fi["break_energy"] > 0.5 * fi["energy"]
+    fq = big & fault
+    nan = float("nan")
+    slips = (micro["mechanism"] == "slip") & (fs.fault_of_links(micro["link"]) >= 0)
+    link_slip_E = np.asarray(micro["energy"], float)[slips]
+    rho = nan
+    if fq.sum() > 5:  # Spearman rank correlation of the longest slipping fault and the energy
+        def rank(v):
+            return np.argsort(np.argsort(v, kind="stable"), kind="stable").astype(float)
+        rho = float(np.corrcoef(rank(fi["longest"][fq]), rank(E[fq]))[0, 1])
+    return {"mc": float(mc), "n_above_mc": int(big.sum()), "fault_slip": float(fault[big].mean()),
+            "break": float(brk[big].mean()), "fault_slip_energy": float(fi["fault_slip_energy"][big].sum() / E[big].sum()),
+            "fault_links_per_fault_slip_quake_median": float(np.median(fi["fault_slip_links"][fq])) if fq.any() else nan,
+            "fault_links_per_fault_slip_quake_p90": float(np.percentile(fi["fault_slip_links"][fq], 90)) if fq.any() else nan,
+            "M_max_fault_slip": float(M[fq].max()) if fq.any() else nan,
+            "M95_fault_slip": float(np.percentile(M[fq], 95)) if fq.any() else nan,
+            "M95_break": float(np.percentile(M[big & brk], 95)) if (big & brk).any() else nan,
+            "rho_longest_fault_energy": rho,
+            "fault_links_per_fault_slip_quake_max": float(fi["fault_slip_links"][fq].max()) if fq.any() else nan,
+            # the slipping fault links of a fault-slip earthquake over the bonds its longest fault owns
+            "fault_fraction_slipping_median": float(np.median(fi["fault_slip_links"][fq] / owned_by_longest(fs, fi, fq)))
+            if fq.any() else nan,
+            "energy_per_fault_link_slip_median": float(np.median(link_slip_E)) / E_UNIT if link_slip_E.size else nan,
+            "energy_per_fault_link_slip_p99": float(np.percentile(link_slip_E, 99)) / E_UNIT if link_slip_E.size else nan}
+
+
+def owned_by_longest(fs, fi, sel):
+    """The number of cut bonds owned by the longest slipping fault of each selected earthquake."""
+    order = np.argsort(fs.length)
+    k = order[np.searchsorted(fs.length[order], fi["longest"][sel] * R0)]
+    return np.maximum(np.bincount(fs.owner, minlength=fs.length.size)[k], 1)
 
 
 def one(c, g, seed):
@@ -112,6 +172,8 @@ def one(c, g, seed):
     M = 2.0 / 3.0 * np.log10(E[keep] / E_UNIT)
     fits = ml.seismic.gr_fits(M)
     r = dict(r, n_events=int(M.size), b={m: est(getattr(fits, m)) for m in PER_RUN})
+    if args.mechanisms:
+        r["mechanism"] = mechanism(name, c, g, seed, cat, keep, r["fault_bonds"])
     runs.append(r)
     cache[name] = (M, r)
     print("%s: %d faults (%d cut bonds), %d earthquakes, M %.2f to %.2f, b gof %s maxc %.2f lsq %.2f, %.1f s" % (
@@ -147,6 +209,9 @@ def analyse(key):
                            "cut_bonds": [r["fault_bonds"] for r in rr],
                            "cut_fraction": float(np.mean([r["fault_bonds"] / r["bonds"] for r in rr])),
                            "mean_length_r0": mean_len(g), "n_events": [r["n_events"] for r in rr]}
+        if args.mechanisms:
+            table["%g" % x]["mechanism"] = {k: float(np.nanmean([r["mechanism"][k] for r in rr]))
+                                            for k in rr[0]["mechanism"]}
     info = {"scan": {}}
     for method, mc in (("common_maxc", "maxc"), ("common_gof", "gof")):
         bt = ml.seismic.b_trend(mags, xs, mc=mc, n_boot=args.boot, seed=1)
@@ -182,6 +247,11 @@ def analyse(key):
 results = {key: analyse(key) for key in args.series}
 wall = time.time() - t0
 
+
+def F(v):
+    return "%+.3f" % v if v is not None and np.isfinite(v) else "nan"
+
+
 # ---- figures ---------------------------------------------------------------------------------
 plt = mplot._plt()
 STYLE = {"common_maxc": ("MLE, one mc (pooled maxc+0.2), pooled seeds", "C0"),
@@ -207,7 +277,7 @@ def panel(ax, key, title):
         X = fx(xs) + off
         s = trends[m]["pooled" if m.startswith("common") else "mean"]
         ax.errorbar(X, y, yerr=e, fmt="o-", ms=3, lw=1, capsize=2, color=col,
-                    label="%s: slope %+.2f [%+.2f, %+.2f]" % (lab, s["value"], s["ci"][0], s["ci"][1]))
+                    label="%s: slope %s [%s, %s]" % (lab, F(s["value"]), F(s["ci"][0]), F(s["ci"][1])))
         for xx, x in zip(X, pts):
             ax.plot(np.full(len(args.seeds), xx), table["%g" % x][m]["per_seed"], ".", ms=2, color=col, alpha=0.4)
     ax.set_xlabel(xlab + (" (c in faults per unit area)" if key == "c" else ""))
@@ -265,10 +335,6 @@ extra.update(trends={key: results[key][1] for key in results}, mc_common={key: r
              trend_x={"c": "log10 c", "gamma": "gamma", "gammaL": "gamma", "gammaN": "gamma"},
              trend_ci="95 %% percentile interval of a paired bootstrap over seeds (%d replicates)" % args.boot)
 ex.write_summary(out, runs, extra)
-def F(v):
-    return "%+.3f" % v if v is not None and np.isfinite(v) else "nan"
-
-
 for key in results:
     table, trends, info, _ = results[key]
     print("%s series: common mc %.2f (maxc + 0.2), %.2f (GOF 90 %%)" % (key, info["common_maxc"], info["common_gof"]))
@@ -279,6 +345,11 @@ for key in results:
               "|", " ".join("%s %.2f +- %.2f" % (m, e[m]["mean"] or np.nan, e[m]["error"] or 0)
                             for m in ("common_maxc", "common_gof") + PER_RUN),
               "| n", e["common_maxc"]["n_per_seed"])
+        if "mechanism" in e:
+            print("   mechanisms (mean over seeds, above the mc 'mc'):",
+                  " ".join("%s %.3f" % kv for kv in e["mechanism"].items()))
+    if len(table) < 2:  # one point: no trend
+        continue
     for m, t in trends.items():
         for kind, sl in t.items():
             if kind == "shi_bolt":

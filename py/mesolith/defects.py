@@ -91,12 +91,24 @@ def oblique_crack(scene, sample, length, angle, center=None):
 @dataclass
 class FaultSet:
     """A population of random faults: per fault its end points, length and angle (degrees),
-    and the interaction ids of all bonds they cut."""
+    and the interaction ids of all bonds they cut; owner[k]: the index of the (longest) fault
+    that cuts bonds[k]."""
     p0: np.ndarray
     p1: np.ndarray
     length: np.ndarray
     angle: np.ndarray
     bonds: np.ndarray
+    owner: np.ndarray = None
+
+    def fault_of_links(self, links):
+        """The fault index of each link id in `links` (-1 for a link no fault cut)."""
+        links = np.asarray(links, dtype=np.int64)
+        out = np.full(links.shape, -1, np.int64)
+        if self.bonds.size:
+            k = np.clip(np.searchsorted(self.bonds, links), 0, self.bonds.size - 1)
+            hit = self.bonds[k] == links
+            out[hit] = self.owner[k[hit]]
+        return out
 
 
 def power_law_lengths(rng, n, gamma, lmin, lmax):
@@ -116,11 +128,15 @@ def power_law_mean(gamma, lmin, lmax):
     return float(integral(1.0) / integral(0.0))
 
 
-def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0):
+def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0, angles=None, spread=0.0):
     """Faults of random position (uniform over the sample) and orientation (uniform in
     [0, 180) degrees) whose lengths follow P(l) = c l^-gamma between lmin and lmax (the
     seismicity model of Fig. 9). `density` c is the number of faults per unit area, so the
-    sample of area A gets round(c A) faults. Returns a FaultSet."""
+    sample of area A gets round(c A) faults. angles: instead of uniform orientations, fault
+    sets at these angles (degrees from the x axis), each fault in one of them (at random) plus
+    a uniform scatter of +- spread degrees; the draws of positions and lengths are the same as
+    with uniform orientations (the set and scatter come from a separate stream). Returns a
+    FaultSet."""
     for name, v in (("density", density), ("gamma", gamma), ("lmin", lmin), ("lmax", lmax)):
         try:
             float(v)
@@ -140,14 +156,26 @@ def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0):
     n = int(round(density * area))
     lengths = power_law_lengths(rng, n, gamma, lmin, lmax)
     centres = lo + rng.random((n, 2)) * (hi - lo)
-    angles = rng.random(n) * 180.0
+    uniform = rng.random(n) * 180.0
+    if angles is None:
+        angles = uniform
+    else:
+        sets = np.atleast_1d(np.asarray(angles, float))
+        if sets.size == 0 or not np.all(np.isfinite(sets)) or not (0.0 <= float(spread) <= 90.0):
+            raise _mesolith.ParameterError("angles = %r, spread = %r are out of range: allowed finite angles and "
+                                           "0 <= spread <= 90" % (angles, spread))
+        r2 = np.random.default_rng([int(seed), 7])
+        angles = (sets[r2.integers(0, sets.size, n)] + (2.0 * r2.random(n) - 1.0) * float(spread)) % 180.0
     th = np.radians(angles)
     half = 0.5 * lengths[:, None] * np.stack([np.cos(th), np.sin(th)], axis=1)
     p0, p1 = centres - half, centres + half
     cut_ids = [segment_cuts(scene, a, b, sample.bonds) for a, b in zip(p0, p1)]
     allcut = np.unique(np.concatenate(cut_ids)) if cut_ids else np.zeros(0, np.int64)
+    owner = np.full(allcut.size, -1, np.int64)
+    for f in np.argsort(lengths, kind="stable"):  # the longest fault that cuts a bond owns it
+        owner[np.searchsorted(allcut, cut_ids[f])] = f
     cut(scene, allcut)
-    return FaultSet(p0=p0, p1=p1, length=lengths, angle=angles, bonds=allcut)
+    return FaultSet(p0=p0, p1=p1, length=lengths, angle=angles, bonds=allcut, owner=owner)
 
 
 def weibull(scene, bonds, modulus, seed=0, strengths=True, stiffness=False):

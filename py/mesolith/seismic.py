@@ -543,3 +543,56 @@ def slope_bootstrap(values, x, n_boot=1000, seed=0, level=95.0):
     return {"value": _slope(x, mean(v)), "ci": [float(np.percentile(reps, lo)), float(np.percentile(reps, hi))]
             if reps.size else [None, None], "boot_error": float(reps.std(ddof=1)) if reps.size > 1 else None,
             "p_positive": float(np.mean(reps > 0)) if reps.size else None}
+
+
+# ---- what the earthquakes are: mechanisms and the faults that slip in them -------------------
+
+def fault_involvement(micro, fault_of_link, fault_length, n_earthquakes=None):
+    """Per earthquake of a micro-event log (read_catalog of record.Catalog's micro_path, with its
+    'earthquake' column), how much of it is slip on the pre-existing faults. fault_of_link(links)
+    gives the fault index of each link id (-1: not a fault; defects.FaultSet.fault_of_links),
+    fault_length the length of each fault. Returns a dict of arrays indexed by earthquake id:
+    'energy' (all micro-events), 'break_energy' (tensile and shear breaks), 'slip_energy'
+    (slips anywhere), 'fault_slip_energy' (slips of fault links), 'faults' (number of distinct
+    faults with a slip), 'longest' (length of the longest fault with a slip, 0 if none) and
+    'fault_slip_links' (distinct fault links that slipped)."""
+    eq = np.asarray(micro["earthquake"], np.int64)
+    n = int(n_earthquakes if n_earthquakes is not None else (eq.max() + 1 if eq.size else 0))
+    if eq.size and (eq.min() < 0 or eq.max() >= n):
+        raise _mesolith.ParameterError("fault_involvement: earthquake ids outside [0, %d)" % n)
+    mech = np.asarray(micro["mechanism"])
+    E = np.asarray(micro["energy"], float)
+    links = np.asarray(micro["link"], np.int64)
+    f = np.asarray(fault_of_link(links), np.int64)
+    length = np.asarray(fault_length, float)
+    slip = mech == "slip"
+    fs = slip & (f >= 0)
+    out = {"energy": np.bincount(eq, weights=E, minlength=n),
+           "break_energy": np.bincount(eq[~slip], weights=E[~slip], minlength=n),
+           "slip_energy": np.bincount(eq[slip], weights=E[slip], minlength=n),
+           "fault_slip_energy": np.bincount(eq[fs], weights=E[fs], minlength=n),
+           "faults": np.zeros(n, np.int64), "longest": np.zeros(n), "fault_slip_links": np.zeros(n, np.int64)}
+    if fs.any():
+        qf = np.unique(np.stack([eq[fs], f[fs]]), axis=1)      # distinct (earthquake, fault) pairs
+        out["faults"] = np.bincount(qf[0], minlength=n).astype(np.int64)
+        np.maximum.at(out["longest"], qf[0], length[qf[1]])
+        ql = np.unique(np.stack([eq[fs], links[fs]]), axis=1)  # distinct (earthquake, link) pairs
+        out["fault_slip_links"] = np.bincount(ql[0], minlength=n).astype(np.int64)
+    return out
+
+
+def gr_quality(magnitudes, mc):
+    """How well the magnitudes above mc follow one Gutenberg-Richter law: n, the Aki-Utsu b,
+    span = Mmax - mc, and the Kolmogorov-Smirnov statistic sqrt(n) D of the exponential law of
+    that b above mc (the 5 % rejection level is about 1.36 for a known law; lower with a fitted
+    b, Lilliefors: about 1.08). Returns a dict (b, n, span, ks); ks = nan with fewer than 2."""
+    m = np.asarray(magnitudes, float).ravel()
+    m = np.sort(m[np.isfinite(m) & (m >= mc - 1e-12)])
+    n = m.size
+    if n < 2:
+        return {"b": float("nan"), "n": int(n), "span": float("nan"), "ks": float("nan")}
+    beta = 1.0 / (m.mean() - mc)
+    F = 1.0 - np.exp(-beta * (m - mc))
+    k = np.arange(1, n + 1)
+    D = max(np.max(k / n - F), np.max(F - (k - 1) / n))
+    return {"b": float(beta * LOG10E), "n": int(n), "span": float(m[-1] - mc), "ks": float(np.sqrt(n) * D)}

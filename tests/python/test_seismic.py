@@ -357,3 +357,98 @@ def test_a_gof_mc_of_a_pooled_catalog_sits_in_the_roll_off_and_flattens_the_tren
     assert g["mc"] < 0.66 <= m["mc"]
     assert g["points"][3]["pooled"].b < 1.65 - 3 * g["points"][3]["pooled"].sigma
     assert g["slope"]["value"] < 0.95 * 0.15 < m["slope"]["value"]
+
+
+# ---- what the earthquakes are: fault slip against breaks; the loading variants -----------------
+
+def test_fault_involvement_hand_made():
+    """Two earthquakes: 0 = a break plus slips of links 0 and 1 (fault 1, length 8) and of link 5
+    (no fault); 1 = a slip of link 2 (fault 0, length 3) twice. The energies split by mechanism
+    and by fault, and 'longest' / 'faults' / 'fault_slip_links' count the faults that slipped."""
+    m = {"earthquake": np.array([0, 0, 0, 0, 1, 1]), "link": np.array([9, 0, 1, 5, 2, 2]),
+         "mechanism": np.array(["tensile", "slip", "slip", "slip", "slip", "slip"]),
+         "energy": np.array([4.0, 1.0, 2.0, 8.0, 0.5, 0.25])}
+    fault_of = {0: 1, 1: 1, 2: 0}
+    f = ml.seismic.fault_involvement(m, lambda L: np.array([fault_of.get(int(k), -1) for k in L]), [3.0, 8.0])
+    assert list(f["energy"]) == [15.0, 0.75]
+    assert list(f["break_energy"]) == [4.0, 0.0]
+    assert list(f["slip_energy"]) == [11.0, 0.75]
+    assert list(f["fault_slip_energy"]) == [3.0, 0.75]
+    assert list(f["faults"]) == [1, 1] and list(f["longest"]) == [8.0, 3.0]
+    assert list(f["fault_slip_links"]) == [2, 1]
+    with pytest.raises(ml.ParameterError, match="earthquake ids"):
+        ml.seismic.fault_involvement(m, lambda L: -np.ones(len(L), int), [1.0], n_earthquakes=1)
+
+
+def test_fault_owner_is_the_longest_fault_that_cuts_the_bond():
+    """FaultSet.owner: every cut bond belongs to a fault that cuts it, the longest of those;
+    fault_of_links gives -1 for uncut links."""
+    sc = ml.Scene(dt=0.01)
+    smp = ml.lattice.triangular(sc, nx=20, ny=30, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075)
+    fs = ml.defects.random_faults(sc, smp, 0.01, 1.5, 8.0, 40.0, seed=5)
+    assert fs.owner.shape == fs.bonds.shape and fs.owner.min() >= 0
+    sc2 = ml.Scene(dt=0.01)
+    smp2 = ml.lattice.triangular(sc2, nx=20, ny=30, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075)
+    cuts = [set(ml.defects.segment_cuts(sc2, a, b, smp2.bonds).tolist()) for a, b in zip(fs.p0, fs.p1)]
+    shared = 0
+    for k, f in zip(fs.bonds, fs.owner):
+        assert k in cuts[f]
+        others = [g for g in range(len(cuts)) if k in cuts[g]]
+        shared += len(others) > 1
+        assert fs.length[f] == max(fs.length[g] for g in others)
+    assert shared > 0  # the test sees crossing faults
+    uncut = np.setdiff1d(np.asarray(smp.bonds), fs.bonds)[:5]
+    assert list(fs.fault_of_links(uncut)) == [-1] * 5
+    assert list(fs.fault_of_links(fs.bonds[:3])) == list(fs.owner[:3])
+
+
+def test_displacement_control_and_fault_friction(tmp_path):
+    """strain_rate: the platens approach at the given strain rate (measured shortening rate within
+    2 % of it before the peak) and the measured stress rises then falls with no axial stress
+    engine; fault_mu_s / fault_mu_d set the friction of the fault contacts only."""
+    import mesolith.experiments as ex
+    import mesolith.plot as mplot
+    res = ex.seismicity_run(str(tmp_path), "d", nx=15, ny=25, density=0.004, seed=3, strain_rate=5e-4,
+                            fault_mu_s=0.3, fault_mu_d=0.2, t_max=60.0)
+    ser = mplot.read_csv(str(tmp_path / "d.csv"))
+    t, eps = ser["time"], -ser["strain.axial"]
+    early = (t > 2.0) & (t < 0.8 * res["run"]["time_at_peak"])
+    rate = np.polyfit(t[early], eps[early], 1)[0]
+    assert rate == pytest.approx(5e-4, rel=0.02)
+    assert "axial.stress" not in ser and res["run"]["peak_axial_stress"] > 1.0
+    L = res["scene"].interactions
+    fb = res["faults"].bonds
+    assert np.all(L.get("mu_s", fb) == 0.3) and np.all(L.get("mu_d", fb) == 0.2)
+    other = np.setdiff1d(np.asarray(res["sample"].bonds), fb)
+    assert np.all(L.get("mu_s", other) == 0.6) and np.all(L.get("mu_d", other) == 0.5)
+
+
+def test_fault_sets_at_given_angles_keep_positions_and_lengths():
+    """random_faults(angles=..., spread=...): every fault lies within spread of one of the sets
+    (both sets used), and the centres and lengths are those of the uniform draw of the same seed."""
+    def faults(**kw):
+        sc = ml.Scene(dt=0.01)
+        smp = ml.lattice.triangular(sc, nx=20, ny=30, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075)
+        return ml.defects.random_faults(sc, smp, 0.01, 2.0, 8.0, 40.0, seed=4, **kw)
+    u, o = faults(), faults(angles=[60.0, 120.0], spread=10.0)
+    assert np.allclose(u.length, o.length)
+    assert np.allclose(0.5 * (u.p0 + u.p1), 0.5 * (o.p0 + o.p1))
+    d = np.minimum(np.abs(o.angle - 60.0), np.abs(o.angle - 120.0))
+    assert d.max() <= 10.0 + 1e-9 and np.any(np.abs(o.angle - 60.0) <= 10) and np.any(np.abs(o.angle - 120.0) <= 10)
+    assert not np.allclose(u.angle, o.angle)
+    with pytest.raises(ml.ParameterError, match="spread"):
+        faults(angles=[60.0], spread=100.0)
+
+
+def test_gr_quality_accepts_one_law_and_rejects_two():
+    """gr_quality: on 2000 magnitudes of one G-R law sqrt(n) D stays below 1.36 in at least 9 of
+    10 seeds and b is recovered; a mixture of two laws (b = 0.7 and 2.5, half each) is rejected
+    (ks > 1.36) in every seed; span is Mmax - mc."""
+    ok = [ml.seismic.gr_quality(ml.seismic.synthetic_catalog(2000, 1.2, seed=s), 0.0) for s in range(10)]
+    assert sum(q["ks"] < 1.36 for q in ok) >= 9
+    assert abs(np.mean([q["b"] for q in ok]) - 1.2) < 0.03
+    for s in range(10):
+        m = np.concatenate([ml.seismic.synthetic_catalog(1000, 0.7, seed=s), ml.seismic.synthetic_catalog(1000, 2.5, seed=100 + s)])
+        q = ml.seismic.gr_quality(m, 0.0)
+        assert q["ks"] > 1.36 and q["span"] == pytest.approx(m.max())
+    assert np.isnan(ml.seismic.gr_quality([0.5], 0.0)["ks"])
