@@ -36,8 +36,15 @@ std::size_t BodyStore::add(double x, double y, double m, double r, double I, dou
     radius.push_back(r);
     flags.push_back(0u);
     group.push_back(0u);
-    id.push_back(nextId++);
-    return size() - 1;
+    // An id-less store stays id-less while the new body's id is its row.
+    const std::size_t row = size() - 1;
+    if (id_.empty() && nextId != int64_t(row)) {
+        id_.reserve(mass.capacity());
+        for (std::size_t r = 0; r < row; ++r) id_.push_back(int64_t(r));
+    }
+    if (!id_.empty() || nextId != int64_t(row)) id_.push_back(nextId);
+    ++nextId;
+    return row;
 }
 
 void BodyStore::reserve(std::size_t n) {
@@ -45,14 +52,14 @@ void BodyStore::reserve(std::size_t n) {
     for (auto* v : {&theta, &omega, &torque, &mass, &inertia, &radius}) v->reserve(n);
     flags.reserve(n);
     group.reserve(n);
-    id.reserve(n);
+    if (hasIds()) id_.reserve(n);
 }
 
 void BodyStore::clear() {
     for (auto* v : {&pos, &vel, &force, &theta, &omega, &torque, &mass, &inertia, &radius}) v->clear();
     flags.clear();
     group.clear();
-    id.clear();
+    std::vector<int64_t>().swap(id_);
     nextId = 0;
 }
 
@@ -67,7 +74,7 @@ std::vector<int64_t> BodyStore::rowsOf(const int64_t* ids, std::size_t n, const 
     if (n == 0) return out;
     // Ids are the rows while nothing was reordered (the common case): no table then.
     bool identity = true;
-    for (std::size_t r = 0; r < size() && identity; ++r) identity = id[r] == int64_t(r);
+    for (std::size_t r = 0; r < id_.size() && identity; ++r) identity = id_[r] == int64_t(r);
     if (identity) {
         for (std::size_t q = 0; q < n; ++q) {
             if (ids[q] < 0 || ids[q] >= int64_t(size()))
@@ -79,7 +86,7 @@ std::vector<int64_t> BodyStore::rowsOf(const int64_t* ids, std::size_t n, const 
     }
     std::unordered_map<int64_t, int64_t> row;
     row.reserve(size());
-    for (std::size_t r = 0; r < size(); ++r) row.emplace(id[r], int64_t(r));
+    for (std::size_t r = 0; r < size(); ++r) row.emplace(id_[r], int64_t(r));
     for (std::size_t q = 0; q < n; ++q) {
         auto it = row.find(ids[q]);
         if (it == row.end()) throw ParameterError(what + ": unknown body id " + std::to_string(ids[q]));
@@ -98,21 +105,43 @@ static void permuteColumn(std::vector<T>& v, const std::vector<int64_t>& order, 
 }
 
 void BodyStore::permute(const std::vector<int64_t>& order) {
+    ensureIds();  // the ids move with their bodies
     forEachColumn([&](const char*, auto& col, std::size_t width) { permuteColumn(col, order, width); });
+    dropIdentityIds();
+}
+
+std::vector<int64_t> BodyStore::ids() const {
+    if (hasIds()) return id_;
+    std::vector<int64_t> out(size());
+    for (std::size_t r = 0; r < out.size(); ++r) out[r] = int64_t(r);
+    return out;
+}
+
+void BodyStore::ensureIds() {
+    if (hasIds() || size() == 0) return;
+    id_ = ids();
+}
+
+void BodyStore::dropIdentityIds() {
+    if (!hasIds() || nextId != int64_t(size())) return;
+    for (std::size_t r = 0; r < id_.size(); ++r)
+        if (id_[r] != int64_t(r)) return;
+    std::vector<int64_t>().swap(id_);
 }
 
 std::string BodyStore::checkIds() {
-    if (id.size() != size()) return "the id column has " + std::to_string(id.size()) + " rows, expected " +
+    if (id_.size() != size()) return "the id column has " + std::to_string(id_.size()) + " rows, expected " +
                                     std::to_string(size());
     std::unordered_set<int64_t> seen;
     seen.reserve(size());
     int64_t top = -1;
-    for (int64_t v : id) {
+    for (int64_t v : id_) {
         if (v < 0) return "body id " + std::to_string(v) + " is negative";
         if (!seen.insert(v).second) return "body id " + std::to_string(v) + " appears twice";
         top = std::max(top, v);
     }
     nextId = std::max(nextId, top + 1);
+    dropIdentityIds();
     return "";
 }
 

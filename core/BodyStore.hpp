@@ -23,9 +23,20 @@ class BodyStore {
     // Stable body ids, separate from the memory order (the row): a body keeps its id when the
     // bodies are reordered (Scene::reorderBodies). add() gives the next id (nextId, the creation
     // index while nothing was reordered or loaded: id == row then). Events, catalogs and VTK
-    // outputs name bodies by id; engines and groups hold rows (remapped on reorder).
-    std::vector<int64_t> id;
+    // outputs name bodies by id (idOf); engines and groups hold rows (remapped on reorder).
+    // Lazy column: id_ is empty while every id is its row and nextId == size() (a scene never
+    // reordered: no bytes); it is filled (ensureIds) before the ids stop being the rows, and
+    // emptied again (dropIdentityIds) when they are the rows again.
+    std::vector<int64_t> id_;
     int64_t nextId = 0;
+    int64_t idOf(std::size_t r) const { return id_.empty() ? int64_t(r) : id_[r]; }
+    bool hasIds() const { return !id_.empty(); }
+    // Every id, one per row (a copy; id_ itself where it is stored).
+    std::vector<int64_t> ids() const;
+    // Stores the ids (0..size-1) if they are not stored yet.
+    void ensureIds();
+    // Empties the id column if every id is its row and nextId == size().
+    void dropIdentityIds();
 
     std::size_t size() const { return mass.size(); }
     // Adds one body; inertia < 0 selects the uniform disc I = m R^2 / 2 (= m r0^2 / 8 for a
@@ -62,7 +73,7 @@ class BodyStore {
         f("radius", radius, 1);
         f("flags", flags, 1);
         f("group", group, 1);
-        f("id", id, 1);
+        f("id", id_, 1);
     }
 };
 

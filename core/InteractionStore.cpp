@@ -220,7 +220,7 @@ void InteractionStore::ensureTheta0() {
 
 void InteractionStore::reserve(std::size_t n) {
     for (auto* v : {&i, &j, &material}) v->reserve(n);
-    id.reserve(n);
+    if (hasIds()) id_.reserve(n);
     for (auto* v : {&state, &kind}) v->reserve(n);
     L0.reserve(n);
     if (hasArms())
@@ -261,7 +261,14 @@ void InteractionStore::pushLink(long a, long c, double len, double ai, double aj
         if (th) theta0.push_back(0.0);
     }
     material.push_back(m);
-    id.push_back(nextId++);
+    // An id-less store stays id-less while the new link's id is its row.
+    const std::size_t row = size() - 1;
+    if (id_.empty() && nextId != int64_t(row)) {
+        id_.reserve(i.capacity());
+        for (std::size_t k = 0; k < row; ++k) id_.push_back(int64_t(k));
+    }
+    if (!id_.empty() || nextId != int64_t(row)) id_.push_back(nextId);
+    ++nextId;
     if (ranked) rank.push_back(rankNext++);
     if (hist) {
         us0.push_back(0.0);
@@ -342,10 +349,12 @@ static void compact(std::vector<T>& v, const std::vector<uint8_t>& drop, int wid
 
 void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     if (drop.size() != size()) throw ParameterError("remove: flag array size does not match the links");
+    // The ids of the links after a removed one stop being their rows.
+    if (!hasIds() && std::any_of(drop.begin(), drop.end(), [](uint8_t d) { return d != 0; })) ensureIds();
     compact(i, drop, 1);
     compact(j, drop, 1);
     compact(material, drop, 1);
-    compact(id, drop, 1);
+    compact(id_, drop, 1);
     compact(rank, drop, 1);
     compact(state, drop, 1);
     compact(kind, drop, 1);
@@ -353,10 +362,12 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     for (auto* v : {&L0, &armI_, &armJ_, &us0, &vt, &slipS, &slipF}) compact(*v, drop, 1);
     for (auto* v : {&n0, &theta0}) compact(*v, drop, 2);
     for (auto* v : {&force, &geom}) compact(*v, drop, 3);
+    dropIdentityIds();
     ++topologyVersion;
 }
 
 void InteractionStore::permute(const std::vector<int64_t>& order) {
+    ensureIds();  // the ids move with their links
     forEachColumn([&](const char*, auto& col, std::size_t width) {
         if (col.empty()) return;  // a lazy column not in use
         std::remove_reference_t<decltype(col)> out(col.size());
@@ -369,7 +380,27 @@ void InteractionStore::permute(const std::vector<int64_t>& order) {
         for (std::size_t r = 0; r < order.size(); ++r) out[r] = rank[std::size_t(order[r])];
         rank.swap(out);
     }
+    dropIdentityIds();
     ++topologyVersion;
+}
+
+std::vector<int64_t> InteractionStore::ids() const {
+    if (hasIds()) return id_;
+    std::vector<int64_t> out(size());
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = int64_t(k);
+    return out;
+}
+
+void InteractionStore::ensureIds() {
+    if (hasIds() || size() == 0) return;
+    id_ = ids();
+}
+
+void InteractionStore::dropIdentityIds() {
+    if (!hasIds() || nextId != int64_t(size())) return;
+    for (std::size_t k = 0; k < id_.size(); ++k)
+        if (id_[k] != int64_t(k)) return;
+    std::vector<int64_t>().swap(id_);
 }
 
 void InteractionStore::ensureRank() {
@@ -398,6 +429,9 @@ void InteractionStore::appendFrom(InteractionStore& src, const std::vector<int64
     if (hasHistory() && !src.hasHistory()) src.ensureHistory();
     if (!src.force.empty() && force.empty()) ensureOutputs();
     if (!force.empty() && src.force.empty()) src.ensureOutputs();
+    // The appended links keep their ids (src's rows are not dst's): both stores hold them.
+    src.ensureIds();
+    ensureIds();
     forEachColumn([&](const char* name, auto& col, std::size_t w) {
         using V = std::decay_t<decltype(col)>;
         if (std::strcmp(name, "material") == 0) return;
@@ -413,21 +447,23 @@ void InteractionStore::appendFrom(InteractionStore& src, const std::vector<int64
     for (int64_t r : rows) material.push_back(intern(src.mat(std::size_t(r))));
     if (ranked && src.ranked)
         for (int64_t r : rows) rank.push_back(src.rank[std::size_t(r)]);
+    dropIdentityIds();
     ++topologyVersion;
 }
 
 std::string InteractionStore::checkIds() {
-    if (id.size() != size())
-        return "the id column has " + std::to_string(id.size()) + " rows, expected " + std::to_string(size());
+    if (id_.size() != size())
+        return "the id column has " + std::to_string(id_.size()) + " rows, expected " + std::to_string(size());
     std::unordered_set<int64_t> seen;
     seen.reserve(size());
     int64_t top = -1;
-    for (int64_t v : id) {
+    for (int64_t v : id_) {
         if (v < 0) return "link id " + std::to_string(v) + " is negative";
         if (!seen.insert(v).second) return "link id " + std::to_string(v) + " appears twice";
         top = std::max(top, v);
     }
     nextId = std::max(nextId, top + 1);
+    dropIdentityIds();
     return "";
 }
 
@@ -435,7 +471,7 @@ void InteractionStore::clear() {
     i.clear();
     j.clear();
     material.clear();
-    id.clear();
+    std::vector<int64_t>().swap(id_);
     nextId = 0;
     dropRank();
     state.clear();

@@ -103,9 +103,20 @@ class InteractionStore {
     // Stable link ids, separate from the memory order: a link keeps its id when the links are
     // re-sorted (Scene::reorderBodies) or others are removed (contact.Grid, compaction).
     // New links get nextId (the creation index while nothing was removed or reordered).
-    // Events name links by id.
-    std::vector<int64_t> id;
+    // Events name links by id (idOf). Lazy column, as BodyStore::id_: empty while every id is
+    // its row and nextId == size() (links never removed or re-sorted: no bytes); filled
+    // (ensureIds) before the ids stop being the rows, emptied (dropIdentityIds) when they are
+    // the rows again.
+    std::vector<int64_t> id_;
     int64_t nextId = 0;
+    int64_t idOf(std::size_t k) const { return id_.empty() ? int64_t(k) : id_[k]; }
+    bool hasIds() const { return !id_.empty(); }
+    // Every id, one per link (a copy).
+    std::vector<int64_t> ids() const;
+    // Stores the ids (0..size-1) if they are not stored yet.
+    void ensureIds();
+    // Empties the id column if every id is its row and nextId == size().
+    void dropIdentityIds();
     // Order keys while links are parked (Scene::compactLinks): strictly increasing along the
     // store, so that a parked link returns to the place it had among the others (each body then
     // sums its links' forces in the order it would have without compaction). Not a column of
@@ -168,7 +179,7 @@ class InteractionStore {
         f("slip_s", slipS, 1);
         f("slip_f", slipF, 1);
         f("slip_valid", slipValid, 1);
-        f("id", id, 1);
+        f("id", id_, 1);
     }
     // Permutes every link column: the link at order[r] moves to row r (a permutation of
     // 0..size-1); body ids i, j are not changed (Scene::reorderBodies remaps them).

@@ -79,7 +79,7 @@ std::vector<int64_t> curveOrderOf(const double* pos, std::size_t n, const std::s
 }
 
 std::vector<int64_t> Scene::curveOrder(const std::string& curve) const {
-    return curveOrderOf(bodies.pos.data(), bodies.size(), curve, bodies.id.data());
+    return curveOrderOf(bodies.pos.data(), bodies.size(), curve, bodies.hasIds() ? bodies.id_.data() : nullptr);
 }
 
 std::vector<int64_t> Scene::reorderBodies(const std::vector<int64_t>& order) {

@@ -245,7 +245,7 @@ void Scene::advance(long steps) {
 void Scene::addEvent(std::size_t k, EventKind kind, uint8_t from, uint8_t to, double energy) {
     const long a = interactions.i[k], b = interactions.j[k];
     // Links and bodies are named by their stable ids (the rows while nothing was reordered).
-    events.push_back(LinkEvent{step, time, int32_t(interactions.id[k]), int32_t(bodies.id[a]), int32_t(bodies.id[b]), uint8_t(kind), from, to, energy,
+    events.push_back(LinkEvent{step, time, int32_t(interactions.idOf(k)), int32_t(bodies.idOf(std::size_t(a))), int32_t(bodies.idOf(std::size_t(b))), uint8_t(kind), from, to, energy,
                                0.5 * (bodies.pos[2 * a] + bodies.pos[2 * b]),
                                0.5 * (bodies.pos[2 * a + 1] + bodies.pos[2 * b + 1])});
 }

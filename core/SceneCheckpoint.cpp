@@ -163,10 +163,17 @@ CheckpointWriter Scene::checkpoint() {
     w.integer("bodies/count", int64_t(bodies.size()));
     w.integer("bodies/next_id", bodies.nextId);
     w.integer("links/next_id", interactions.nextId);
-    bodies.forEachColumn([&](const char* n, auto& col, std::size_t cols) { w.view(std::string("bodies/") + n, col, cols); });
+    // The ids are written whether stored or not (an id-less store: 0..n-1, made here).
+    bodies.forEachColumn([&](const char* n, auto& col, std::size_t cols) {
+        if (std::string(n) == "id") w.copy("bodies/id", bodies.ids());
+        else w.view(std::string("bodies/") + n, col, cols);
+    });
     w.integer("links/count", int64_t(interactions.size()));
     interactions.forEachColumn(
-        [&](const char* n, auto& col, std::size_t cols) { w.view(std::string("links/") + n, col, cols); });
+        [&](const char* n, auto& col, std::size_t cols) {
+            if (std::string(n) == "id") w.copy("links/id", interactions.ids());
+            else w.view(std::string("links/") + n, col, cols);
+        });
     w.integer("materials/count", int64_t(interactions.materials.size()));
     for (auto& f : kMaterialFields) w.copy(std::string("materials/") + f.name, interactions.materialColumn(f.name));
 

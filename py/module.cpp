@@ -234,6 +234,8 @@ np::ndarray view(bp::object owner, std::vector<T>& col, long rows, long width) {
                          owner);
 }
 
+np::ndarray int64Array(const std::vector<int64_t>& v);
+
 np::ndarray bodyColumn(bp::object self, const std::string& name) {
     Scene& s = bp::extract<Scene&>(self);
     auto& b = s.bodies;
@@ -249,7 +251,9 @@ np::ndarray bodyColumn(bp::object self, const std::string& name) {
     if (name == "radius") return view(self, b.radius, n, 1);
     if (name == "flags") return view(self, b.flags, n, 1);
     if (name == "group") return view(self, b.group, n, 1);
-    if (name == "id") return view(self, b.id, n, 1);
+    // The ids: a view of the column where it is stored, else 0..n-1 made now (a new array);
+    // Python hands both out read-only.
+    if (name == "id") return b.hasIds() ? view(self, b.id_, n, 1) : int64Array(b.ids());
     throw ParameterError("unknown body column '" + name + "'");
 }
 
@@ -278,7 +282,7 @@ np::ndarray linkColumn(bp::object self, const std::string& name) {
         return a;
     }
     if (name == "kind") return view(self, L.kind, n, 1);
-    if (name == "id") return view(self, L.id, n, 1);
+    if (name == "id") return L.hasIds() ? view(self, L.id_, n, 1) : int64Array(L.ids());
     // The friction history exists only once a link is not intact; a script that asks for it
     // gets it (zeros) as a writable view.
     if (name == "us0") return L.ensureHistory(), view(self, L.us0, n, 1);
@@ -662,6 +666,8 @@ BOOST_PYTHON_MODULE(_mesolith) {
         .def("set_link_param", setLinkParam)
         .def("set_link_arms", setLinkArms)
         .def("link_arms_stored", +[](const Scene& s) { return s.interactions.hasArms(); })
+        .def("body_ids_stored", +[](const Scene& s) { return s.bodies.hasIds(); })
+        .def("link_ids_stored", +[](const Scene& s) { return s.interactions.hasIds(); })
         .def("add_contact", addContact)
         .def("body_rows", bodyRows)
         .def("reorder_bodies", reorderBodies)

@@ -105,7 +105,7 @@ void VtkRecorder::writeFrame(const Scene& s) {
     vtkNew<vtkIntArray> ids;
     ids->SetName("id");
     ids->SetNumberOfValues(n);
-    for (vtkIdType i = 0; i < n; ++i) ids->SetValue(i, int(b.id[std::size_t(i)]));  // stable body ids
+    for (vtkIdType i = 0; i < n; ++i) ids->SetValue(i, int(b.idOf(std::size_t(i))));  // stable body ids
     auto* pd = particles->GetPointData();
     pd->AddArray(ids);
     pd->AddArray(scalar("radius", b.radius));
@@ -132,7 +132,7 @@ void VtkRecorder::writeFrame(const Scene& s) {
         if (!want[L.state[k]]) continue;
         vtkIdType pts[2] = {L.i[k], L.j[k]};
         lines->InsertNextCell(2, pts);
-        lid->InsertNextValue(int(L.id[k]));  // stable link id
+        lid->InsertNextValue(int(L.idOf(k)));  // stable link id
         state->InsertNextValue(L.state[k]);
         for (int c = 0; c < 3; ++c) {
             vals[c]->InsertNextValue(L.force[3 * k + c]);

@@ -81,7 +81,7 @@ std::vector<int64_t> shuffled(std::size_t n, unsigned seed) {
 
 // Rows in b of the bodies of a, by id.
 std::vector<int64_t> rowsInB(const Scene& a, const Scene& b) {
-    return b.bodies.rowsOf(a.bodies.id.data(), a.bodies.size());
+    return b.bodies.rowsOf(a.bodies.ids().data(), a.bodies.size());
 }
 
 // Max |a - b| over a per-body column of width w, b mapped by id.
@@ -124,19 +124,19 @@ void expectSameColumns(Store& a, Store& b, const char* what) {
 
 TEST(Ids, BodiesAndLinksGetTheirCreationIndex) {
     auto s = chainScene(5);
-    for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(s->bodies.id[k], int64_t(k));
-    for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(s->interactions.id[k], int64_t(k));
+    for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(s->bodies.ids()[k], int64_t(k));
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(s->interactions.ids()[k], int64_t(k));
     const int64_t ids[] = {3, 0};
     EXPECT_EQ(s->bodies.rowsOf(ids, 2), (std::vector<int64_t>{3, 0}));
     const int64_t bad[] = {7};
     EXPECT_THROW(s->bodies.rowsOf(bad, 1), ParameterError);
     s->reorderBodies({4, 3, 2, 1, 0});
-    EXPECT_EQ(s->bodies.id, (std::vector<int64_t>{4, 3, 2, 1, 0}));
+    EXPECT_EQ(s->bodies.ids(), (std::vector<int64_t>{4, 3, 2, 1, 0}));
     EXPECT_EQ(s->bodies.rowsOf(ids, 2), (std::vector<int64_t>{1, 4}));
     EXPECT_THROW(s->bodies.rowsOf(bad, 1), ParameterError);
     // A body added after a reorder gets the next id.
     s->bodies.add(10, 10, 1, 0.5);
-    EXPECT_EQ(s->bodies.id.back(), 5);
+    EXPECT_EQ(s->bodies.ids().back(), 5);
 }
 
 TEST(Reorder, BadOrdersAreParameterErrorsAndChangeNothing) {
@@ -155,7 +155,7 @@ TEST(Reorder, BadOrdersAreParameterErrorsAndChangeNothing) {
 TEST(Reorder, LinksFollowTheirBodiesAndAreSortedByBody) {
     auto s = fractureScene(8, 8);
     const auto before = s->interactions;
-    const auto bid = s->bodies.id;
+    const auto bid = s->bodies.ids();
     const auto order = s->curveOrder("hilbert");
     const auto linkRow = s->reorderBodies(order);
     const auto& L = s->interactions;
@@ -163,9 +163,9 @@ TEST(Reorder, LinksFollowTheirBodiesAndAreSortedByBody) {
     for (std::size_t k = 0; k < L.size(); ++k) {
         const std::size_t r = std::size_t(linkRow[k]);
         // The same bodies (by id), the same roles i / j, the same columns.
-        EXPECT_EQ(s->bodies.id[L.i[r]], bid[before.i[k]]);
-        EXPECT_EQ(s->bodies.id[L.j[r]], bid[before.j[k]]);
-        EXPECT_EQ(L.id[r], before.id[k]);
+        EXPECT_EQ(s->bodies.ids()[L.i[r]], bid[before.i[k]]);
+        EXPECT_EQ(s->bodies.ids()[L.j[r]], bid[before.j[k]]);
+        EXPECT_EQ(L.ids()[r], before.ids()[k]);
         EXPECT_EQ(L.L0[r], before.L0[k]);
         EXPECT_EQ(L.n0[2 * r + 1], before.n0[2 * k + 1]);
         EXPECT_EQ(L.material[r], before.material[k]);
@@ -268,8 +268,8 @@ TEST(Reorder, CheckpointsWithoutIdsLoadWithIdEqualToRow) {
     }
     Scene b;
     b.restore(Checkpoint::fromBytes(w.bytes()));
-    for (std::size_t k = 0; k < b.bodies.size(); ++k) EXPECT_EQ(b.bodies.id[k], int64_t(k));
-    for (std::size_t k = 0; k < b.interactions.size(); ++k) EXPECT_EQ(b.interactions.id[k], int64_t(k));
+    for (std::size_t k = 0; k < b.bodies.size(); ++k) EXPECT_EQ(b.bodies.ids()[k], int64_t(k));
+    for (std::size_t k = 0; k < b.interactions.size(); ++k) EXPECT_EQ(b.interactions.ids()[k], int64_t(k));
     EXPECT_EQ(b.bodies.nextId, int64_t(b.bodies.size()));
     // Duplicate ids are refused.
     CheckpointWriter w2;
@@ -440,7 +440,7 @@ TEST(Compaction, ParkedBondReturnsBeforeItTouches) {
     EXPECT_EQ(b->parkedLinks.size(), 0u);
     EXPECT_EQ(b->linksReturnedTotal, 1);
     EXPECT_GT(a->published.at("friction.touches"), 0.0) << "the pair must touch again";
-    EXPECT_EQ(b->interactions.id, (std::vector<int64_t>{0, 1, 2, 3}));
+    EXPECT_EQ(b->interactions.ids(), (std::vector<int64_t>{0, 1, 2, 3}));
     expectSameBodies(*a, *b);
     expectSameLinks(*a, *b);
     EXPECT_EQ(a->published, b->published);
