@@ -162,10 +162,9 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     if pairs.dtype == np.int32 and int(ids[0]) + n > np.iinfo(np.int32).max:
         pairs = pairs.astype(np.int64)
     pairs += pairs.dtype.type(ids[0])  # in place: the pair list is ours (a copy would be more at the peak)
-    bonds = scene.interactions.bond_many(pairs, Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)
-    del pairs  # in the store now: not alive at the peak of what follows
 
-    # Boundary groups (from the sites relative to the origin, computed in place: pts is ours).
+    # Boundary groups (from the sites relative to the origin, computed in place: pts is ours),
+    # before the bonds: the sites are not alive while the link store is built.
     rel = pts
     rel -= np.asarray(origin, dtype=float)
     ymax, ymin = rel[:, 1].max(), rel[:, 1].min()
@@ -180,6 +179,12 @@ def triangular(scene, nx, ny, r0=4.0, mass=1.0, Kr=None, nu=0.2, E=None, Ks=None
     bottom = bottom[np.argsort(rel[bottom, 0], kind="stable")] + ids[0]
     left = left[np.argsort(rel[left, 1], kind="stable")] + ids[0]
     right = right[np.argsort(rel[right, 1], kind="stable")] + ids[0]
+    del pts, rel
+
+    # The pairs go before the array of link ids is made (both alive: 16 B per link more at the peak).
+    first, m = scene.interactions._bond_many(pairs, Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)
+    del pairs
+    bonds = np.arange(first, first + m)
 
     return Sample(ids=ids, bonds=bonds, top=top, bottom=bottom, left=left, right=right, r0=r0,
                   width=xmax - xmin, height=ymax - ymin, E=float(E), nu=float(nu), Kr=float(Kr), Ks=float(Ks),

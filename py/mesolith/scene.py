@@ -260,6 +260,12 @@ class Interactions:
     def bond_many(self, ij, Kr, Ks, Km, Fr0=math.inf, Fs0=math.inf, M0=math.inf, mu_s=0.0, mu_d=0.0):
         """Bonds many pairs: ij (M, 2) body ids; stiffnesses and strengths scalars or (M,).
         An int32 or int64 ij is used as it is (no copy where C-contiguous); others become int64."""
+        first, m = self._bond_many(ij, Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)
+        return np.arange(first, first + m)
+
+    def _bond_many(self, ij, Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d):
+        """bond_many without the array of link ids: returns (first link id, number of links),
+        so that a caller may drop ij before it makes that array (lattice.triangular)."""
         a = np.asarray(ij)
         ij = np.ascontiguousarray(a if a.dtype in (np.int32, np.int64) else np.asarray(a, dtype=np.int64))
         if ij.ndim != 2 or ij.shape[1] != 2:
@@ -274,7 +280,7 @@ class Interactions:
         cols = [col(v) for v in (Kr, Ks, Km, Fr0, Fs0, M0, mu_s, mu_d)]
         first = len(self)
         self._scene._s.add_bonds(ij, *cols)
-        return np.arange(first, first + m)
+        return first, m
 
     def set_state(self, k, state):
         """Sets the link state of interaction k (LinkState or 0..3)."""

@@ -466,3 +466,111 @@ TEST(Reorder, EveryBodyGroupParameterIsRemappedInItsOrder) {
     EXPECT_FALSE(strain.needsPrepare);  // prepared state (h0, w0) kept: the same bodies
     s->advance(5);
 }
+
+// Lazy ids: no id column while every id is its row (and nextId == size); stored from the first
+// reorder, removal or compaction that makes them differ, with the right values; dropped again
+// when they are the rows again. Checkpoints hold every id in both states and round-trip bitwise.
+TEST(LazyIds, StoreStaysIdLessThroughBuildSteppingAndCheckpoints) {
+    auto s = chainScene(6);
+    s->advance(50);
+    EXPECT_FALSE(s->bodies.hasIds());
+    EXPECT_FALSE(s->interactions.hasIds());
+    EXPECT_EQ(s->bodies.nextId, 6);
+    EXPECT_EQ(s->interactions.nextId, 5);
+    for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(s->bodies.idOf(k), int64_t(k));
+    const std::string bytes = s->checkpoint().bytes();
+    const Checkpoint c = Checkpoint::fromBytes(bytes);
+    EXPECT_EQ(c.get<int64_t>("bodies/id", 6), (std::vector<int64_t>{0, 1, 2, 3, 4, 5}));
+    EXPECT_EQ(c.get<int64_t>("links/id", 5), (std::vector<int64_t>{0, 1, 2, 3, 4}));
+    Scene b;
+    b.restore(c);
+    EXPECT_FALSE(b.bodies.hasIds());
+    EXPECT_FALSE(b.interactions.hasIds());
+    EXPECT_EQ(b.checkpoint().bytes(), bytes);
+    // Adding keeps a store id-less.
+    b.bodies.add(10, 10, 1, 0.5);
+    BondParams p;
+    p.Kr = 1000;
+    b.interactions.bond(b.bodies, 5, 6, p);
+    EXPECT_FALSE(b.bodies.hasIds());
+    EXPECT_FALSE(b.interactions.hasIds());
+}
+
+TEST(LazyIds, ReorderStoresTheIdsAndTheReverseOrderDropsThem) {
+    auto s = chainScene(5);
+    s->advance(10);
+    s->reorderBodies({4, 3, 2, 1, 0});
+    ASSERT_TRUE(s->bodies.hasIds());
+    ASSERT_TRUE(s->interactions.hasIds());
+    EXPECT_EQ(s->bodies.ids(), (std::vector<int64_t>{4, 3, 2, 1, 0}));
+    EXPECT_EQ(s->interactions.ids(), (std::vector<int64_t>{3, 2, 1, 0}));
+    s->advance(10);
+    // Round trip of a scene with stored ids.
+    const std::string bytes = s->checkpoint().bytes();
+    Scene b;
+    b.restore(Checkpoint::fromBytes(bytes));
+    EXPECT_TRUE(b.bodies.hasIds());
+    EXPECT_TRUE(b.interactions.hasIds());
+    EXPECT_EQ(b.bodies.ids(), s->bodies.ids());
+    EXPECT_EQ(b.interactions.ids(), s->interactions.ids());
+    EXPECT_EQ(b.checkpoint().bytes(), bytes);
+    // Back to the creation order: the ids are the rows again, the columns go.
+    s->reorderBodies({4, 3, 2, 1, 0});
+    EXPECT_FALSE(s->bodies.hasIds());
+    EXPECT_FALSE(s->interactions.hasIds());
+    EXPECT_EQ(s->bodies.ids(), (std::vector<int64_t>{0, 1, 2, 3, 4}));
+    // A body added after a reorder gets the next id, stored where the others are.
+    b.bodies.add(10, 10, 1, 0.5);
+    EXPECT_EQ(b.bodies.ids(), (std::vector<int64_t>{4, 3, 2, 1, 0, 5}));
+}
+
+TEST(LazyIds, RemovalStoresTheIdsOfTheLinksLeft) {
+    auto s = chainScene(6);  // links 0..4
+    InteractionStore& L = s->interactions;
+    L.remove(std::vector<uint8_t>(5, 0));  // nothing removed: still id-less
+    EXPECT_FALSE(L.hasIds());
+    L.remove({0, 1, 0, 1, 0});
+    ASSERT_TRUE(L.hasIds());
+    EXPECT_EQ(L.ids(), (std::vector<int64_t>{0, 2, 4}));
+    BondParams p;
+    p.Kr = 1000;
+    L.bond(s->bodies, 0, 2, p);
+    EXPECT_EQ(L.ids(), (std::vector<int64_t>{0, 2, 4, 5}));
+    // Removing the last links: the ids left are the rows but nextId is not the size.
+    auto t = chainScene(6);
+    t->interactions.remove({0, 0, 0, 1, 1});
+    EXPECT_EQ(t->interactions.ids(), (std::vector<int64_t>{0, 1, 2}));
+    EXPECT_EQ(t->interactions.nextId, 5);
+    t->interactions.bond(t->bodies, 0, 2, p);
+    EXPECT_EQ(t->interactions.ids(), (std::vector<int64_t>{0, 1, 2, 5}));
+    // Every link removed, then one added: its id is nextId, not its row.
+    auto u = chainScene(3);
+    u->interactions.remove({1, 1});
+    EXPECT_FALSE(u->interactions.hasIds());
+    u->interactions.bond(u->bodies, 0, 2, p);
+    EXPECT_EQ(u->interactions.ids(), (std::vector<int64_t>{2}));
+    // Events name links and bodies by id.
+    s->addEvent(1, EventKind::TensileBreak, 0, 1, 0.0);
+    EXPECT_EQ(s->events.back().link, 2);
+    EXPECT_EQ(s->events.back().i, 2);
+    EXPECT_EQ(s->events.back().j, 3);
+}
+
+TEST(LazyIds, CompactionStoresTheIdsAndReturningEveryLinkRestoresThem) {
+    auto a = compactingScene(12, 12, 0);
+    a->advance(1000);
+    const bool had = a->interactions.hasIds();
+    const std::vector<int64_t> before = a->interactions.ids();
+    ASSERT_GT(a->compactLinks(), 0u);
+    EXPECT_TRUE(a->interactions.hasIds());
+    std::vector<int64_t> all = a->interactions.ids(), parked = a->parkedLinks.ids();
+    ASSERT_EQ(parked.size(), a->parkedLinks.size());
+    all.insert(all.end(), parked.begin(), parked.end());
+    std::sort(all.begin(), all.end());
+    std::vector<int64_t> sorted = before;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(all, sorted);
+    a->returnParkedLinks(true);
+    EXPECT_EQ(a->interactions.ids(), before);
+    EXPECT_EQ(a->interactions.hasIds(), had);
+}

@@ -189,3 +189,50 @@ def test_vtk_output_names_bodies_and_links_by_id(tmp_path):
         reader.Update()
         data = reader.GetOutput().GetPointData() if part == "particles" else reader.GetOutput().GetCellData()
         assert np.array_equal(vtk_to_numpy(data.GetArray("id")), ids)
+
+
+def test_ids_are_not_stored_until_they_stop_being_the_rows(tmp_path, single_thread):
+    # Lazy ids: a lattice built and stepped keeps no id columns (id == row), yet bodies.id and
+    # interactions.id read as every id, read-only, and checkpoints hold them.
+    scene = ml.Scene(dt=0.01)
+    s = ml.lattice.triangular(scene, nx=8, ny=10, r0=4.0, Kr=1000.0, nu=0.2)
+    scene.engines = [ml.integrate.Verlet(), ml.bond.Linear(),
+                     ml.load.Velocity(bodies=s.top, velocity=(0.0, -0.01), dofs="xyt")]
+    scene.run(steps=20, progress=False)
+    n, m = len(scene.bodies), len(scene.interactions)
+    assert not scene._s.body_ids_stored() and not scene._s.link_ids_stored()
+    for ids, k in ((scene.bodies.id, n), (scene.interactions.id, m)):
+        assert ids.dtype == np.int64 and np.array_equal(ids, np.arange(k))
+        with pytest.raises(ValueError):
+            ids[0] = 5
+    scene.save(tmp_path / "a.npz")
+    z = np.load(tmp_path / "a.npz")
+    assert np.array_equal(z["bodies/id"], np.arange(n)) and np.array_equal(z["links/id"], np.arange(m))
+    b = ml.Scene.load(tmp_path / "a.npz")
+    assert not b._s.body_ids_stored() and not b._s.link_ids_stored()
+    b.save(tmp_path / "b.npz")
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+
+    # Reordered: the columns exist, the views are read-only and hold the moved ids.
+    body_row, link_row = scene.reorder("hilbert")
+    assert scene._s.body_ids_stored() and scene._s.link_ids_stored()
+    expect = np.empty(n, dtype=np.int64)
+    expect[body_row] = np.arange(n)
+    assert np.array_equal(scene.bodies.id, expect)
+    lexpect = np.empty(m, dtype=np.int64)
+    lexpect[link_row] = np.arange(m)
+    assert np.array_equal(scene.interactions.id, lexpect)
+    with pytest.raises(ValueError):
+        scene.bodies.id[0] = 5
+    with pytest.raises(ValueError):
+        scene.interactions.id[0] = 5
+    scene.save(tmp_path / "c.npz")
+    c = ml.Scene.load(tmp_path / "c.npz")
+    assert c._s.body_ids_stored() and c._s.link_ids_stored()
+    assert np.array_equal(c.bodies.id, expect) and np.array_equal(c.interactions.id, lexpect)
+    c.save(tmp_path / "d.npz")
+    assert (tmp_path / "c.npz").read_bytes() == (tmp_path / "d.npz").read_bytes()
+    # Back in the creation order: the ids are the rows again and the columns go.
+    scene.reorder(np.argsort(scene.bodies.id))
+    assert not scene._s.body_ids_stored() and not scene._s.link_ids_stored()
+    assert np.array_equal(scene.bodies.id, np.arange(n))
