@@ -39,7 +39,7 @@ enum class EventKind : uint8_t { TensileBreak = 0, ShearBreak = 1, SlipOnset = 2
 struct LinkEvent {
     long step;
     double time;
-    int32_t link, i, j;  // stable ids (interactions.id, bodies.id) of the link and its bodies
+    int32_t link, i, j;  // stable ids (interactions.idOf, bodies.idOf) of the link and its bodies
     uint8_t kind;        // EventKind
     uint8_t from, to;    // LinkState before and after
     double energy;       // strain energy released (breaks) or stored in the released spring (slip)

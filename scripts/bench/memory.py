@@ -93,6 +93,8 @@ result = {
     "arms_stored": arms_stored,
     "peak_rss_bytes": max(s["peak_since_last"] for s in stages),
     "baseline_rss_bytes": base,
+    # The stable ids (lazy columns: none while every id is its row).
+    "ids_stored": {"bodies": bool(scene._s.body_ids_stored()), "links": bool(scene._s.link_ids_stored())},
 }
 w = max(len(k) for k in cols)
 for s in stages:
