@@ -60,27 +60,7 @@ std::string tempDir(const std::string& name) {
     return d.string();
 }
 
-// Lattice bonds no longer intact (contacts come and go with the collider).
-long broken(const Scene& s) {
-    long k = 0;
-    for (std::size_t l = 0; l < s.interactions.size(); ++l)
-        k += s.interactions.kind[l] == uint8_t(LinkKind::Bond) && s.interactions.state[l] != 0;
-    return k;
-}
-
-// Every column of two stores, bit for bit.
-template <class Store>
-void expectSameColumns(Store& a, Store& b, const char* what) {
-    a.forEachColumn([&](const char* n, auto& col, std::size_t) {
-        std::vector<std::decay_t<decltype(col[0])>> other;
-        b.forEachColumn([&](const char* m, auto& c2, std::size_t) {
-            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
-        });
-        EXPECT_TRUE(col.size() == other.size() &&
-                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
-            << what << " column " << n;
-    });
-}
+using mtest::expectSameColumns;
 
 void expectSameScene(Scene& a, Scene& b) {
     expectSameColumns(a.bodies, b.bodies, "body");
@@ -103,11 +83,11 @@ TEST(Checkpoint, RestartedFractureRunIsBitwiseTheSame) {
     const std::string da = tempDir("a"), db = tempDir("b");
     auto a = fractureScene(da);
     a->advance(100);
-    const long brokenAtCheckpoint = broken(*a);
+    const long brokenAtCheckpoint = mtest::brokenBonds(*a);
     ASSERT_GT(brokenAtCheckpoint, 0) << "the checkpoint must be taken during fracture";
     const std::string bytes = a->checkpoint().bytes();
     a->advance(300);
-    ASSERT_GT(broken(*a), brokenAtCheckpoint + 10) << "and fracture must go on after it";
+    ASSERT_GT(mtest::brokenBonds(*a), brokenAtCheckpoint + 10) << "and fracture must go on after it";
 
     // The restart: engines from the registry, recorders pointed at their own folder.
     Scene b;

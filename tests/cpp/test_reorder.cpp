@@ -100,25 +100,8 @@ bool sameBitsById(const Scene& a, const Scene& b, const std::vector<double>& ca,
     return true;
 }
 
-long brokenBonds(const Scene& s) {
-    long k = 0;
-    for (std::size_t l = 0; l < s.interactions.size(); ++l)
-        k += s.interactions.kind[l] == uint8_t(LinkKind::Bond) && s.interactions.state[l] != 0;
-    return k;
-}
-
-template <class Store>
-void expectSameColumns(Store& a, Store& b, const char* what) {
-    a.forEachColumn([&](const char* n, auto& col, std::size_t) {
-        std::vector<std::decay_t<decltype(col[0])>> other;
-        b.forEachColumn([&](const char* m, auto& c2, std::size_t) {
-            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
-        });
-        EXPECT_TRUE(col.size() == other.size() &&
-                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
-            << what << " column " << n;
-    });
-}
+using mtest::brokenBonds;
+using mtest::expectSameColumns;
 
 }  // namespace
 

@@ -1,5 +1,6 @@
 // Small helpers shared by the C++ unit tests (not a test source: the CMake glob takes *.cpp).
 #pragma once
+#include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cmath>
@@ -77,6 +78,28 @@ void triangularLattice(mesolith::Scene& s, int nx, int ny, mesolith::IdList& bot
 
 inline bool contains(const std::string& hay, const std::string& needle) {
     return hay.find(needle) != std::string::npos;
+}
+
+// Lattice bonds no longer intact (contacts come and go with the collider).
+inline long brokenBonds(const mesolith::Scene& s) {
+    long k = 0;
+    for (std::size_t l = 0; l < s.interactions.size(); ++l)
+        k += s.interactions.kind[l] == uint8_t(mesolith::LinkKind::Bond) && s.interactions.state[l] != 0;
+    return k;
+}
+
+// Every column of two stores (BodyStore, InteractionStore), bit for bit.
+template <class Store>
+void expectSameColumns(Store& a, Store& b, const char* what) {
+    a.forEachColumn([&](const char* n, auto& col, std::size_t) {
+        std::vector<std::decay_t<decltype(col[0])>> other;
+        b.forEachColumn([&](const char* m, auto& c2, std::size_t) {
+            if (std::string(m) == n) other.assign(c2.begin(), c2.end());
+        });
+        EXPECT_TRUE(col.size() == other.size() &&
+                    (col.empty() || std::memcmp(col.data(), other.data(), col.size() * sizeof(col[0])) == 0))
+            << what << " column " << n;
+    });
 }
 
 }  // namespace mtest
