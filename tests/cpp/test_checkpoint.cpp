@@ -22,23 +22,9 @@ namespace {
 // recorders that carry state (catalog, CSV); about 9 bonds broken at step 100, 336 at step 400.
 std::unique_ptr<Scene> fractureScene(const std::string& dir) {
     auto s = std::make_unique<Scene>();
-    BondParams p;
-    p.Kr = 1000;
-    p.Ks = 1000.0 / 3;
-    p.Km = 40;
-    p.Fr0 = 5.0;
-    p.Fs0 = 2.5;
-    p.M0 = 1.0;
-    p.mu_s = 0.6;
-    p.mu_d = 0.4;
-    std::mt19937_64 g(7);
-    std::uniform_real_distribution<double> U(0.6, 1.4);
     IdList top, bottom;
-    mtest::triangularLattice(*s, 12, 12, bottom, top, [&](long, long) {
-        BondParams q = p;
-        q.Fr0 *= U(g);  // heterogeneous strengths: breaks spread over many steps
-        return q;
-    });
+    mtest::heterogeneousLattice(*s, 12, 12, bottom, top, mtest::breakableBond(5.0, 2.5, 0.4), 7, 0.6,
+                                1.4);
     s->engines.push_back(mtest::make("integrate.Verlet"));
     s->engines.push_back(mtest::make("load.Velocity", "bodies", bottom, "dofs", std::string("xyt")));
     s->engines.push_back(mtest::make("bond.Linear"));

@@ -27,23 +27,9 @@ namespace {
 // fracture case (scripts/bench/lattice.py).
 std::unique_ptr<Scene> crushed(int nx, int ny, double v, double skin, long gridEvery = 1) {
     auto s = std::make_unique<Scene>();
-    BondParams p;
-    p.Kr = 1000;
-    p.Ks = 1000.0 / 3;
-    p.Km = 40;
-    p.Fr0 = 4.0;
-    p.Fs0 = 2.0;
-    p.M0 = 1.0;
-    p.mu_s = 0.6;
-    p.mu_d = 0.5;
-    std::mt19937_64 g(3);
-    std::uniform_real_distribution<double> U(0.5, 1.5);
     IdList top, bottom;
-    mtest::triangularLattice(*s, nx, ny, bottom, top, [&](long, long) {
-        BondParams q = p;
-        q.Fr0 *= U(g);
-        return q;
-    });
+    mtest::heterogeneousLattice(*s, nx, ny, bottom, top, mtest::breakableBond(4.0, 2.0, 0.5), 3, 0.5,
+                                1.5);
     s->engines.push_back(mtest::make("integrate.Verlet"));
     s->engines.push_back(mtest::make("bond.Linear"));
     s->engines.push_back(mtest::make("friction.Coulomb"));

@@ -20,23 +20,9 @@ namespace {
 // other) with the fracture engines: criterion 7, friction, collider, friction states.
 std::unique_ptr<Scene> fractureScene(int nx, int ny, bool viscous = false) {
     auto s = std::make_unique<Scene>();
-    BondParams p;
-    p.Kr = 1000;
-    p.Ks = 1000.0 / 3;
-    p.Km = 40;
-    p.Fr0 = 5.0;
-    p.Fs0 = 2.5;
-    p.M0 = 1.0;
-    p.mu_s = 0.6;
-    p.mu_d = 0.4;
-    std::mt19937_64 g(7);
-    std::uniform_real_distribution<double> U(0.6, 1.4);
     IdList top, bottom;
-    mtest::triangularLattice(*s, nx, ny, bottom, top, [&](long, long) {
-        BondParams q = p;
-        q.Fr0 *= U(g);
-        return q;
-    });
+    mtest::heterogeneousLattice(*s, nx, ny, bottom, top, mtest::breakableBond(5.0, 2.5, 0.4), 7, 0.6,
+                                1.4);
     s->engines.push_back(mtest::make("integrate.Verlet"));
     s->engines.push_back(mtest::make("load.Velocity", "bodies", bottom, "dofs", std::string("xyt"), "velocity",
                                      Vec2{0.0, 0.02}));

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,35 @@ void triangularLattice(mesolith::Scene& s, int nx, int ny, mesolith::IdList& bot
         for (long c = a + 1; c < n && c <= a + nx + 1; ++c)
             if (std::hypot(b.pos[2 * c] - b.pos[2 * a], b.pos[2 * c + 1] - b.pos[2 * a + 1]) < 1.01)
                 s.interactions.bond(b, a, c, bond(a, c));
+}
+
+// The breakable bond of the fracture tests (Kr = 1000, nu = 1/4-like Ks = Kr/3, Km = 40, M0 = 1,
+// mu_s = 0.6) with the given strengths and sliding friction.
+inline mesolith::BondParams breakableBond(double Fr0, double Fs0, double mu_d) {
+    mesolith::BondParams p;
+    p.Kr = 1000;
+    p.Ks = 1000.0 / 3;
+    p.Km = 40;
+    p.Fr0 = Fr0;
+    p.Fs0 = Fs0;
+    p.M0 = 1.0;
+    p.mu_s = 0.6;
+    p.mu_d = mu_d;
+    return p;
+}
+
+// triangularLattice with bonds p whose tensile strength Fr0 is scaled by a factor uniform in
+// [lo, hi) drawn in bond order from a generator seeded with seed (heterogeneous strengths: the
+// breaks spread over many steps).
+inline void heterogeneousLattice(mesolith::Scene& s, int nx, int ny, mesolith::IdList& bottom, mesolith::IdList& top,
+                                 const mesolith::BondParams& p, unsigned seed, double lo, double hi) {
+    std::mt19937_64 g(seed);
+    std::uniform_real_distribution<double> U(lo, hi);
+    triangularLattice(s, nx, ny, bottom, top, [&](long, long) {
+        mesolith::BondParams q = p;
+        q.Fr0 *= U(g);
+        return q;
+    });
 }
 
 inline bool contains(const std::string& hay, const std::string& needle) {
