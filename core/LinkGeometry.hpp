@@ -38,9 +38,6 @@ inline double bondAngle(double s, double c, double invR) {
     return std::atan2(s, c);
 }
 
-// atan2(s, c) with bondAngle's fast path, for callers without the link's 1/r (1/|(c, s)|
-// computed here: a square root and a division).
-inline double fastAtan2(double s, double c) { return bondAngle(s, c, 1.0 / std::sqrt(s * s + c * c)); }
 
 // x wrapped to (-pi, pi].
 inline double wrapAngle(double x) {
@@ -61,8 +58,20 @@ inline void bondAngles(double dx, double dy, double invR, double n0x, double n0y
     psiJ = wrapAngle(beta - rotJ);
 }
 
-// The link's 1/r as every kernel computes it: r = sqrt(dx^2 + dy^2), then one division.
-inline double linkInvR(double dx, double dy) { return 1.0 / std::sqrt(dx * dx + dy * dy); }
+// The link's r and 1/r as every kernel computes them: r2 = dx^2 + dy^2, r = sqrt(r2) and
+// 1/r = r * (1/r2), the one division independent of the square root (the two run in parallel:
+// sqrt, then a division, would be one long chain). Rounding: 1.5 ulp at most on 1/r (0.5 each
+// for the division, the root and the product), against 0.5 for 1/sqrt(r2). Range: r2 is the
+// same sum as r's (it overflows for r > 1.3e154 and loses bits below 1.5e-154 in either form).
+inline double invLength(double r2, double r) { return r * (1.0 / r2); }
+inline double linkInvR(double dx, double dy) {
+    const double r2 = dx * dx + dy * dy;
+    return invLength(r2, std::sqrt(r2));
+}
+
+// atan2(s, c) with bondAngle's fast path, for callers without the link's 1/r (1/|(c, s)| computed
+// here as linkInvR(c, s): a square root and a division).
+inline double fastAtan2(double s, double c) { return bondAngle(s, c, linkInvR(c, s)); }
 
 // The same, 1/r computed from d as the bond kernels do (the same bits as theirs).
 inline void bondAngles(double dx, double dy, double n0x, double n0y, double rotI, double rotJ, double& psiI,
@@ -75,8 +84,9 @@ inline LinkFrame linkFrame(const BodyStore& b, const InteractionStore& L, std::s
     const long i = L.i[k], j = L.j[k];
     f.dx = b.pos[2 * j] - b.pos[2 * i];
     f.dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
-    f.r = std::sqrt(f.dx * f.dx + f.dy * f.dy);
-    f.invR = 1.0 / f.r;
+    const double r2 = f.dx * f.dx + f.dy * f.dy;
+    f.r = std::sqrt(r2);
+    f.invR = invLength(r2, f.r);
     f.nx = f.dx * f.invR;
     f.ny = f.dy * f.invR;
     bondAngles(f.dx, f.dy, f.invR, L.n0[2 * k], L.n0[2 * k + 1], b.theta[i] - L.theta0I(k), b.theta[j] - L.theta0J(k),

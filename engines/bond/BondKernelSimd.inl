@@ -71,7 +71,8 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         const I mk = imuladd(iload(a.material + k), a.matStride, 0);
         const V len = vload(a.L0 + k);
         const V Kr = vgather(a.mats + a.offKr, mk);
-        const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
+        const V r2 = vadd(vmul(dx, dx), vmul(dy, dy));
+        const V r = vsqrt(r2);
         const V dr = vsub(r, len);
         const V Fr = vmul(Kr, dr);
         V fjx, fjy, ti = zero, tj = zero, ds = zero, dth = zero, Fs = zero, M = zero;
@@ -80,7 +81,8 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             fjx = vmul(f, dx);
             fjy = vmul(f, dy);
         } else {
-            const V inv = vdiv(vset(1.0), r);  // the link's one division (direction, angle, shear)
+            // The link's one division (direction, angle, shear): invLength(r2, r) = r (1/r2).
+            const V inv = vmul(r, vdiv(vset(1.0), r2));
             const V nx = vmul(dx, inv), ny = vmul(dy, inv);
             if constexpr (K == mesolith::bondsimd::LinearNone) {
                 fjx = vmul(vneg(Fr), nx);

@@ -74,7 +74,7 @@ void linearLoop(Scene& s, BondScratch& w) {
         double psiI = 0.0, psiJ = 0.0;
         const Material& m = mats[mat[k]];
         // The link's one division: 1/r serves the angles, the direction and the shear term.
-        const double r = std::sqrt(dx * dx + dy * dy), invR = 1.0 / r;
+        const double r2 = dx * dx + dy * dy, r = std::sqrt(r2), invR = invLength(r2, r);
         if constexpr (kShear || kBend) {
             if (t0) {
                 thI -= t0[2 * k];

@@ -54,8 +54,8 @@ inline BondResult linearBondFromAngles(double dx, double dy, double r, double in
 // The same with r and 1/r computed from d (as the kernels compute them: the same bits).
 inline BondResult linearBondFromAngles(double dx, double dy, double psiI, double psiJ, double L0, double ai, double aj,
                                        double Kr, double Ks, double Km) {
-    const double r = std::sqrt(dx * dx + dy * dy);
-    return linearBondFromAngles(dx, dy, r, 1.0 / r, psiI, psiJ, L0, ai, aj, Kr, Ks, Km);
+    const double r2 = dx * dx + dy * dy, r = std::sqrt(r2);
+    return linearBondFromAngles(dx, dy, r, invLength(r2, r), psiI, psiJ, L0, ai, aj, Kr, Ks, Km);
 }
 
 // The kernel without the physics a scene does not have (bond.Linear picks it once per step

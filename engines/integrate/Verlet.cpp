@@ -78,21 +78,11 @@ void Verlet::action(Scene& s) {
     // v += dt/2 a on the free degrees of freedom. Computed for every dof and kept by a select
     // (not a branch); the same bits as the branchy form. The vector loops (VerletKernel.inl) do
     // the same operations: keep them in step.
-    // One division per body: q = 1/(m I), 1/m = I q, 1/I = m q where m I is in the range of
-    // VerletSimd.hpp (doc/performance.md "One division per link"), 1/m and tq/I otherwise.
     auto halfKick = [&](long i) {
         const uint32_t fi = fl[i];
-        const double p = m[i] * I[i];
-        double vx, vy, w;
-        if (p >= verletsimd::kOneDivMin && p <= verletsimd::kOneDivMax) {
-            const double q = 1.0 / p, im = I[i] * q, iI = m[i] * q;
-            vx = vel[2 * i] + h * f[2 * i] * im, vy = vel[2 * i + 1] + h * f[2 * i + 1] * im;
-            w = om[i] + h * tq[i] * iI;
-        } else {
-            const double im = 1.0 / m[i];
-            vx = vel[2 * i] + h * f[2 * i] * im, vy = vel[2 * i + 1] + h * f[2 * i + 1] * im;
-            w = om[i] + h * tq[i] / I[i];
-        }
+        const double im = 1.0 / m[i];
+        const double vx = vel[2 * i] + h * f[2 * i] * im, vy = vel[2 * i + 1] + h * f[2 * i + 1] * im;
+        const double w = om[i] + h * tq[i] / I[i];
         vel[2 * i] = (fi & BlockX) ? vel[2 * i] : vx;
         vel[2 * i + 1] = (fi & BlockY) ? vel[2 * i + 1] : vy;
         om[i] = (fi & BlockRotation) ? om[i] : w;

@@ -30,44 +30,21 @@ inline double pick(bool keep, double a, double b) {
 }
 
 // v += dt/2 a on the free dofs of body i, kept by a select (Verlet::action's halfKick); the new
-// velocities in nvx, nvy, nw. im = 1/m and iI = 1/I: from the one division q = 1/(m I) (kFast,
-// every body of the block within VerletSimd.hpp's range), or per body as Verlet::action chooses.
-#define MESOLITH_VERLET_HALF_KICK(i, kFast)                                                       \
+// velocities in nvx, nvy, nw.
+#define MESOLITH_VERLET_HALF_KICK(i)                                                              \
     const uint32_t fi = fl[i];                                                                    \
-    const double mi = m[i], Ii = I[i], p = mi * Ii;                                               \
-    const bool one = kFast || (p >= mesolith::verletsimd::kOneDivMin && p <= mesolith::verletsimd::kOneDivMax); \
+    const double im = 1.0 / m[i];                                                                 \
     const double ox = vel[2 * (i)], oy = vel[2 * (i) + 1], ow = om[i];                            \
-    double vx, vy, w;                                                                             \
-    if (one) {                                                                                    \
-        const double q = 1.0 / p, im = Ii * q, iI = mi * q;                                       \
-        vx = ox + h * f[2 * (i)] * im, vy = oy + h * f[2 * (i) + 1] * im;                         \
-        w = ow + h * tq[i] * iI;                                                                  \
-    } else {                                                                                      \
-        const double im = 1.0 / mi;                                                               \
-        vx = ox + h * f[2 * (i)] * im, vy = oy + h * f[2 * (i) + 1] * im;                         \
-        w = ow + h * tq[i] / Ii;                                                                  \
-    }                                                                                             \
+    const double vx = ox + h * f[2 * (i)] * im, vy = oy + h * f[2 * (i) + 1] * im;                \
+    const double w = ow + h * tq[i] / I[i];                                                       \
     const double nvx = pick((fi & bx) != 0, ox, vx), nvy = pick((fi & by) != 0, oy, vy);          \
     const double nw = pick((fi & br) != 0, ow, w);                                                \
     vel[2 * (i)] = nvx, vel[2 * (i) + 1] = nvy, om[i] = nw
 
-// Bodies [i0, i1) (a block of 256 at most): the one-division loop (vectorised) when every body's
-// m I is in range (a vectorised AND over the block), the per-body choice otherwise.
 void kickAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
     MESOLITH_VERLET_LOCALS(a);
-    bool all = true;
     for (long i = i0; i < i1; ++i) {
-        const double p = m[i] * I[i];
-        all &= (p >= mesolith::verletsimd::kOneDivMin) & (p <= mesolith::verletsimd::kOneDivMax);
-    }
-    if (all) {
-        for (long i = i0; i < i1; ++i) {
-            MESOLITH_VERLET_HALF_KICK(i, true);
-        }
-    } else {
-        for (long i = i0; i < i1; ++i) {
-            MESOLITH_VERLET_HALF_KICK(i, false);
-        }
+        MESOLITH_VERLET_HALF_KICK(i);
     }
 }
 

@@ -7,13 +7,6 @@
 namespace mesolith {
 namespace verletsimd {
 
-// One division per body and kick (doc/performance.md "One division per link"): with p = m I in
-// [kOneDivMin, kOneDivMax] (NaN not), q = 1/p gives 1/m = I q and 1/I = m q (q, I q and m q
-// normal numbers, a relative rounding of 1.5 ulp at most against 1 ulp for 1/m and tq/I); any
-// other body (p outside: extreme or zero masses and inertias, NaN) takes 1/m and tq/I, as
-// before. The choice is the body's alone, so the scalar and the vector loops make the same one.
-constexpr double kOneDivMin = 1e-300, kOneDivMax = 1e300;
-
 struct Args {
     double* pos;  // 2 per body
     double* vel;  // 2 per body

@@ -496,7 +496,7 @@ TEST(BondKernel, FastAngleAndWrap) {
         const double exact = std::atan2(s, c), fast = fastAtan2(s, c);
         EXPECT_LE(std::fabs(fast - exact), 8e-16 * std::fabs(exact) + 1e-300) << s << " " << c;
         // The kernels' form: the same function of (s, c, 1/r).
-        EXPECT_EQ(fast, bondAngle(s, c, 1.0 / std::sqrt(s * s + c * c)));
+        EXPECT_EQ(fast, bondAngle(s, c, linkInvR(c, s)));
     }
     // As the kernels evaluate it: s and c from a link d and a unit anchor n0, 1/r from d.
     for (int n = 0; n < 100000; ++n) {
