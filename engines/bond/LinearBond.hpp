@@ -31,8 +31,10 @@ struct BondResult {
 // so that the scheme conserves energy, and linear and angular momentum balance exactly:
 //   f_j = -Fr n - Fs (ai + aj)/r t,  f_i = -f_j,  M_i = Fs ai + M,  M_j = Fs aj - M,
 // with n = d/r and t = n rotated by +90 degrees (doc/theory.md, "Bond forces").
-// r = sqrt(dx^2 + dy^2) and invR = 1/r are the link's (one division per link, shared with the
-// angles: bondAngles(dx, dy, invR, ...)); n = d invR and Fs (ai + aj)/r = Fs (ai + aj) invR.
+// r = sqrt(r2), r2 = dx^2 + dy^2, and invR = 1/r = invLength(r2, r) = r (1/r2) are the link's:
+// its one division (core/LinkGeometry.hpp), shared with the angles (bondAngles(dx, dy, invR, ...),
+// beta = asin(s invR)); n = d invR and Fs (ai + aj)/r = (Fs (ai + aj)) invR. The forces stay the
+// gradient of U to round-off: only the rounding of 1/r (1.5 ulp) and of the products changes.
 inline BondResult linearBondFromAngles(double dx, double dy, double r, double invR, double psiI, double psiJ,
                                        double L0, double ai, double aj, double Kr, double Ks, double Km) {
     BondResult o;
