@@ -24,8 +24,9 @@ struct LinkFrame {
 // c^2 and sin beta = s/r), the odd Taylor polynomial of asin to degree 15 evaluated by Estrin's
 // scheme (short dependency chains). No division of its own: the link's 1/r serves the direction,
 // the shear term and the angle. Truncation: the next term (6435/557056) x^17 is below
-// 6.1e-22 |x| for |x| <= sin(atan(1/16)) = 0.0624; the rounding of x (2 ulp at most on top of s's)
-// carries into beta one for one. Elsewhere std::atan2(s, c) (c <= 0, large angles, NaN).
+// 6.1e-22 |x| for |x| <= sin(atan(1/16)) = 0.0624; the rounding of x (1/r's 1.5 ulp and the
+// product's 0.5, on top of s's) carries into beta one for one (doc/performance.md: 6 ulp at worst,
+// 0.9 on average, against 2.8 and 0.4 for the former atan(s/c)). Elsewhere std::atan2(s, c) (c <= 0, large angles, NaN).
 inline double bondAngle(double s, double c, double invR) {
     if (c > 0.0 && std::fabs(s) <= 0.0625 * c) {
         const double x = s * invR, x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
@@ -37,7 +38,6 @@ inline double bondAngle(double s, double c, double invR) {
     }
     return std::atan2(s, c);
 }
-
 
 // x wrapped to (-pi, pi].
 inline double wrapAngle(double x) {

@@ -486,8 +486,9 @@ TEST(BondEngine, NonIntactLinksCarryNoForce) {
 // take the fast path), and the wrapped angle lies in (-pi, pi] and differs from the input by a
 // multiple of 2 pi. The fast path is asin(s/r) with s/r = s * (1/r), the link's one division
 // (doc/performance.md "One division per link"): the rounding of 1/r (from r^2 = s^2 + c^2 here,
-// from d in the kernels) and of the product carry into the angle, a worst 6.1e-16 relative over
-// these cases (2.8 ulp; the former s/c form, 3.4e-16): hence 8e-16 where it was 4e-16.
+// from d in the kernels) and of the product carry into the angle, a worst 6.5e-16 relative over
+// these cases (the former s/c form: 3.4e-16): hence 8e-16 where it was 4e-16. The kernels' form
+// below: a worst 7.8e-16 over 2 million cases.
 TEST(BondKernel, FastAngleAndWrap) {
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
