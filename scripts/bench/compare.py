@@ -395,6 +395,10 @@ def marginal_bpp(data, rec):
     return (rec["peak_rss_bytes"] - base) / rec["particles"]
 
 
+# The report's hand-written sections start at this heading; a rewrite keeps them.
+KEEP_MARKER = "# The speed work, change by change\n"
+
+
 # Static cost model of the bond kernel (engines/bond/LinearBond.cpp, core/InteractionStore.hpp,
 # core/LinkGeometry.hpp, engines/bond/LinearBond.hpp), per intact bond per step.
 # The layout of the benchmark lattice (equal radii, theta0 all +0, arms exactly L0/2: those
@@ -729,8 +733,16 @@ def write_report(data, md_path, png_path, json_rel, cmd):
     if errs:
         w("Failed runs: " + "; ".join("%s %s rep %d: %s" % (r["variant"], r["size"], r["rep"],
                                                               r["error"][-200:].replace("\n", " ")) for r in errs))
+    # The hand-written part of the page (from KEEP_MARKER on) is kept as it is.
+    kept = ""
+    if os.path.exists(md_path):
+        with open(md_path) as fh:
+            old = fh.read()
+        at = old.find(KEEP_MARKER)
+        if at >= 0:
+            kept = "\n" + old[at:]
     with open(md_path, "w") as fh:
-        fh.write("\n".join(L) + "\n")
+        fh.write("\n".join(L) + "\n" + kept)
 
     # ---- plot
     import matplotlib
