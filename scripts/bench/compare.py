@@ -428,7 +428,8 @@ def write_report(data, md_path, png_path, json_rel, cmd):
     w("```\nMESOLITH_BUILD_DIR=build /usr/bin/python3 scripts/bench/compare.py --skip yade esys lammps --no-big "
       "--no-fracture --reps 6 \\\n    --json scripts/bench/results/compare_threads.json --md /tmp/threads.md "
       "--png /tmp/threads.png\n```\n")
-    w("(`--report-only` rewrites this page from the stored JSON without measuring.)\n")
+    w("(`--report-only` rewrites this page from the stored JSON without measuring.) The part of the page "
+      "from \"The speed work, change by change\" on is written by hand and kept by a rewrite.\n")
     w("Scene: L(nx, ny) of `../shared/bench/SCENE.md` (triangular lattice, r0 = 4, m = 1, Kr = 1000, Ks = Kr/3, "
       "Km = 2133.3, dt = 0.01, no damping, bottom row fixed, top row at 0.001; fracture case: Fr = 30, Fs = 15, "
       "rows toward each other at 0.01 each until the stress drops below half its peak). The peers run the "
