@@ -627,8 +627,10 @@ def write_report(data, md_path, png_path, json_rel, cmd):
       "forces (about 12), the force on j and the two moments (about 12), the three energies and their sums "
       "(about 12): about **%d flops per bond-step**, an arithmetic intensity of about %.1f flop/B. At the "
       "add/multiply rate of an AVX-512 core that is near the ridge point, but the kernel's real limit is "
-      "neither: it is the divider (the square root and the divisions of each bond), which the SIMD kernels "
-      "(doc section \"SIMD kernels\" below) run 4 or 8 lanes wide.\n" % (bpb, FLOPS_PER_BOND,
+      "neither peak: it is its instructions (the square root and the one division of each bond, run 4 or 8 "
+      "lanes wide by the SIMD kernels, the gathers of the two bodies' positions and angles, and the scatter "
+      "of each link's result in link order, which is scalar; sections \"SIMD kernels\" and \"One division "
+      "per link\" below).\n" % (bpb, FLOPS_PER_BOND,
                                                                         FLOPS_PER_BOND / bpb))
     w("| scene | working set of the kernel | bandwidth for that size (triad) | bond.Linear ns / bond-step | "
       "achieved GB/s (by the count above) | share of the roof | roof for the bond kernel alone | whole step, 1 thread |")
@@ -658,7 +660,7 @@ def write_report(data, md_path, png_path, json_rel, cmd):
         r = sorted(rs, key=lambda r: r["particle_steps_per_s"])[len(rs) // 2]
         nsb = 1e9 * r["timing"]["bond.Linear"] / (r["bonds"] * r["steps"])
         w("\nAt L(25,51) everything is in cache and the kernel stays well below the cache roof: there it is "
-          "limited by its instructions (the square root and the divisions of each bond): %.0f flops in %.1f ns "
+          "limited by its instructions (see above): %.0f flops in %.1f ns "
           "is %.1f GFLOP/s on one core." % (FLOPS_PER_BOND, nsb, FLOPS_PER_BOND / nsb))
     nsM = None
     rsM = runs_of(data, "M", "throughput", "mesolith-1t")
