@@ -622,7 +622,7 @@ def write_report(data, md_path, png_path, json_rel, cmd):
       "%d B per body, about %d B per bond." % (BYTES_PER_BODY, BYTES_PER_BODY // 3))
     bpb = rd + wr + ga + BYTES_PER_BODY // 3
     w("\nTotal about **%d B per bond-step**. Floating-point work per bond, counted from the source: 2 for d, "
-      "4 for cross and dot products, about 30 for `fastAtan2` (a degree-15 odd polynomial by Estrin's scheme), "
+      "4 for cross and dot products, about 30 for the bond angle (`bondAngle`: asin by a degree-15 odd polynomial), "
       "4 for the two psi, the square root, the divisions and the radial, shear and bending displacements and "
       "forces (about 12), the force on j and the two moments (about 12), the three energies and their sums "
       "(about 12): about **%d flops per bond-step**, an arithmetic intensity of about %.1f flop/B. At the "
