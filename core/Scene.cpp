@@ -168,7 +168,7 @@ void Scene::refreshLinkOutputs() {
     linkOutputsCurrent_ = true;
 }
 
-void Scene::computeForces(bool withViscous) {
+void Scene::computeForces(bool withViscous, bool forcesZeroed) {
     if (!inAdvance_) touchColumns();  // a script's static evaluation: the columns may have changed
     prepareEngines();
     const bool outputs = linkOutputsWanted();
@@ -177,7 +177,7 @@ void Scene::computeForces(bool withViscous) {
     // serial fill was 7 % of a 2-thread step at L(200,400).
     double* f = bodies.force.data();
     double* t = bodies.torque.data();
-    const long nb = long(bodies.torque.size());
+    const long nb = forcesZeroed ? 0 : long(bodies.torque.size());
 #pragma omp parallel for schedule(static) if (nb >= kParallelMin)
     for (long i = 0; i < nb; ++i) {
         f[2 * i] = 0.0;

@@ -101,7 +101,9 @@ class Scene {
     // evaluation (forces, moments, strain energy).
     void computeForces() { computeForces(true); }
     // withViscous = false: leave the viscous force out (the integrator solves it implicitly).
-    void computeForces(bool withViscous);
+    // forcesZeroed: the caller has just set every force and torque to +0 (integrate.Verlet does
+    // it in its kick-drift pass, while the columns are in the cache), so the zeroing pass is skipped.
+    void computeForces(bool withViscous, bool forcesZeroed = false);
     // The viscous engine of the list, or null.
     Engine* viscous() const {
         for (auto& e : engines)

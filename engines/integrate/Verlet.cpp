@@ -99,12 +99,15 @@ void Verlet::action(Scene& s) {
         case simd::Level::Avx2: kickDrift = verletsimd::kickDriftAvx2, kickCheck = verletsimd::kickCheckAvx2; break;
         default: break;
     }
-    const verletsimd::Args va{pos, vel, th, om, f, tq, m, I, fl, dt, h, BlockX, BlockY, BlockRotation};
+    double* fz = b.force.data();
+    double* tz = b.torque.data();
+    const verletsimd::Args va{pos, vel, th, om, f, tq, m, I, fl, fz, tz, dt, h, BlockX, BlockY, BlockRotation};
     constexpr long kPart = 2048;  // bodies per piece of the vector loops on threads
     const long nPart = (n + kPart - 1) / kPart;
     const bool par = n >= kParallelMin;
 
-    // Half kick with a(t+), then drift (eq. 8).
+    // Half kick with a(t+), then drift (eq. 8). Each body's force and torque are set to +0 once
+    // read, which is what computeForces would do first (told below that it is done).
     if (kickDrift && !par) {
         kickDrift(va, 0, n);
     } else if (kickDrift) {
@@ -117,11 +120,12 @@ void Verlet::action(Scene& s) {
             pos[2 * i] += dt * vel[2 * i];
             pos[2 * i + 1] += dt * vel[2 * i + 1];
             th[i] += dt * om[i];
+            fz[2 * i] = fz[2 * i + 1] = tz[i] = 0.0;
         }
     }
 
     Engine* visc = s.viscous();
-    s.computeForces(visc == nullptr);  // F(t- + dt), eq. 9
+    s.computeForces(visc == nullptr, /*forcesZeroed=*/true);  // F(t- + dt), eq. 9
 
     // Second half kick (eq. 10): explicit, or with the implicit viscous force (eq. 11).
     if (visc) s.timed(*visc, [&] { visc->implicitKick(s, h); });

@@ -61,13 +61,26 @@ void driftAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
     }
 }
 
-// Half kick, then drift, in blocks that stay in the cache (the drift reads the kicked velocities).
+// Forces and torques of [i0, i1) to +0 (after the kick has read them).
+void zeroAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
+    double* __restrict fz = a.fz;
+    double* __restrict tz = a.tz;
+    for (long i = i0; i < i1; ++i) {
+        fz[2 * i] = 0.0;
+        fz[2 * i + 1] = 0.0;
+        tz[i] = 0.0;
+    }
+}
+
+// Half kick, then drift, in blocks that stay in the cache (the drift reads the kicked velocities),
+// then the block's forces to +0 while its lines are in the cache.
 void kickDriftAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
     constexpr long kB = 256;
     for (long b0 = i0; b0 < i1; b0 += kB) {
         const long b1 = b0 + kB < i1 ? b0 + kB : i1;
         kickAny(a, b0, b1);
         driftAny(a, b0, b1);
+        zeroAny(a, b0, b1);
     }
 }
 

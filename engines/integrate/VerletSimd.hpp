@@ -17,12 +17,14 @@ struct Args {
     const double* m;
     const double* I;
     const uint32_t* fl;
+    double* fz;   // the same columns as f and tq, set to +0 by the kick-drift once read (the
+    double* tz;   // zeroing that Scene::computeForces would do next, done while in the cache)
     double dt, h;                  // time step and dt / 2
     uint32_t blockX, blockY, blockRot;  // BodyFlag bits
 };
 
 // Bodies [i0, i1): half kick (v += h F/m, omega += h M/I on the free dofs) and drift
-// (x += dt v, theta += dt omega).
+// (x += dt v, theta += dt omega); then their forces and torques are set to +0.
 using KickDriftFn = void (*)(const Args& a, long i0, long i1);
 // Bodies [i0, i1): the half kick if `kick` (every body), and the first body whose
 // vel.x + vel.y + omega + pos.x + pos.y is not finite (i1 if none).
