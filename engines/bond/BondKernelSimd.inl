@@ -7,10 +7,9 @@
 // Every operation is the scalar code's IEEE operation on the same operands in the same order
 // (no FMA: the sources are compiled with -ffp-contract=off), so every lane gives the bits of the
 // scalar kernel. The scalar code: linearBondVariant, linearBondFromAngles, linkForceOnJ
-// (engines/bond/LinearBond.hpp, core/LinkGeometry.hpp), bondAngles, bondAngle, wrapAngle
+// (engines/bond/LinearBond.hpp, core/LinkGeometry.hpp), bondAngles, fastAtan2, wrapAngle
 // (core/LinkGeometry.hpp), centralBond (engines/bond/CentralBond.hpp). Keep them in step.
-// One division per link (1/r: doc/performance.md "One division per link"), as the scalar code.
-// Lanes outside bondAngle's small-angle test, and lanes wrapAngle must wrap, are finished by the
+// Lanes outside fastAtan2's small-angle test, and lanes wrapAngle must wrap, are finished by the
 // scalar formulas below (std::atan2, the same wrap), for intact links only.
 
 constexpr double kPi = 3.14159265358979323846, kTwoPi = 2.0 * kPi;
@@ -23,16 +22,15 @@ inline double wrapSlow(double x) {
     return x;
 }
 
-// bondAngle(s, c, invR) per lane (core/LinkGeometry.hpp: asin(s invR) by its polynomial on the
-// small-angle lanes, std::atan2 elsewhere); `live`: the lanes whose results are used (intact links).
-inline V angleV(V s, V c, V invR, unsigned live) {
+// fastAtan2 per lane; `live`: the lanes whose results are used (intact links).
+inline V atan2V(V s, V c, unsigned live) {
     const Mask fast = mand(vgt(c, vset(0.0)), vle(vabs(s), vmul(vset(0.0625), c)));
-    const V x = vmul(s, invR), x2 = vmul(x, x), x4 = vmul(x2, x2), x8 = vmul(x4, x4);
-    const V a = vadd(vset(1.0), vmul(x2, vset(1.0 / 6.0)));
-    const V b = vadd(vset(3.0 / 40.0), vmul(x2, vset(5.0 / 112.0)));
-    const V c2 = vadd(vset(35.0 / 1152.0), vmul(x2, vset(63.0 / 2816.0)));
-    const V d = vadd(vset(231.0 / 13312.0), vmul(x2, vset(143.0 / 10240.0)));
-    V res = vmul(x, vadd(vadd(a, vmul(x4, b)), vmul(x8, vadd(c2, vmul(x4, d)))));
+    const V z = vdiv(s, c), z2 = vmul(z, z), z4 = vmul(z2, z2), z8 = vmul(z4, z4);
+    const V a = vsub(vset(1.0), vmul(z2, vset(1.0 / 3.0)));
+    const V b = vsub(vset(1.0 / 5.0), vmul(z2, vset(1.0 / 7.0)));
+    const V c2 = vsub(vset(1.0 / 9.0), vmul(z2, vset(1.0 / 11.0)));
+    const V d = vsub(vset(1.0 / 13.0), vmul(z2, vset(1.0 / 15.0)));
+    V res = vmul(z, vadd(vadd(a, vmul(z4, b)), vmul(z8, vadd(c2, vmul(z4, d)))));
     const unsigned slow = ~mbits(fast) & live & kFull;
     if (slow) {
         alignas(64) double ss[W], cc[W], rr[W];
@@ -71,8 +69,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         const I mk = imuladd(iload(a.material + k), a.matStride, 0);
         const V len = vload(a.L0 + k);
         const V Kr = vgather(a.mats + a.offKr, mk);
-        const V r2 = vadd(vmul(dx, dx), vmul(dy, dy));
-        const V r = vsqrt(r2);
+        const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
         const V dr = vsub(r, len);
         const V Fr = vmul(Kr, dr);
         V fjx, fjy, ti = zero, tj = zero, ds = zero, dth = zero, Fs = zero, M = zero;
@@ -81,8 +78,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             fjx = vmul(f, dx);
             fjy = vmul(f, dy);
         } else {
-            // The link's one division (direction, angle, shear): invLength(r2, r) = r (1/r2).
-            const V inv = vmul(r, vdiv(vset(1.0), r2));
+            const V inv = vdiv(vset(1.0), r);
             const V nx = vmul(dx, inv), ny = vmul(dy, inv);
             if constexpr (K == mesolith::bondsimd::LinearNone) {
                 fjx = vmul(vneg(Fr), nx);
@@ -97,8 +93,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                 }
                 V n0x, n0y;
                 vdeint(a.n0 + 2 * k, n0x, n0y);
-                const V beta =
-                    angleV(vsub(vmul(n0x, dy), vmul(n0y, dx)), vadd(vmul(n0x, dx), vmul(n0y, dy)), inv, live);
+                const V beta = atan2V(vsub(vmul(n0x, dy), vmul(n0y, dx)), vadd(vmul(n0x, dx), vmul(n0y, dy)), live);
                 const V psiI = wrapV(vsub(beta, thI), live), psiJ = wrapV(vsub(beta, thJ), live);
                 const V ai = a.armI ? vload(a.armI + k) : vmul(half, len);
                 const V aj = a.armJ ? vload(a.armJ + k) : vmul(half, len);
@@ -113,8 +108,8 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                     ti = M;
                     tj = vneg(M);
                     vstore(o.em + q, vmul(vmul(vmul(half, Km), dth), dth));
-                } else {  // linkForceOnJ(Fr, Fs, ai + aj, 1/r, nx, ny)
-                    const V ft = vmul(vmul(Fs, vadd(ai, aj)), inv);
+                } else {  // linkForceOnJ(Fr, Fs, ai + aj, r, nx, ny)
+                    const V ft = vdiv(vmul(Fs, vadd(ai, aj)), r);
                     fjx = vadd(vmul(vneg(Fr), nx), vmul(ft, ny));
                     fjy = vsub(vmul(vneg(Fr), ny), vmul(ft, nx));
                     if constexpr (K == mesolith::bondsimd::LinearFull) {

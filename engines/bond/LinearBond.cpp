@@ -73,18 +73,16 @@ void linearLoop(Scene& s, BondScratch& w) {
     auto kernel = [=](const InteractionStore& L, long k, double dx, double dy, double thI, double thJ) {
         double psiI = 0.0, psiJ = 0.0;
         const Material& m = mats[mat[k]];
-        // The link's one division: 1/r serves the angles, the direction and the shear term.
-        const double r2 = dx * dx + dy * dy, r = std::sqrt(r2), invR = invLength(r2, r);
         if constexpr (kShear || kBend) {
             if (t0) {
                 thI -= t0[2 * k];
                 thJ -= t0[2 * k + 1];
             }
-            bondAngles(dx, dy, invR, L.n0[2 * k], L.n0[2 * k + 1], thI, thJ, psiI, psiJ);
+            bondAngles(dx, dy, L.n0[2 * k], L.n0[2 * k + 1], thI, thJ, psiI, psiJ);
         }
         const double len = L.L0[k];
         const double ai = aI ? aI[k] : 0.5 * len, aj = aJ ? aJ[k] : 0.5 * len;
-        return linearBondVariant<kShear, kBend>(dx, dy, r, invR, psiI, psiJ, len, ai, aj, m.Kr, m.Ks, m.Km);
+        return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, len, ai, aj, m.Kr, m.Ks, m.Km);
     };
     // Its vector version at the active SIMD level (none at level scalar): the same bits.
     SimdBlock vec;

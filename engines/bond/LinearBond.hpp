@@ -31,33 +31,24 @@ struct BondResult {
 // so that the scheme conserves energy, and linear and angular momentum balance exactly:
 //   f_j = -Fr n - Fs (ai + aj)/r t,  f_i = -f_j,  M_i = Fs ai + M,  M_j = Fs aj - M,
 // with n = d/r and t = n rotated by +90 degrees (doc/theory.md, "Bond forces").
-// r = sqrt(r2), r2 = dx^2 + dy^2, and invR = 1/r = invLength(r2, r) = r (1/r2) are the link's:
-// its one division (core/LinkGeometry.hpp), shared with the angles (bondAngles(dx, dy, invR, ...),
-// beta = asin(s invR)); n = d invR and Fs (ai + aj)/r = (Fs (ai + aj)) invR. The forces stay the
-// gradient of U to round-off: only the rounding of 1/r (1.5 ulp) and of the products changes.
-inline BondResult linearBondFromAngles(double dx, double dy, double r, double invR, double psiI, double psiJ,
-                                       double L0, double ai, double aj, double Kr, double Ks, double Km) {
+inline BondResult linearBondFromAngles(double dx, double dy, double psiI, double psiJ, double L0, double ai, double aj,
+                                       double Kr, double Ks, double Km) {
     BondResult o;
+    const double r = std::sqrt(dx * dx + dy * dy);
     o.dr = r - L0;
     o.ds = ai * psiI + aj * psiJ;
     o.dtheta = psiI - psiJ;
     o.Fr = Kr * o.dr;
     o.Fs = Ks * o.ds;
     o.M = Km * o.dtheta;
-    linkForceOnJ(o.Fr, o.Fs, ai + aj, invR, dx * invR, dy * invR, o.fjx, o.fjy);
+    const double inv = 1.0 / r;
+    linkForceOnJ(o.Fr, o.Fs, ai + aj, r, dx * inv, dy * inv, o.fjx, o.fjy);
     o.ti = o.Fs * ai + o.M;
     o.tj = o.Fs * aj - o.M;
     o.energy_r = 0.5 * Kr * o.dr * o.dr;
     o.energy_s = 0.5 * Ks * o.ds * o.ds;
     o.energy_m = 0.5 * Km * o.dtheta * o.dtheta;
     return o;
-}
-
-// The same with r and 1/r computed from d (as the kernels compute them: the same bits).
-inline BondResult linearBondFromAngles(double dx, double dy, double psiI, double psiJ, double L0, double ai, double aj,
-                                       double Kr, double Ks, double Km) {
-    const double r2 = dx * dx + dy * dy, r = std::sqrt(r2);
-    return linearBondFromAngles(dx, dy, r, invLength(r2, r), psiI, psiJ, L0, ai, aj, Kr, Ks, Km);
 }
 
 // The kernel without the physics a scene does not have (bond.Linear picks it once per step
@@ -68,17 +59,18 @@ inline BondResult linearBondFromAngles(double dx, double dy, double psiI, double
 // product (the sign of their zero). energy_s (energy_m) is returned as +0 and must not be summed
 // (bondLoop<kShear, kBend>). With neither shear nor bending, psiI and psiJ are not needed (the
 // caller skips the angles): ds and dtheta are returned as 0, Fs and M as +0, as bond.Central.
-// r and invR = 1/r: the link's, as in linearBondFromAngles.
 template <bool kShear, bool kBend>
-inline BondResult linearBondVariant(double dx, double dy, double r, double invR, double psiI, double psiJ, double L0,
-                                    double ai, double aj, double Kr, double Ks, double Km) {
+inline BondResult linearBondVariant(double dx, double dy, double psiI, double psiJ, double L0, double ai, double aj,
+                                    double Kr, double Ks, double Km) {
     if constexpr (kShear && kBend) {
-        return linearBondFromAngles(dx, dy, r, invR, psiI, psiJ, L0, ai, aj, Kr, Ks, Km);
+        return linearBondFromAngles(dx, dy, psiI, psiJ, L0, ai, aj, Kr, Ks, Km);
     } else {
         BondResult o{};
+        const double r = std::sqrt(dx * dx + dy * dy);
         o.dr = r - L0;
         o.Fr = Kr * o.dr;
-        const double nx = dx * invR, ny = dy * invR;
+        const double inv = 1.0 / r;
+        const double nx = dx * inv, ny = dy * inv;
         if constexpr (!kShear && !kBend) {
             (void)psiI, (void)psiJ, (void)ai, (void)aj, (void)Ks, (void)Km;
             o.fjx = -o.Fr * nx;
@@ -89,7 +81,7 @@ inline BondResult linearBondVariant(double dx, double dy, double r, double invR,
             o.Fs = Ks * o.ds;
             o.M = Km * o.dtheta;
             if constexpr (kShear) {  // no bending: M = +-0
-                linkForceOnJ(o.Fr, o.Fs, ai + aj, invR, nx, ny, o.fjx, o.fjy);
+                linkForceOnJ(o.Fr, o.Fs, ai + aj, r, nx, ny, o.fjx, o.fjy);
                 o.ti = o.Fs * ai;
                 o.tj = o.Fs * aj;
                 o.energy_s = 0.5 * Ks * o.ds * o.ds;

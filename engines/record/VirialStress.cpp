@@ -46,9 +46,9 @@ void VirialStress::action(Scene& s) {
         const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
         const double mx = b.pos[2 * i] + 0.5 * dx, my = b.pos[2 * i + 1] + 0.5 * dy;
         if (region && (mx < x0 || mx >= x1 || my < y0 || my >= y1)) continue;
-        const double invR = linkInvR(dx, dy);  // the bond kernels' 1/r (core/LinkGeometry.hpp)
+        const double r = std::sqrt(dx * dx + dy * dy);
         double fjx, fjy;
-        linkForceOnJ(Fr, Fs, L.armI(k) + L.armJ(k), invR, dx * invR, dy * invR, fjx, fjy);
+        linkForceOnJ(Fr, Fs, L.armI(k) + L.armJ(k), r, dx / r, dy / r, fjx, fjy);
         const double fx = -fjx, fy = -fjy;  // force on i
         sxx += fx * dx;
         syy += fy * dy;

@@ -482,31 +482,15 @@ TEST(BondEngine, NonIntactLinksCarryNoForce) {
 }
 
 
-// The fast path of the bond angle agrees with atan2 to a few ulp (|s| <= c/8: half the cases
-// take the fast path), and the wrapped angle lies in (-pi, pi] and differs from the input by a
-// multiple of 2 pi. The fast path is asin(s/r) with s/r = s * (1/r), the link's one division
-// (doc/performance.md "One division per link"): the rounding of 1/r (from r^2 = s^2 + c^2 here,
-// from d in the kernels) and of the product carry into the angle, a worst 6.5e-16 relative over
-// these cases (the former s/c form: 3.4e-16): hence 8e-16 where it was 4e-16. The kernels' form
-// below: a worst 7.8e-16 over 2 million cases.
+// The fast path of the bond angle agrees with atan2 to an ulp or two (|s| <= c/8), and the
+// wrapped angle lies in (-pi, pi] and differs from the input by a multiple of 2 pi.
 TEST(BondKernel, FastAngleAndWrap) {
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int n = 0; n < 100000; ++n) {
         const double c = 0.1 + std::fabs(u(rng)) * 10.0, s = u(rng) * 0.125 * c * (n % 2 ? 1.0 : 1e-6);
         const double exact = std::atan2(s, c), fast = fastAtan2(s, c);
-        EXPECT_LE(std::fabs(fast - exact), 8e-16 * std::fabs(exact) + 1e-300) << s << " " << c;
-        // The kernels' form: the same function of (s, c, 1/r).
-        EXPECT_EQ(fast, bondAngle(s, c, linkInvR(c, s)));
-    }
-    // As the kernels evaluate it: s and c from a link d and a unit anchor n0, 1/r from d.
-    for (int n = 0; n < 100000; ++n) {
-        const double th = 3.14159 * u(rng), beta = 0.0624 * u(rng) * (n % 2 ? 1.0 : 1e-6);
-        const double len = 0.5 + 10.0 * std::fabs(u(rng)), n0x = std::cos(th), n0y = std::sin(th);
-        const double dx = len * std::cos(th + beta), dy = len * std::sin(th + beta);
-        const double s = n0x * dy - n0y * dx, c = n0x * dx + n0y * dy;
-        const double exact = std::atan2(s, c), fast = bondAngle(s, c, linkInvR(dx, dy));
-        EXPECT_LE(std::fabs(fast - exact), 1e-15 * std::fabs(exact) + 1e-300) << dx << " " << dy;
+        EXPECT_LE(std::fabs(fast - exact), 4e-16 * std::fabs(exact) + 1e-300) << s << " " << c;
     }
     for (double x : {0.0, 1.0, -3.0, 3.2, -3.2, 7.0, 100.0, -1000.0, 3.14159265358979323846, -3.14159265358979323846}) {
         const double w = wrapAngle(x);

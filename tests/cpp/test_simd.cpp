@@ -6,7 +6,6 @@
 #include <omp.h>
 
 #include <cmath>
-#include <limits>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -128,7 +127,7 @@ Snapshot runAt(simd::Level level, int threads, double Ks, double Km, const std::
 
 }  // namespace
 
-// The test scene reaches the vector kernels' rare paths: intact links outside bondAngle's
+// The test scene reaches the vector kernels' rare paths: intact links outside fastAtan2's
 // small-angle test (std::atan2) and angles that wrapAngle must wrap.
 TEST(Simd, TestSceneHitsTheScalarFallbacks) {
     auto s = deformed(300, 40, "bond.Linear", 0.15);
@@ -142,7 +141,7 @@ TEST(Simd, TestSceneHitsTheScalarFallbacks) {
         const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
         const double sn = L.n0[2 * k] * dy - L.n0[2 * k + 1] * dx, c = L.n0[2 * k] * dx + L.n0[2 * k + 1] * dy;
         slowAtan += !(c > 0.0 && std::fabs(sn) <= 0.0625 * c);
-        const double beta = bondAngle(sn, c, linkInvR(dx, dy));
+        const double beta = fastAtan2(sn, c);
         for (const double x : {beta - (b.theta[i] - L.theta0I(k)), beta - (b.theta[j] - L.theta0J(k))})
             wraps += x > M_PI || x <= -M_PI;
     }
@@ -219,12 +218,6 @@ TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
         }
         std::vector<double> v = s->bodies.vel;
         v[2 * 1234 + 1] = 0.0;  // the NaN itself (its payload is not compared)
-        // Nor the sign and payload of the NaNs it spread to its neighbours: x86 passes on the first
-        // operand's NaN, and the compiler may swap the operands of a product (commutative in IEEE
-        // arithmetic) in one level's code and not another's. Where the NaNs are is compared, and
-        // every finite value bit for bit.
-        for (double& x : v)
-            if (std::isnan(x)) x = std::numeric_limits<double>::quiet_NaN();
         if (l == simd::Level::Scalar) refVel = v;
         else EXPECT_TRUE(mtest::sameBits(refVel, v));
     }
