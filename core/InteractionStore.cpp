@@ -36,7 +36,9 @@ Material Material::from(const BondParams& p) {
 }
 
 namespace {
-void checkParams(const BondParams& p) {
+// The stiffnesses, strengths and friction coefficients BondParams and Material share.
+template <class P>
+void checkShared(const P& p) {
     checkStiffness("Kr", p.Kr);
     checkStiffness("Ks", p.Ks);
     checkStiffness("Km", p.Km);
@@ -45,22 +47,17 @@ void checkParams(const BondParams& p) {
     checkStrength("M0", p.M0);
     checkStiffness("mu_s", p.mu_s);
     checkStiffness("mu_d", p.mu_d);
-    if (p.Kt >= 0) checkStiffness("Kt", p.Kt);
     if (std::isnan(p.Kt)) throw ParameterError("Kt must not be NaN");
+}
+void checkParams(const BondParams& p) {
+    checkShared(p);
+    if (p.Kt >= 0) checkStiffness("Kt", p.Kt);  // Kt < 0: derived from Ks or Kr
 }
 std::string bits(const Material& m) { return std::string(reinterpret_cast<const char*>(&m), sizeof(Material)); }
 }  // namespace
 
 void checkMaterial(const Material& m) {
-    checkStiffness("Kr", m.Kr);
-    checkStiffness("Ks", m.Ks);
-    checkStiffness("Km", m.Km);
-    checkStrength("Fr0", m.Fr0);
-    checkStrength("Fs0", m.Fs0);
-    checkStrength("M0", m.M0);
-    checkStiffness("mu_s", m.mu_s);
-    checkStiffness("mu_d", m.mu_d);
-    if (std::isnan(m.Kt)) throw ParameterError("Kt must not be NaN");
+    checkShared(m);
     if (std::isinf(m.Kt)) throw ParameterError("Kt = " + std::to_string(m.Kt) + " is out of range: allowed a finite Kt");
 }
 
