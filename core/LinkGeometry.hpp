@@ -30,6 +30,20 @@ inline double fastAtan2(double s, double c) {
     return std::atan2(s, c);
 }
 
+// 1/r for the bond kernels, without a double division (the divider is what bounds the vector
+// bond loop): a single-precision reciprocal as the seed, then two Newton steps
+// x <- x + x (1 - r x) in double. The seed's relative error is below 2^-23 (the rounding of r to
+// float and of the float quotient); the first step squares it (2^-46), the second leaves the
+// rounding of 1 - r x and of the last sum: within 2 ulp of 1/r (doc/theory.md, "Bond forces").
+// Outside [1e-30, 1e30] (no float seed there; also 0, inf, NaN) it is the division itself. The
+// vector kernels (engines/bond/BondKernelSimd.inl, recipV) do the same operations.
+inline double fastRecip(double r) {
+    if (!(r >= 1e-30 && r <= 1e30)) return 1.0 / r;
+    const double x0 = double(1.0f / float(r));
+    const double x1 = x0 + x0 * (1.0 - r * x0);
+    return x1 + x1 * (1.0 - r * x1);
+}
+
 // x wrapped to (-pi, pi].
 inline double wrapAngle(double x) {
     constexpr double kPi = 3.14159265358979323846, kTwoPi = 2.0 * kPi;
@@ -74,9 +88,9 @@ inline double tangentialVelocity(const BodyStore& b, const InteractionStore& L, 
 // The force on body j of a link carrying the radial force Fr (> 0 in tension) and the shear
 // force Fs conjugate to ds = a_i psi_i + a_j psi_j: f_j = -Fr n - Fs (a_i + a_j)/r t, with
 // t = n rotated by +90 degrees (doc/theory.md, "Forces"). The force on i is -f_j; the moments
-// are a_i Fs (+ M) on i and a_j Fs (- M) on j.
-inline void linkForceOnJ(double Fr, double Fs, double arms, double r, double nx, double ny, double& fx, double& fy) {
-    const double ft = Fs * arms / r;
+// are a_i Fs (+ M) on i and a_j Fs (- M) on j. inv = 1/r (fastRecip).
+inline void linkForceOnJ(double Fr, double Fs, double arms, double inv, double nx, double ny, double& fx, double& fy) {
+    const double ft = Fs * arms * inv;
     fx = -Fr * nx + ft * ny;
     fy = -Fr * ny - ft * nx;
 }

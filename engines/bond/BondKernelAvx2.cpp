@@ -23,6 +23,8 @@ inline V vadd(V a, V b) { return _mm256_add_pd(a, b); }
 inline V vsub(V a, V b) { return _mm256_sub_pd(a, b); }
 inline V vmul(V a, V b) { return _mm256_mul_pd(a, b); }
 inline V vdiv(V a, V b) { return _mm256_div_pd(a, b); }
+// fastRecip's seed: double(1.0f / float(r)) per lane.
+inline V vseed(V r) { return _mm256_cvtps_pd(_mm_div_ps(_mm_set1_ps(1.0f), _mm256_cvtpd_ps(r))); }
 inline V vsqrt(V a) { return _mm256_sqrt_pd(a); }
 inline V vneg(V a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
 inline V vabs(V a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }

@@ -26,6 +26,10 @@ inline V vmul(V a, V b) { return _mm512_mul_pd(a, b); }
 inline V vdiv(V a, V b) { return _mm512_div_pd(a, b); }
 // (masked forms of sqrt and gather: GCC 12 warns about the plain ones' undefined source operand)
 inline V vsqrt(V a) { return _mm512_maskz_sqrt_pd(0xFF, a); }
+// fastRecip's seed: double(1.0f / float(r)) per lane (masked forms: see vsqrt).
+inline V vseed(V r) {
+    return _mm512_maskz_cvtps_pd(0xFF, _mm256_div_ps(_mm256_set1_ps(1.0f), _mm512_maskz_cvtpd_ps(0xFF, r)));
+}
 inline V vneg(V a) { return _mm512_xor_pd(a, _mm512_set1_pd(-0.0)); }
 inline V vabs(V a) { return _mm512_andnot_pd(_mm512_set1_pd(-0.0), a); }
 inline Mask vgt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }

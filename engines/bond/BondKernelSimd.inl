@@ -3,11 +3,11 @@
 // includes this file, inside an anonymous namespace:
 //   W (lanes), V (doubles), I (int32 indices), Mask, and
 //   vset vload vstore vadd vsub vmul vdiv vsqrt vneg vabs vgt vle mand mor mbits vblend
-//   iload iadd imuladd vgather vdeint.
+//   iload iadd imuladd vgather vdeint, and vseed (the float reciprocal of fastRecip, widened).
 // Every operation is the scalar code's IEEE operation on the same operands in the same order
 // (no FMA: the sources are compiled with -ffp-contract=off), so every lane gives the bits of the
 // scalar kernel. The scalar code: linearBondVariant, linearBondFromAngles, linkForceOnJ
-// (engines/bond/LinearBond.hpp, core/LinkGeometry.hpp), bondAngles, fastAtan2, wrapAngle
+// (engines/bond/LinearBond.hpp, core/LinkGeometry.hpp), bondAngles, fastAtan2, fastRecip, wrapAngle
 // (core/LinkGeometry.hpp), centralBond (engines/bond/CentralBond.hpp). Keep them in step.
 // Lanes outside fastAtan2's small-angle test, and lanes wrapAngle must wrap, are finished by the
 // scalar formulas below (std::atan2, the same wrap), for intact links only.
@@ -42,6 +42,24 @@ inline V atan2V(V s, V c, unsigned live) {
     return res;
 }
 
+// fastRecip per lane: the float seed and two Newton steps; the live lanes outside [1e-30, 1e30]
+// (and 0, inf, NaN) by the division, as the scalar code.
+inline V recipV(V r, unsigned live) {
+    const V one = vset(1.0);
+    V x = vseed(r);
+    x = vadd(x, vmul(x, vsub(one, vmul(r, x))));
+    x = vadd(x, vmul(x, vsub(one, vmul(r, x))));
+    const unsigned out = ~mbits(mand(vle(vset(1e-30), r), vle(r, vset(1e30)))) & live & kFull;
+    if (out) {
+        alignas(64) double rr[W], xx[W];
+        vstore(rr, r), vstore(xx, x);
+        for (int l = 0; l < W; ++l)
+            if (out >> l & 1u) xx[l] = 1.0 / rr[l];
+        x = vload(xx);
+    }
+    return x;
+}
+
 // wrapAngle per lane.
 inline V wrapV(V x, unsigned live) {
     const unsigned out = mbits(mor(vgt(x, vset(kPi)), vle(x, vset(-kPi)))) & live;
@@ -74,11 +92,11 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         const V Fr = vmul(Kr, dr);
         V fjx, fjy, ti = zero, tj = zero, ds = zero, dth = zero, Fs = zero, M = zero;
         if constexpr (K == mesolith::bondsimd::Central) {
-            const V f = vdiv(vneg(Fr), r);
+            const V f = vmul(vneg(Fr), recipV(r, live));
             fjx = vmul(f, dx);
             fjy = vmul(f, dy);
         } else {
-            const V inv = vdiv(vset(1.0), r);
+            const V inv = recipV(r, live);
             const V nx = vmul(dx, inv), ny = vmul(dy, inv);
             if constexpr (K == mesolith::bondsimd::LinearNone) {
                 fjx = vmul(vneg(Fr), nx);
@@ -108,8 +126,8 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                     ti = M;
                     tj = vneg(M);
                     vstore(o.em + q, vmul(vmul(vmul(half, Km), dth), dth));
-                } else {  // linkForceOnJ(Fr, Fs, ai + aj, r, nx, ny)
-                    const V ft = vdiv(vmul(Fs, vadd(ai, aj)), r);
+                } else {  // linkForceOnJ(Fr, Fs, ai + aj, inv, nx, ny)
+                    const V ft = vmul(vmul(Fs, vadd(ai, aj)), inv);
                     fjx = vadd(vmul(vneg(Fr), nx), vmul(ft, ny));
                     fjy = vsub(vmul(vneg(Fr), ny), vmul(ft, nx));
                     if constexpr (K == mesolith::bondsimd::LinearFull) {

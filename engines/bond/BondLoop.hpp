@@ -35,6 +35,10 @@
 #include <algorithm>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -68,6 +72,28 @@ inline bondsimd::BlockFn simdBlockFn(int& lanes) {
 
 namespace detail {
 
+// A body's force (x, y) as one 16-byte value where SSE2 is there (every x86-64): loaded and
+// stored whole, so that the load of a force just stored is forwarded from the store (a 16-byte
+// load of two 8-byte stores is not: a stall of about 15 cycles, most of the scatter's time).
+// The same IEEE operation per component as x + a, y + b.
+#if defined(__SSE2__)
+using Pair = __m128d;
+inline Pair pairZero() { return _mm_setzero_pd(); }
+inline Pair pairLoad(const double* p) { return _mm_loadu_pd(p); }
+inline void pairStore(double* p, Pair v) { _mm_storeu_pd(p, v); }
+inline Pair pairAdd(Pair v, double a, double b) { return _mm_add_pd(v, _mm_set_pd(b, a)); }
+inline Pair pairSub(Pair v, double a, double b) { return _mm_sub_pd(v, _mm_set_pd(b, a)); }
+#else
+struct Pair {
+    double x, y;
+};
+inline Pair pairZero() { return {0.0, 0.0}; }
+inline Pair pairLoad(const double* p) { return {p[0], p[1]}; }
+inline void pairStore(double* p, Pair v) { p[0] = v.x, p[1] = v.y; }
+inline Pair pairAdd(Pair v, double a, double b) { return {v.x + a, v.y + b}; }
+inline Pair pairSub(Pair v, double a, double b) { return {v.x - a, v.y - b}; }
+#endif
+
 // Links [k0, k1) of one range, in increasing order. kOutputs: write interactions.force and geom
 // of the intact links; kScatter: add the forces to the bodies (fo: 2 per body, to: 1 per body);
 // kSplit: bodies flagged in w.boundary go to the side buffer from slot `slot` on. kVec: the
@@ -88,6 +114,20 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
     double* F = kOutputs ? L.force.data() : nullptr;
     double* G = kOutputs ? L.geom.data() : nullptr;
     double er = 0.0, es = 0.0, em = 0.0;
+    // Body i's force and torque are held in registers (hx, hy, ht) while successive links have
+    // the same i (the links are sorted by body i): the same sums in the same order as adding to
+    // memory link by link (no other link end of the run can be body i: a link's j is not its
+    // i), without a store-to-load chain through memory per link. `held` is the body in them
+    // (-1: none); written back when i changes and at the end of the range.
+    long held = -1;
+    Pair hxy = pairZero();
+    double ht = 0.0;
+    auto writeBack = [&]() {
+        if (held >= 0) {
+            pairStore(fo + 2 * held, hxy);
+            to[held] = ht;
+        }
+    };
     // Link k (intact) with result o: its contributions to its bodies, energies and outputs.
     auto consume = [&](long k, long i, long j, const BondResult& o) {
         if constexpr (kScatter) {
@@ -100,9 +140,14 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                 sb[3 * slot + 2] = o.ti;
                 ++slot;
             } else {
-                fo[2 * i] -= o.fjx;
-                fo[2 * i + 1] -= o.fjy;
-                to[i] += o.ti;
+                if (i != held) {
+                    writeBack();
+                    held = i;
+                    hxy = pairLoad(fo + 2 * i);
+                    ht = to[i];
+                }
+                hxy = pairSub(hxy, o.fjx, o.fjy);
+                ht += o.ti;
             }
             if (kSplit && bnd[j]) {
                 sb[3 * slot] = o.fjx;
@@ -110,8 +155,7 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                 sb[3 * slot + 2] = o.tj;
                 ++slot;
             } else {
-                fo[2 * j] += o.fjx;
-                fo[2 * j + 1] += o.fjy;
+                pairStore(fo + 2 * j, pairAdd(pairLoad(fo + 2 * j), o.fjx, o.fjy));
                 to[j] += o.tj;
             }
         }
@@ -142,8 +186,8 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
             for (long b0 = c * long(kReduceChunk); b0 < end; b0 += bondsimd::kBlock) {
                 const long b1 = std::min(end, b0 + bondsimd::kBlock);
                 const long nv = (b1 - b0) / vec->lanes * vec->lanes;
-                bool any = false;
-                for (long k = b0; k < b0 + nv; ++k) any |= st[k] == uint8_t(LinkState::Intact);
+                bool any = false;  // (usually the first link says it)
+                for (long k = b0; k < b0 + nv && !any; ++k) any = st[k] == uint8_t(LinkState::Intact);
                 if (any) vec->fn(vec->args, vec->kernel, kOutputs, b0, nv, blk);
                 for (long k = b0 + nv; k < b1; ++k) {  // the scalar kernel for the rest
                     if (st[k] != uint8_t(LinkState::Intact)) continue;
@@ -193,6 +237,7 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
             w.partial[3 * c + 2] = em;
         }
     }
+    if constexpr (kScatter) writeBack();
 }
 
 // The range with the scalar or the vector kernel.

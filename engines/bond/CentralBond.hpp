@@ -14,7 +14,7 @@ inline BondResult centralBond(double dx, double dy, double L0, double Kr) {
     const double r = std::sqrt(dx * dx + dy * dy);
     o.dr = r - L0;
     o.Fr = Kr * o.dr;
-    const double f = -o.Fr / r;
+    const double f = -o.Fr * fastRecip(r);
     o.fjx = f * dx;
     o.fjy = f * dy;
     o.energy_r = 0.5 * Kr * o.dr * o.dr;

@@ -41,8 +41,8 @@ inline BondResult linearBondFromAngles(double dx, double dy, double psiI, double
     o.Fr = Kr * o.dr;
     o.Fs = Ks * o.ds;
     o.M = Km * o.dtheta;
-    const double inv = 1.0 / r;
-    linkForceOnJ(o.Fr, o.Fs, ai + aj, r, dx * inv, dy * inv, o.fjx, o.fjy);
+    const double inv = fastRecip(r);
+    linkForceOnJ(o.Fr, o.Fs, ai + aj, inv, dx * inv, dy * inv, o.fjx, o.fjy);
     o.ti = o.Fs * ai + o.M;
     o.tj = o.Fs * aj - o.M;
     o.energy_r = 0.5 * Kr * o.dr * o.dr;
@@ -69,7 +69,7 @@ inline BondResult linearBondVariant(double dx, double dy, double psiI, double ps
         const double r = std::sqrt(dx * dx + dy * dy);
         o.dr = r - L0;
         o.Fr = Kr * o.dr;
-        const double inv = 1.0 / r;
+        const double inv = fastRecip(r);
         const double nx = dx * inv, ny = dy * inv;
         if constexpr (!kShear && !kBend) {
             (void)psiI, (void)psiJ, (void)ai, (void)aj, (void)Ks, (void)Km;
@@ -81,7 +81,7 @@ inline BondResult linearBondVariant(double dx, double dy, double psiI, double ps
             o.Fs = Ks * o.ds;
             o.M = Km * o.dtheta;
             if constexpr (kShear) {  // no bending: M = +-0
-                linkForceOnJ(o.Fr, o.Fs, ai + aj, r, nx, ny, o.fjx, o.fjy);
+                linkForceOnJ(o.Fr, o.Fs, ai + aj, inv, nx, ny, o.fjx, o.fjy);
                 o.ti = o.Fs * ai;
                 o.tj = o.Fs * aj;
                 o.energy_s = 0.5 * Ks * o.ds * o.ds;

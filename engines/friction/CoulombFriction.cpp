@@ -88,7 +88,7 @@ void CoulombFriction::action(Scene& s) {
         L.geom[3 * k + 2] = 0.0;
         if (Fr == 0.0 && Fs == 0.0) continue;
         double fjx, fjy;
-        linkForceOnJ(Fr, Fs, L.armI(k) + L.armJ(k), f.r, f.nx, f.ny, fjx, fjy);
+        linkForceOnJ(Fr, Fs, L.armI(k) + L.armJ(k), 1.0 / f.r, f.nx, f.ny, fjx, fjy);
         const long i = L.i[k], j = L.j[k];
         b.force[2 * j] += fjx;
         b.force[2 * j + 1] += fjy;

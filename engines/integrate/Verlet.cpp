@@ -39,7 +39,20 @@ void Verlet::declare(Declaration<Verlet>& d) {
         .positive();
 }
 
+void Verlet::refreshInverses(const Scene& s) {
+    const BodyStore& b = s.bodies;
+    if (inverseEpoch_ == s.epoch() && invMass_.size() == b.size()) return;
+    invMass_.resize(b.size());
+    invInertia_.resize(b.size());
+    for (std::size_t i = 0; i < b.size(); ++i) {
+        invMass_[i] = 1.0 / b.mass[i];
+        invInertia_[i] = 1.0 / b.inertia[i];
+    }
+    inverseEpoch_ = s.epoch();
+}
+
 void Verlet::action(Scene& s) {
+    refreshInverses(s);
     BodyStore& b = s.bodies;
     const long n = long(b.size());
     const double dt = s.dt(), h = 0.5 * dt;
@@ -49,8 +62,8 @@ void Verlet::action(Scene& s) {
     double* th = b.theta.data();
     double* om = b.omega.data();
     const double* tq = b.torque.data();
-    const double* m = b.mass.data();
-    const double* I = b.inertia.data();
+    const double* im = invMass_.data();
+    const double* iI = invInertia_.data();
     const uint32_t* fl = b.flags.data();
 
     // Work of the supports at blocked dofs: -F . dx, half with the force at t, half at t+dt. The
@@ -80,9 +93,8 @@ void Verlet::action(Scene& s) {
     // the same operations: keep them in step.
     auto halfKick = [&](long i) {
         const uint32_t fi = fl[i];
-        const double im = 1.0 / m[i];
-        const double vx = vel[2 * i] + h * f[2 * i] * im, vy = vel[2 * i + 1] + h * f[2 * i + 1] * im;
-        const double w = om[i] + h * tq[i] / I[i];
+        const double vx = vel[2 * i] + h * f[2 * i] * im[i], vy = vel[2 * i + 1] + h * f[2 * i + 1] * im[i];
+        const double w = om[i] + h * tq[i] * iI[i];
         vel[2 * i] = (fi & BlockX) ? vel[2 * i] : vx;
         vel[2 * i + 1] = (fi & BlockY) ? vel[2 * i + 1] : vy;
         om[i] = (fi & BlockRotation) ? om[i] : w;
@@ -101,7 +113,7 @@ void Verlet::action(Scene& s) {
     }
     double* fz = b.force.data();
     double* tz = b.torque.data();
-    const verletsimd::Args va{pos, vel, th, om, f, tq, m, I, fl, fz, tz, dt, h, BlockX, BlockY, BlockRotation};
+    const verletsimd::Args va{pos, vel, th, om, f, tq, im, iI, fl, fz, tz, dt, h, BlockX, BlockY, BlockRotation};
     constexpr long kPart = 2048;  // bodies per piece of the vector loops on threads
     const long nPart = (n + kPart - 1) / kPart;
     const bool par = n >= kParallelMin;

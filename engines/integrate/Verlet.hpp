@@ -1,5 +1,8 @@
 // Velocity-Verlet integration of translation and rotation (Wang et al. 2000, eqs. 8-10).
 #pragma once
+#include <cstdint>
+#include <vector>
+
 #include "core/Engine.hpp"
 
 namespace mesolith {
@@ -17,6 +20,12 @@ class Verlet : public EngineT<Verlet> {
 
   private:
     void checkEnergy(Scene& s);
+    // 1/mass and 1/inertia per body: the kicks multiply (a division per dof and half kick was a
+    // third of the divisions of a step). Rebuilt when the scene's epoch or size changed (a
+    // script may have set masses between advance() calls; no engine changes them inside one).
+    void refreshInverses(const Scene& s);
+    std::vector<double> invMass_, invInertia_;
+    uint64_t inverseEpoch_ = 0;
     bool haveBalance0_ = false;
     double balance0_ = 0.0, scale0_ = 0.0;
 };

@@ -10,8 +10,8 @@
     double* __restrict om = (a).om;                                                               \
     const double* __restrict f = (a).f;                                                           \
     const double* __restrict tq = (a).tq;                                                         \
-    const double* __restrict m = (a).m;                                                           \
-    const double* __restrict I = (a).I;                                                           \
+    const double* __restrict im = (a).im;                                                         \
+    const double* __restrict iI = (a).iI;                                                         \
     const uint32_t* __restrict fl = (a).fl;                                                       \
     const double h = (a).h;                                                                       \
     const uint32_t bx = (a).blockX, by = (a).blockY, br = (a).blockRot
@@ -33,10 +33,10 @@ inline double pick(bool keep, double a, double b) {
 // velocities in nvx, nvy, nw.
 #define MESOLITH_VERLET_HALF_KICK(i)                                                              \
     const uint32_t fi = fl[i];                                                                    \
-    const double im = 1.0 / m[i];                                                                 \
+    const double mi = im[i];                                                                      \
     const double ox = vel[2 * (i)], oy = vel[2 * (i) + 1], ow = om[i];                            \
-    const double vx = ox + h * f[2 * (i)] * im, vy = oy + h * f[2 * (i) + 1] * im;                \
-    const double w = ow + h * tq[i] / I[i];                                                       \
+    const double vx = ox + h * f[2 * (i)] * mi, vy = oy + h * f[2 * (i) + 1] * mi;                \
+    const double w = ow + h * tq[i] * iI[i];                                                      \
     const double nvx = pick((fi & bx) != 0, ox, vx), nvy = pick((fi & by) != 0, oy, vy);          \
     const double nw = pick((fi & br) != 0, ow, w);                                                \
     vel[2 * (i)] = nvx, vel[2 * (i) + 1] = nvy, om[i] = nw

@@ -14,8 +14,8 @@ struct Args {
     double* om;
     const double* f;   // 2 per body
     const double* tq;
-    const double* m;
-    const double* I;
+    const double* im;  // 1 / mass (Verlet's cache)
+    const double* iI;  // 1 / inertia
     const uint32_t* fl;
     double* fz;   // the same columns as f and tq, set to +0 by the kick-drift once read (the
     double* tz;   // zeroing that Scene::computeForces would do next, done while in the cache)
@@ -23,7 +23,7 @@ struct Args {
     uint32_t blockX, blockY, blockRot;  // BodyFlag bits
 };
 
-// Bodies [i0, i1): half kick (v += h F/m, omega += h M/I on the free dofs) and drift
+// Bodies [i0, i1): half kick (v += h F (1/m), omega += h M (1/I) on the free dofs) and drift
 // (x += dt v, theta += dt omega); then their forces and torques are set to +0.
 using KickDriftFn = void (*)(const Args& a, long i0, long i1);
 // Bodies [i0, i1): the half kick if `kick` (every body), and the first body whose

@@ -48,7 +48,7 @@ void VirialStress::action(Scene& s) {
         if (region && (mx < x0 || mx >= x1 || my < y0 || my >= y1)) continue;
         const double r = std::sqrt(dx * dx + dy * dy);
         double fjx, fjy;
-        linkForceOnJ(Fr, Fs, L.armI(k) + L.armJ(k), r, dx / r, dy / r, fjx, fjy);
+        linkForceOnJ(Fr, Fs, L.armI(k) + L.armJ(k), 1.0 / r, dx / r, dy / r, fjx, fjy);
         const double fx = -fjx, fy = -fjy;  // force on i
         sxx += fx * dx;
         syy += fy * dy;

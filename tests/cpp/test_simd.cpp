@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -216,8 +217,12 @@ TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
         } catch (const InstabilityError& e) {
             EXPECT_TRUE(mtest::contains(e.what(), "body 1234 ")) << e.what();
         }
+        // Every NaN as one value: IEEE 754 leaves the sign and payload of a NaN result open when
+        // two NaNs meet, and the compiler may swap the operands of an addition (x + y), so the
+        // code paths of the levels may give NaNs of either sign; the finite values must match.
         std::vector<double> v = s->bodies.vel;
-        v[2 * 1234 + 1] = 0.0;  // the NaN itself (its payload is not compared)
+        for (double& x : v)
+            if (std::isnan(x)) x = std::numeric_limits<double>::quiet_NaN();
         if (l == simd::Level::Scalar) refVel = v;
         else EXPECT_TRUE(mtest::sameBits(refVel, v));
     }
