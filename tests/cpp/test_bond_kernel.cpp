@@ -482,6 +482,27 @@ TEST(BondEngine, NonIntactLinksCarryNoForce) {
 }
 
 
+// fastRecip, the bond loop's 1/r (a float seed and two Newton steps), against 1/r in long
+// double: within 1.5 ulp of the double 1/r (its error analysis gives 1.25: the float seed's
+// 2^-23 is squared twice, leaving the rounding of 1 - r x and of the last sum; a correctly
+// rounded quotient is within 0.5); outside [1e-30, 1e30], and at 0, inf and NaN, the division.
+TEST(BondKernel, FastReciprocal) {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> e10(-30.0, 30.0), mant(1.0, 2.0);
+    double worst = 0.0;
+    for (int n = 0; n < 2000000; ++n) {
+        const double r = n % 2 ? std::pow(10.0, e10(rng)) : std::ldexp(mant(rng), int(e10(rng) * 3.3));
+        const double q = 1.0 / r, ulp = std::nextafter(q, HUGE_VAL) - q;
+        const double err = double(std::fabs((long double)fastRecip(r) - 1.0L / (long double)r)) / ulp;
+        worst = std::max(worst, err);
+        ASSERT_LE(err, 1.5) << r;
+    }
+    EXPECT_GT(worst, 0.5);  // it is not the division (which would be within 0.5)
+    for (double r : {0.0, -0.0, 1e-31, 1e31, 1e-300, 1e300, 5e-324, HUGE_VAL, -1.0, -2.5e10})
+        EXPECT_EQ(fastRecip(r), 1.0 / r) << r;
+    EXPECT_TRUE(std::isnan(fastRecip(std::nan(""))));
+}
+
 // The fast path of the bond angle agrees with atan2 to an ulp or two (|s| <= c/8), and the
 // wrapped angle lies in (-pi, pi] and differs from the input by a multiple of 2 pi.
 TEST(BondKernel, FastAngleAndWrap) {

@@ -152,6 +152,36 @@ TEST(Simd, TestSceneHitsTheScalarFallbacks) {
     EXPECT_GT(L.size(), std::size_t(kParallelMin));
 }
 
+// Links longer than 1e30 or shorter than 1e-30 (no float seed for fastRecip there: the lanes
+// are finished by the division) give the scalar bits at every level too. The lengths used lie
+// beyond the float range (3e40, 1e-40), where a float seed would be 0 or inf.
+TEST(Simd, ReciprocalOutsideTheSeedRangeAtEveryLevel) {
+    LevelGuard lg;
+    Snapshot ref;
+    for (const simd::Level l : levels()) {
+        SCOPED_TRACE(simd::name(l));
+        simd::set(l);
+        auto s = deformed(300, 40, "bond.Linear", 0.01);
+        auto& b = s->bodies;
+        long far = 0, near = 0;
+        for (std::size_t a = 0; a < b.size(); a += 37) b.pos[2 * a] = 3e40 + double(a), ++far;
+        for (std::size_t a = 500; a < b.size(); a += 41) {  // onto its neighbour (a + 1) within 1e-40
+            b.pos[2 * a] = b.pos[2 * (a + 1)] + 1e-40;
+            b.pos[2 * a + 1] = b.pos[2 * (a + 1) + 1];
+            ++near;
+        }
+        s->linkOutputRequests = 1;
+        s->computeForces();
+        const Snapshot now = snap(*s);
+        if (l == simd::Level::Scalar) {
+            ref = now;
+            EXPECT_GT(far + near, 100);
+        } else {
+            expectSame(ref, now);
+        }
+    }
+}
+
 // Every supported level gives the scalar level's bits: forces, torques, energies, link outputs
 // and 10 steps of motion, for the four bond.Linear kernels and bond.Central, outputs on and off,
 // 1 and 2 threads (and 2 threads on a lattice large enough for the integrator's threads).
