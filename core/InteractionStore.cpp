@@ -174,6 +174,7 @@ void InteractionStore::ensureHistory() {
     vt.assign(size(), 0.0);
     slipS.assign(size(), 0.0);
     slipF.assign(size(), 0.0);
+    slipW.assign(size(), 0.0);
     slipValid.assign(size(), 0);
 }
 
@@ -227,7 +228,7 @@ void InteractionStore::reserve(std::size_t n) {
     if (!force.empty()) force.reserve(3 * n);
     if (!geom.empty()) geom.reserve(3 * n);
     if (hasHistory()) {
-        for (auto* v : {&us0, &vt, &slipS, &slipF}) v->reserve(n);
+        for (auto* v : {&us0, &vt, &slipS, &slipF, &slipW}) v->reserve(n);
         slipValid.reserve(n);
     }
 }
@@ -272,6 +273,7 @@ void InteractionStore::pushLink(long a, long c, double len, double ai, double aj
         vt.push_back(0.0);
         slipS.push_back(0.0);
         slipF.push_back(0.0);
+        slipW.push_back(0.0);
         slipValid.push_back(0);
     }
     if (out)
@@ -356,7 +358,7 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     compact(state, drop, 1);
     compact(kind, drop, 1);
     compact(slipValid, drop, 1);
-    for (auto* v : {&L0, &armI_, &armJ_, &us0, &vt, &slipS, &slipF}) compact(*v, drop, 1);
+    for (auto* v : {&L0, &armI_, &armJ_, &us0, &vt, &slipS, &slipF, &slipW}) compact(*v, drop, 1);
     for (auto* v : {&n0, &theta0}) compact(*v, drop, 2);
     for (auto* v : {&force, &geom}) compact(*v, drop, 3);
     dropIdentityIds();
@@ -474,7 +476,7 @@ void InteractionStore::clear() {
     state.clear();
     kind.clear();
     slipValid.clear();
-    for (auto* v : {&L0, &armI_, &armJ_, &n0, &theta0, &us0, &vt, &slipS, &slipF, &force, &geom}) v->clear();
+    for (auto* v : {&L0, &armI_, &armJ_, &n0, &theta0, &us0, &vt, &slipS, &slipF, &slipW, &force, &geom}) v->clear();
     setMaterials({});
     ++topologyVersion;
 }

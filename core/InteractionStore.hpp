@@ -97,9 +97,13 @@ class InteractionStore {
     std::vector<double> vt;            // relative tangential velocity at the contact point, last state check
     // Sliding friction work by the trapezoidal rule (friction.Coulomb): the shear coordinate
     // a_i psi_i + a_j psi_j and the friction force at the last evaluation in state B
-    // (slipValid = 0: none yet since the link started sliding).
-    std::vector<double> slipS, slipF;
+    // (slipValid bit 0 = 0: none yet since the link started sliding). slipValid bit 1 (value 2):
+    // the link slides in a slip episode (friction.States set it at a slip onset, C -> B; it ends
+    // when the link re-locks or departs), and slipW holds the friction work of that episode so
+    // far (friction.Coulomb; record.Catalog adds it to the slip's micro-event).
+    std::vector<double> slipS, slipF, slipW;
     std::vector<uint8_t> slipValid;
+    static constexpr uint8_t kSlipPoint = 1, kSlipEpisode = 2;
     // Stable link ids, separate from the memory order: a link keeps its id when the links are
     // re-sorted (Scene::reorderBodies) or others are removed (contact.Grid, compaction).
     // New links get nextId (the creation index while nothing was removed or reordered).
@@ -179,6 +183,7 @@ class InteractionStore {
         f("slip_s", slipS, 1);
         f("slip_f", slipF, 1);
         f("slip_valid", slipValid, 1);
+        f("slip_w", slipW, 1);
         f("id", id_, 1);
     }
     // Permutes every link column: the link at order[r] moves to row r (a permutation of

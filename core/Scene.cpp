@@ -271,6 +271,7 @@ std::map<std::string, double> Scene::energySummary() const {
     out["boundary_work"] = work;
     out["dissipated"] = diss;
     out["released"] = energy.released;
+    out["slip_work"] = energy.slipWork;
     out["total"] = kin + strain;
     out["balance"] = kin + strain + diss + energy.released - work;
     return out;

@@ -30,19 +30,27 @@ struct EnergyLedger {
     std::map<std::string, double> strain;      // per interaction kind: "radial", "shear", "bending"
     std::map<std::string, double> work;        // work done on the scene, per source (engine label)
     std::map<std::string, double> dissipated;  // per mechanism
-    double released = 0.0;                     // strain energy released by breaking links
+    double released = 0.0;                     // strain energy released by breaking links (and slip onsets)
+    // A part of dissipated["friction"], not a separate flow (the balance does not add it): the
+    // sliding friction work of slip episodes, from a slip onset (C -> B) until the contact
+    // re-locks or departs (friction.Coulomb). The seismic energy of the catalog (record.Catalog
+    // with slip_work) is released + slipWork.
+    double slipWork = 0.0;
 };
 
 // A change of one link: a break (criterion 7), a slip onset, or another state transition.
 // Engines append them; the seismicity analysis (event catalogs) reads them.
-enum class EventKind : uint8_t { TensileBreak = 0, ShearBreak = 1, SlipOnset = 2, Lock = 3, Depart = 4, Touch = 5 };
+// SlipEnd: the end of a slip episode (the link re-locks or departs after a slip onset), its
+// energy the friction work of the episode (booked in EnergyLedger::slipWork).
+enum class EventKind : uint8_t { TensileBreak = 0, ShearBreak = 1, SlipOnset = 2, Lock = 3, Depart = 4, Touch = 5, SlipEnd = 6 };
 struct LinkEvent {
     long step;
     double time;
     int32_t link, i, j;  // stable ids (interactions.idOf, bodies.idOf) of the link and its bodies
     uint8_t kind;        // EventKind
     uint8_t from, to;    // LinkState before and after
-    double energy;       // strain energy released (breaks) or stored in the released spring (slip)
+    double energy;       // strain energy released (breaks), stored in the released spring (slip onset),
+                         // or the friction work of the slip episode (slip end)
     double x, y;         // midpoint of the link
 };
 

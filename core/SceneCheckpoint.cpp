@@ -78,7 +78,7 @@ void checkLinks(const Checkpoint& c, const InteractionStore& s, std::size_t nBod
                 std::to_string(long(nBodies) - 1));
         if (s.state[k] > uint8_t(LinkState::Departing)) bad("unknown state");
         if (s.kind[k] > uint8_t(LinkKind::Contact)) bad("unknown kind");
-        if (s.hasHistory() && s.slipValid[k] > 1) bad("bad slip flag");
+        if (s.hasHistory() && s.slipValid[k] > 3) bad("bad slip flag");
         if (!positive(s.L0[k]) || !finite(s.armI(k)) || !finite(s.armJ(k))) bad("bad length or arms");
         if (s.material[k] < 0 || std::size_t(s.material[k]) >= s.materials.size())
             bad("material " + std::to_string(s.material[k]) + " is not one of 0.." +
@@ -105,7 +105,7 @@ void checkMaterials(const Checkpoint& c, const InteractionStore& s) {
 // the friction history and the bond outputs force, geom (allocated only while something reads
 // them).
 bool lazyColumn(const std::string& n) {
-    return n == "theta0" || n == "arm_i" || n == "arm_j" || n == "force" || n == "geom" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid";
+    return n == "theta0" || n == "arm_i" || n == "arm_j" || n == "force" || n == "geom" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid" || n == "slip_w";
 }
 
 }  // namespace
@@ -128,6 +128,7 @@ CheckpointWriter Scene::checkpoint() {
     w.table("energy/work", energy.work);
     w.table("energy/dissipated", energy.dissipated);
     w.real("energy/released", energy.released);
+    w.real("energy/slip_work", energy.slipWork);
     w.table("published", published);
 
     std::vector<int64_t> evStep;
@@ -240,6 +241,7 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
             if (std::string(n) == "id") return readIds(name, col, nl);
         }
         if (lazyColumn(n)) {
+            if (std::string(n) == "slip_w" && !c.has(name)) return;  // files before issue 5: filled below
             c.read(name, col, Checkpoint::kAny, cols);
             if (col.size() != 0 && col.size() != std::size_t(nl) * cols)
                 c.fail("member '" + name + "' has " + std::to_string(col.size() / cols) + " rows, expected 0 or " +
@@ -248,9 +250,12 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
             c.read(name, col, uint64_t(nl), cols);
         }
     });
+    // Files written before the slip episodes (issue 5) have no slip_w: no episode work so far.
+    if (!L.us0.empty() && L.slipW.empty() && !c.has("links/slip_w")) L.slipW.assign(L.us0.size(), 0.0);
     if (L.us0.empty() != L.vt.empty() || L.us0.empty() != L.slipS.empty() || L.us0.empty() != L.slipF.empty() ||
+        L.us0.empty() != L.slipW.empty() ||
         L.us0.empty() != L.slipValid.empty())
-        c.fail("the friction history columns (us0, vt, slip_s, slip_f, slip_valid) are not all present or all empty");
+        c.fail("the friction history columns (us0, vt, slip_s, slip_f, slip_w, slip_valid) are not all present or all empty");
     if (L.armI_.empty() != L.armJ_.empty()) c.fail("the arm columns (arm_i, arm_j) are not both present or both empty");
     // Files of older versions have every arm: none are kept where they are all 0.5 * L0.
     L.dropHalfArms();
@@ -294,7 +299,7 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
     const auto evX = c.get<double>("events/x", uint64_t(ne));
     const auto evY = c.get<double>("events/y", uint64_t(ne));
     for (int64_t k = 0; k < ne; ++k) {
-        if (evKind[k] > uint8_t(EventKind::Touch) || evFrom[k] > 3 || evTo[k] > 3)
+        if (evKind[k] > uint8_t(EventKind::SlipEnd) || evFrom[k] > 3 || evTo[k] > 3)
             c.fail("event " + std::to_string(k) + " has an unknown kind or state");
         fresh.events.push_back(LinkEvent{long(evStep[k]), evTime[k], evLink[k], evI[k], evJ[k], evKind[k], evFrom[k],
                                          evTo[k], evEnergy[k], evX[k], evY[k]});
@@ -316,6 +321,7 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
     fresh.energy.work = c.table("energy/work");
     fresh.energy.dissipated = c.table("energy/dissipated");
     fresh.energy.released = c.real("energy/released");
+    fresh.energy.slipWork = c.has("energy/slip_work") ? c.real("energy/slip_work") : 0.0;
     fresh.published = c.table("published");
 
     const auto saved = savedEngines(c);

@@ -502,7 +502,7 @@ void addEventPy(Scene& s, long step, double time, long k, int kind, double energ
     if (k < 0 || k >= long(s.interactions.size()))
         throw ParameterError("event link " + std::to_string(k) + " is out of range 0.." +
                              std::to_string(long(s.interactions.size()) - 1));
-    if (kind < 0 || kind > 5) throw ParameterError("event kind = " + std::to_string(kind) + " is out of range: allowed 0..5");
+    if (kind < 0 || kind > 6) throw ParameterError("event kind = " + std::to_string(kind) + " is out of range: allowed 0..6");
     if (!std::isfinite(energy)) throw ParameterError("event energy must be finite");
     const long saveStep = s.step;
     const double saveTime = s.time;

@@ -19,7 +19,7 @@ void CoulombFriction::declare(Declaration<CoulombFriction>& d) {
              "measured from the anchor set when the link locked (so it turns with the contact, and a rigid "
              "rotation of the pair gives no force); the state engine friction.States releases it (C -> B) when "
              "|Fs| reaches mu_s |Fr|. B: sliding friction of magnitude mu_d |Fr| against the relative "
-             "tangential velocity of the contact point, Vt. The work of the sliding force is booked as dissipated['friction'] by the trapezoidal rule between force evaluations. The shear force acts on the bodies as in "
+             "tangential velocity of the contact point, Vt. The work of the sliding force is booked as dissipated['friction'] by the trapezoidal rule between force evaluations; the part done in slip episodes (from a slip onset, C -> B, until the contact re-locks or departs; friction.States) is also booked per link (the episode's work, which record.Catalog adds to the slip micro-event) and in the ledger's slip_work, a part of dissipated['friction'] (not added again in the balance). The shear force acts on the bodies as in "
              "bond.Linear (f_j = -Fr n - Fs (a_i + a_j)/r t, moments a_i Fs and a_j Fs). Departed links (D) "
              "carry nothing. Strain energies go to the ledger as strain['contact'] (radial compression) and "
              "strain['friction_spring'].");
@@ -29,7 +29,7 @@ void CoulombFriction::action(Scene& s) {
     BodyStore& b = s.bodies;
     InteractionStore& L = s.interactions;
     const std::size_t n = L.size();
-    double eContact = 0.0, eSpring = 0.0, work = 0.0;
+    double eContact = 0.0, eSpring = 0.0, work = 0.0, episodeWork = 0.0;
     L.ensureOutputs();  // it writes the force and geom of the links it handles
     // Serial: only the links that are not intact are visited, in increasing index order (the
     // order of the sums). An intact link only gets slipValid = 0 (when there is a history):
@@ -46,7 +46,10 @@ void CoulombFriction::action(Scene& s) {
         const std::size_t k = std::size_t(kk);
         const uint8_t st = L.state[k];
         // Without friction history (every link intact so far) slipValid is 0 everywhere.
-        if (st != uint8_t(LinkState::Sliding) && L.hasHistory()) L.slipValid[k] = 0;
+        if (st != uint8_t(LinkState::Sliding) && L.hasHistory()) {
+            L.slipValid[k] = 0;
+            L.slipW[k] = 0.0;
+        }
         if (st != uint8_t(LinkState::Sliding) && st != uint8_t(LinkState::Locked)) {
             if (st == uint8_t(LinkState::Departing)) L.force[3 * k] = L.force[3 * k + 1] = L.force[3 * k + 2] = 0.0;
             continue;
@@ -72,10 +75,19 @@ void CoulombFriction::action(Scene& s) {
             // Friction work, trapezoidal between evaluations: Fs is conjugate to the shear
             // coordinate s = a_i psi_i + a_j psi_j (a re-evaluation at the same positions adds 0).
             const double sNow = L.armI(k) * f.psiI + L.armJ(k) * f.psiJ;
-            if (L.slipValid[k]) work += 0.5 * (L.slipF[k] + Fs) * (sNow - L.slipS[k]);
+            if (L.slipValid[k] & InteractionStore::kSlipPoint) {
+                const double w = 0.5 * (L.slipF[k] + Fs) * (sNow - L.slipS[k]);
+                work += w;
+                // In a slip episode (friction.States): the episode's work so far, and the
+                // ledger's seismic part of the friction work (the same terms, in link order).
+                if (L.slipValid[k] & InteractionStore::kSlipEpisode) {
+                    L.slipW[k] += w;
+                    episodeWork += w;
+                }
+            }
             L.slipS[k] = sNow;
             L.slipF[k] = Fs;
-            L.slipValid[k] = 1;
+            L.slipValid[k] |= InteractionStore::kSlipPoint;
         }
         if (dr < 0.0) {
             eContact += 0.5 * L.mat(k).Kr * dr * dr;
@@ -99,6 +111,7 @@ void CoulombFriction::action(Scene& s) {
     }
     // The ledger entries, looked up by name once per epoch (Scene::slot).
     s.slot(s.energy.dissipated, "friction", work_) += work;
+    s.energy.slipWork += episodeWork;
     s.slot(s.energy.strain, "contact", contact_) += eContact;
     s.slot(s.energy.strain, "friction_spring", spring_) += eSpring;
 }

@@ -20,11 +20,17 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "with the spring energy it releases, booked as released energy); (e) B -> D and (f) C -> D when r >= L0; (g) D -> B when "
              "r < L0 and |Vt| > vt_tol; (h) D -> C when r < L0 and |Vt| <= vt_tol (spring anchored at zero). "
              "(The work of sliding friction is booked by friction.Coulomb.) "
+             "A slip onset starts a slip episode of the link, which lasts while it slides and ends when it re-locks "
+             "(c) or departs (e): friction.Coulomb books the episode's friction work per link and in the ledger's "
+             "slip_work (a part of dissipated['friction']), and the end is logged as a 'slip_end' event carrying "
+             "that work (the energy the slip dissipated after its onset; record.Catalog adds it to the slip's "
+             "micro-event). Sliding that starts from a touch (g) is not an episode. "
              "A locked or sliding contact whose angle psi_i or psi_j to its anchor exceeds pi/2 (a contact that "
              "rolls) is re-anchored at the current direction with its shear displacement kept, so that the wrap "
              "of an angle at pi never makes ds jump. "
              "Publishes counts 'friction.slips', 'friction.locks', 'friction.departs', 'friction.touches', "
-             "'friction.reanchors'. "
+             "'friction.reanchors', and 'friction.episodes' (links now in a slip episode) and "
+             "'friction.episode_work' (the friction work of those open episodes so far). "
              "A change triggers the force re-evaluation of the step.");
     d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
             "|Vt| at or below which the tangential velocity counts as vanished")
@@ -38,6 +44,8 @@ void FrictionStates::action(Scene& s) {
     InteractionStore& L = s.interactions;
     const BodyStore& b = s.bodies;
     bool changed = false;
+    long episodes = 0;
+    double openWork = 0.0;
     // The links that are not intact, in increasing order (Scene::nonIntactLinks): the rules
     // move links among B, C and D only, so the list does not change while it is walked.
     for (const int32_t kk : s.nonIntactLinks()) {
@@ -56,6 +64,7 @@ void FrictionStates::action(Scene& s) {
         uint8_t to = st;
         EventKind ev = EventKind::Touch;
         double energy = 0.0;
+        const bool episode = st == uint8_t(LinkState::Sliding) && (L.slipValid[k] & InteractionStore::kSlipEpisode);
         if (st == uint8_t(LinkState::Sliding)) {
             if (!touching) {  // (e)
                 to = uint8_t(LinkState::Departing);
@@ -111,6 +120,10 @@ void FrictionStates::action(Scene& s) {
                 }
                 ++reanchors;
             }
+            if (episode) {
+                ++episodes;
+                openWork += L.slipW[k];
+            }
             continue;
         }
         L.state[k] = to;
@@ -129,12 +142,23 @@ void FrictionStates::action(Scene& s) {
             else s.slot(s.energy.dissipated, "friction", dissipated_) += energy;
         }
         if (ev == EventKind::SlipOnset || log_all) s.addEvent(k, ev, st, to, energy);
+        if (ev == EventKind::SlipOnset) {  // a slip episode starts: its work from the next evaluation on
+            L.slipValid[k] = InteractionStore::kSlipEpisode;
+            L.slipW[k] = 0.0;
+            ++episodes;
+        } else if (episode) {  // re-locked or departed: the episode ends with the work it did
+            s.addEvent(k, EventKind::SlipEnd, st, to, L.slipW[k]);
+            L.slipValid[k] = 0;
+            L.slipW[k] = 0.0;
+        }
     }
     s.slot(s.published, "friction.slips", pub_[0]) = double(slips);
     s.slot(s.published, "friction.locks", pub_[1]) = double(locks);
     s.slot(s.published, "friction.departs", pub_[2]) = double(departs);
     s.slot(s.published, "friction.touches", pub_[3]) = double(touches);
     s.slot(s.published, "friction.reanchors", pub_[4]) = double(reanchors);
+    s.slot(s.published, "friction.episodes", pub_[5]) = double(episodes);
+    s.slot(s.published, "friction.episode_work", pub_[6]) = openWork;
     if (changed) s.markLinksChanged();
 }
 

@@ -19,7 +19,7 @@ class FrictionStates : public EngineT<FrictionStates> {
     long reanchors = 0;  // rolling contacts re-anchored (see action)
 
   private:
-    Scene::SlotCache pub_[5], dissipated_;
+    Scene::SlotCache pub_[7], dissipated_;
 };
 
 }  // namespace mesolith

@@ -16,17 +16,24 @@ void EventCatalog::declare(Declaration<EventCatalog>& d) {
     d.summary("earthquake catalog: micro-events joined in space and time, magnitudes of eq. 12, CSV")
         .role(Role::Output)
         .doc("Reads the link events of the scene (scene.events(): bond breaks from fracture.Combined, slip "
-             "onsets from friction.States) as micro-events: time, place (link midpoint), mechanism (tensile "
-             "break r >= r0, shear break r < r0, slip) and energy (the strain energy released, as booked in "
-             "the energy ledger). Micro-events adjacent in space (sharing a particle with the event, or within "
-             "`distance` of one of its micro-events) and in successive steps (at most `gap` steps after its "
-             "last micro-event) are joined into one earthquake (the paper's rule); a micro-event that joins "
-             "several earthquakes merges them. Magnitude M = c1 + c2 log10 E (eq. 12; c2 = 2/3 as log E = "
-             "11.8 + 1.5 M; c1 = inf: chosen so that the smallest earthquake so far has M = 0). At every "
-             "flush (the end of every run() call) the catalog `path` (id, start and end time and step, "
-             "energy-weighted centroid x, y, energy, magnitude, number of links, counts per mechanism) and the "
-             "micro-event log `micro_path` (with the earthquake id of each micro-event) are rewritten "
-             "atomically.");
+             "onsets and slip ends from friction.States) as micro-events: time, place (link midpoint), mechanism "
+             "(tensile break r >= r0, shear break r < r0, slip) and energy, as booked in the energy ledger: for a "
+             "break the strain energy the link held (released); for a slip (with slip_work, the default) the "
+             "energy the slip dissipated: the static spring's energy released at the onset (released) plus the "
+             "sliding friction work of its episode, from the onset until the contact re-locks or departs "
+             "(slip_work, a part of dissipated['friction']). A slip episode is one micro-event whose energy grows "
+             "while it lasts (read from the links at every call; final at its 'slip_end' event) and whose earthquake "
+             "stays open while it slides: its duration ends at the episode's end. So the catalog's energies add up "
+             "to released + slip_work of the ledger at every call. Micro-events adjacent in space (sharing a "
+             "particle with the event, or within `distance` of one of its micro-events) and in successive steps (at "
+             "most `gap` steps after its last micro-event, or while one of its slip episodes goes on) are joined "
+             "into one earthquake (the paper's rule); a micro-event that joins several earthquakes merges them. "
+             "Magnitude M = c1 + c2 log10 E (eq. 12; c2 = 2/3 as log E = 11.8 + 1.5 M; c1 = inf: chosen so that "
+             "the smallest earthquake so far has M = 0). At every flush (the end of every run() call) the catalog "
+             "`path` (id, start and end time and step, energy-weighted centroid x, y, energy, magnitude, number of "
+             "links, counts per mechanism, the friction-work part of the energy) and the micro-event log "
+             "`micro_path` (with the earthquake id of each micro-event, its episode's end step and time, its "
+             "energy at the onset (for a break its whole energy) and the friction work) are rewritten atomically.");
     d.param("path", &EventCatalog::path, std::string(), "", "catalog CSV file");
     d.param("micro_path", &EventCatalog::micro_path, std::string(), "", "micro-event CSV file (empty: none)");
     d.param("distance", &EventCatalog::distance, 0.0, "length",
@@ -38,6 +45,10 @@ void EventCatalog::declare(Declaration<EventCatalog>& d) {
         .range(-1e300, HUGE_VAL);
     d.param("c2", &EventCatalog::c2, 2.0 / 3.0, "1", "magnitude slope of eq. 12").positive();
     d.param("slips", &EventCatalog::slips, true, "", "count slip onsets as micro-events (besides breaks)");
+    d.param("slip_work", &EventCatalog::slip_work, true, "",
+            "a slip's energy is the energy its episode dissipates (onset spring energy + friction work until it "
+            "re-locks or departs; the slip keeps its earthquake open while it slides); false: the onset spring "
+            "energy only, an instantaneous micro-event (the catalog before issue 5)");
 }
 
 void EventCatalog::prepare(Scene&) {
@@ -60,16 +71,33 @@ void EventCatalog::action(Scene& s) {
     if (consumed_ > s.events.size()) consumed_ = 0;  // the scene's log was cleared
     for (; consumed_ < s.events.size(); ++consumed_) {
         const LinkEvent& e = s.events[consumed_];
+        if (e.kind == uint8_t(EventKind::SlipEnd)) {
+            // The end of a slip episode: its final work and end; its earthquake may close now.
+            if (!slips || !slip_work) continue;
+            const auto it = episodes_.find(e.link);
+            if (it == episodes_.end()) continue;  // its onset was not read (an older log)
+            Micro& m = micro_[it->second];
+            m.work = e.energy;
+            m.endStep = std::max(m.endStep, e.step);
+            m.endTime = std::max(m.endTime, e.time);
+            Quake& q = quakes_[std::size_t(m.quake)];
+            q.active = std::max(0L, q.active - 1);
+            q.lastStep = std::max(q.lastStep, e.step);
+            q.t1 = std::max(q.t1, e.time);
+            episodes_.erase(it);
+            dirty_ = true;
+            continue;
+        }
         uint8_t mech;
         if (e.kind == uint8_t(EventKind::TensileBreak)) mech = 0;
         else if (e.kind == uint8_t(EventKind::ShearBreak)) mech = 1;
         else if (e.kind == uint8_t(EventKind::SlipOnset) && slips) mech = 2;
         else continue;
-        Micro m{e.step, e.time, e.link, e.i, e.j, mech, e.energy, e.x, e.y, -1};
-        // Close the earthquakes this step can no longer extend.
+        Micro m{e.step, e.time, e.link, e.i, e.j, mech, e.energy, e.x, e.y, -1, 0.0, e.step, e.time};
+        // Close the earthquakes this step can no longer extend (none with a slip still going on).
         std::vector<std::size_t> stillOpen;
         for (std::size_t q : open_) {
-            if (m.step - quakes_[q].lastStep > gap) quakes_[q].open = false;
+            if (m.step - quakes_[q].lastStep > gap && quakes_[q].active == 0) quakes_[q].open = false;
             else stillOpen.push_back(q);
         }
         open_.swap(stillOpen);
@@ -80,7 +108,7 @@ void EventCatalog::action(Scene& s) {
         micro_.push_back(m);
         std::size_t target;
         if (hit.empty()) {
-            Quake q{m.step, m.step, m.time, m.time, {}, {}, true};
+            Quake q{m.step, m.step, m.time, m.time, {}, {}, true, 0};
             quakes_.push_back(q);
             target = quakes_.size() - 1;
             open_.push_back(target);
@@ -89,10 +117,15 @@ void EventCatalog::action(Scene& s) {
             for (std::size_t h = 1; h < hit.size(); ++h) {
                 Quake& other = quakes_[hit[h]];
                 Quake& into = quakes_[target];
+                for (std::size_t k : other.micro) micro_[k].quake = long(target);
                 into.micro.insert(into.micro.end(), other.micro.begin(), other.micro.end());
                 into.bodies.insert(into.bodies.end(), other.bodies.begin(), other.bodies.end());
                 into.firstStep = std::min(into.firstStep, other.firstStep);
                 into.t0 = std::min(into.t0, other.t0);
+                into.lastStep = std::max(into.lastStep, other.lastStep);
+                into.t1 = std::max(into.t1, other.t1);
+                into.active += other.active;
+                other.active = 0;
                 other.micro.clear();
                 other.bodies.clear();
                 other.open = false;
@@ -100,6 +133,7 @@ void EventCatalog::action(Scene& s) {
             }
         }
         Quake& q = quakes_[target];
+        micro_[idx].quake = long(target);
         q.micro.push_back(idx);
         q.bodies.push_back(m.i);
         q.bodies.push_back(m.j);
@@ -107,7 +141,39 @@ void EventCatalog::action(Scene& s) {
         q.bodies.erase(std::unique(q.bodies.begin(), q.bodies.end()), q.bodies.end());
         q.lastStep = std::max(q.lastStep, m.step);
         q.t1 = std::max(q.t1, m.time);
+        if (mech == 2 && slip_work) {
+            // A slip episode starts (friction.States): one micro-event, open until its slip_end.
+            // A link has one episode at a time; an onset without the end of the last one (a
+            // log cleared in between) closes the last one where it stands.
+            const auto it = episodes_.find(m.link);
+            if (it != episodes_.end()) {
+                Quake& old = quakes_[std::size_t(micro_[it->second].quake)];
+                old.active = std::max(0L, old.active - 1);
+            }
+            episodes_[m.link] = idx;
+            ++q.active;
+        }
         dirty_ = true;
+    }
+    // The work of the episodes still going on, so far (friction.Coulomb's per-link sums): the
+    // catalog's energies are the ledger's released + slip_work at every call.
+    if (!episodes_.empty() && s.interactions.hasHistory()) {
+        const InteractionStore& L = s.interactions;
+        for (const int32_t kk : s.nonIntactLinks()) {
+            const std::size_t k = std::size_t(kk);
+            if (L.state[k] != uint8_t(LinkState::Sliding) || !(L.slipValid[k] & InteractionStore::kSlipEpisode))
+                continue;
+            const auto it = episodes_.find(int32_t(L.idOf(k)));
+            if (it == episodes_.end()) continue;
+            Micro& m = micro_[it->second];
+            m.work = L.slipW[k];
+            m.endStep = s.step;
+            m.endTime = s.time;
+            Quake& q = quakes_[std::size_t(m.quake)];
+            q.lastStep = std::max(q.lastStep, s.step);
+            q.t1 = std::max(q.t1, s.time);
+            dirty_ = true;
+        }
     }
     long n = 0;
     for (const Quake& q : quakes_) n += !q.micro.empty();
@@ -141,23 +207,24 @@ void EventCatalog::write() const {
     std::vector<double> energy(quakes_.size(), 0.0);
     double emin = HUGE_VAL;
     for (std::size_t q : order) {
-        for (std::size_t k : quakes_[q].micro) energy[q] += micro_[k].energy;
+        for (std::size_t k : quakes_[q].micro) energy[q] += micro_[k].energy + micro_[k].work;
         if (energy[q] > 0) emin = std::min(emin, energy[q]);
     }
     const double off = std::isfinite(c1) ? c1 : (std::isfinite(emin) ? -c2 * std::log10(emin) : 0.0);
     std::vector<long> id(quakes_.size(), -1);
     std::FILE* f = openTmp(path);
-    std::fprintf(f, "id,start_time,end_time,start_step,end_step,x,y,energy,magnitude,links,tensile,shear,slip\n");
+    std::fprintf(f, "id,start_time,end_time,start_step,end_step,x,y,energy,magnitude,links,tensile,shear,slip,slip_work\n");
     long next = 0;
     for (std::size_t q : order) {
         const Quake& Q = quakes_[q];
         id[q] = next;
-        double wx = 0, wy = 0, w = 0, mx = 0, my = 0;
+        double wx = 0, wy = 0, w = 0, mx = 0, my = 0, work = 0;
         long cnt[3] = {0, 0, 0};
         std::vector<int32_t> links;
         for (std::size_t k : Q.micro) {
             const Micro& m = micro_[k];
-            const double e = std::max(m.energy, 0.0);
+            const double e = std::max(m.energy + m.work, 0.0);
+            work += m.work;
             wx += e * m.x;
             wy += e * m.y;
             w += e;
@@ -171,8 +238,8 @@ void EventCatalog::write() const {
         const double nm = double(Q.micro.size());
         const double cx = w > 0 ? wx / w : mx / nm, cy = w > 0 ? wy / w : my / nm;
         const double mag = energy[q] > 0 ? off + c2 * std::log10(energy[q]) : NAN;
-        std::fprintf(f, "%ld,%.17g,%.17g,%ld,%ld,%.17g,%.17g,%.17g,%.17g,%zu,%ld,%ld,%ld\n", next, Q.t0, Q.t1, Q.firstStep,
-                     Q.lastStep, cx, cy, energy[q], mag, links.size(), cnt[0], cnt[1], cnt[2]);
+        std::fprintf(f, "%ld,%.17g,%.17g,%ld,%ld,%.17g,%.17g,%.17g,%.17g,%zu,%ld,%ld,%ld,%.17g\n", next, Q.t0, Q.t1,
+                     Q.firstStep, Q.lastStep, cx, cy, energy[q], mag, links.size(), cnt[0], cnt[1], cnt[2], work);
         ++next;
     }
     closeAndRename(f, path);
@@ -183,18 +250,19 @@ void EventCatalog::write() const {
         for (std::size_t k : quakes_[q].micro) of[k] = id[q];
     static const char* mechName[3] = {"tensile", "shear", "slip"};
     f = openTmp(micro_path);
-    std::fprintf(f, "step,time,link,i,j,mechanism,energy,x,y,earthquake\n");
+    std::fprintf(f, "step,time,link,i,j,mechanism,energy,x,y,earthquake,end_step,end_time,onset_energy,slip_work\n");
     for (std::size_t k = 0; k < micro_.size(); ++k) {
         const Micro& m = micro_[k];
-        std::fprintf(f, "%ld,%.17g,%d,%d,%d,%s,%.17g,%.17g,%.17g,%ld\n", m.step, m.time, m.link, m.i, m.j,
-                     mechName[m.mechanism], m.energy, m.x, m.y, of[k]);
+        std::fprintf(f, "%ld,%.17g,%d,%d,%d,%s,%.17g,%.17g,%.17g,%ld,%ld,%.17g,%.17g,%.17g\n", m.step, m.time, m.link,
+                     m.i, m.j, mechName[m.mechanism], m.energy + m.work, m.x, m.y, of[k], m.endStep, m.endTime, m.energy,
+                     m.work);
     }
     closeAndRename(f, micro_path);
 }
 
 void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
-    std::vector<int64_t> step, quake;
-    std::vector<double> time, energy, x, y;
+    std::vector<int64_t> step, quake, endStep;
+    std::vector<double> time, energy, x, y, work, endTime;
     std::vector<int32_t> link, bi, bj;
     std::vector<uint8_t> mech;
     for (auto& m : micro_) {
@@ -208,6 +276,9 @@ void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre
         x.push_back(m.x);
         y.push_back(m.y);
         quake.push_back(m.quake);
+        work.push_back(m.work);
+        endStep.push_back(m.endStep);
+        endTime.push_back(m.endTime);
     }
     w.copy(pre + "micro/step", step);
     w.copy(pre + "micro/time", time);
@@ -219,11 +290,16 @@ void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre
     w.copy(pre + "micro/x", x);
     w.copy(pre + "micro/y", y);
     w.copy(pre + "micro/quake", quake);
+    w.copy(pre + "micro/work", work);
+    w.copy(pre + "micro/end_step", endStep);
+    w.copy(pre + "micro/end_time", endTime);
     std::vector<int64_t> first, last, microStart{0}, microIdx, bodyStart{0};
     std::vector<double> t0, t1;
     std::vector<int32_t> bodies;
     std::vector<uint8_t> open;
+    std::vector<int64_t> active;
     for (auto& q : quakes_) {
+        active.push_back(q.active);
         first.push_back(q.firstStep);
         last.push_back(q.lastStep);
         t0.push_back(q.t0);
@@ -243,7 +319,19 @@ void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre
     w.copy(pre + "quake/micro", microIdx);
     w.copy(pre + "quake/body_start", bodyStart);
     w.copy(pre + "quake/bodies", bodies);
+    w.copy(pre + "quake/active", active);
     w.copy(pre + "open", std::vector<int64_t>(open_.begin(), open_.end()));
+    // The open slip episodes, in link order (the map's order is not deterministic).
+    std::vector<std::pair<int32_t, std::size_t>> eps(episodes_.begin(), episodes_.end());
+    std::sort(eps.begin(), eps.end());
+    std::vector<int32_t> epLink;
+    std::vector<int64_t> epMicro;
+    for (auto& [l, m] : eps) {
+        epLink.push_back(l);
+        epMicro.push_back(int64_t(m));
+    }
+    w.copy(pre + "episode/link", epLink);
+    w.copy(pre + "episode/micro", epMicro);
     w.integer(pre + "consumed", int64_t(consumed_));
     w.integer(pre + "dirty", dirty_);
 }
@@ -259,6 +347,11 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     const auto energy = c.get<double>(pre + "micro/energy", nm);
     const auto x = c.get<double>(pre + "micro/x", nm), y = c.get<double>(pre + "micro/y", nm);
     const auto quake = c.get<int64_t>(pre + "micro/quake", nm);
+    // Checkpoints before issue 5 have no slip episodes: no work, each micro-event ends where it starts.
+    const bool v5 = c.has(pre + "micro/work");
+    const auto work = v5 ? c.get<double>(pre + "micro/work", nm) : std::vector<double>(nm, 0.0);
+    const auto endStep = v5 ? c.get<int64_t>(pre + "micro/end_step", nm) : step;
+    const auto endTime = v5 ? c.get<double>(pre + "micro/end_time", nm) : time;
     const auto first = c.get<int64_t>(pre + "quake/first_step");
     const uint64_t nq = first.size();
     const auto last = c.get<int64_t>(pre + "quake/last_step", nq);
@@ -269,6 +362,12 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     const auto bodyStart = c.get<int64_t>(pre + "quake/body_start", nq + 1);
     const auto bodies = c.get<int32_t>(pre + "quake/bodies");
     const auto openList = c.get<int64_t>(pre + "open");
+    const auto active = v5 ? c.get<int64_t>(pre + "quake/active", nq) : std::vector<int64_t>(nq, 0);
+    const auto epLink = v5 ? c.get<int32_t>(pre + "episode/link") : std::vector<int32_t>();
+    const auto epMicro = v5 ? c.get<int64_t>(pre + "episode/micro", epLink.size()) : std::vector<int64_t>();
+    for (int64_t k : epMicro)
+        if (k < 0 || uint64_t(k) >= nm || quake[std::size_t(k)] < 0 || uint64_t(quake[std::size_t(k)]) >= nq)
+            c.fail(what + "slip episode index out of range");
     const int64_t consumed = c.integer(pre + "consumed");
     auto csrOk = [](const std::vector<int64_t>& start, std::size_t n) {
         if (start.front() != 0 || uint64_t(start.back()) != n) return false;
@@ -287,15 +386,17 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     micro_.clear();
     for (uint64_t k = 0; k < nm; ++k)
         micro_.push_back(Micro{long(step[k]), time[k], link[k], bi[k], bj[k], mech[k], energy[k], x[k], y[k],
-                               long(quake[k])});
+                               long(quake[k]), work[k], long(endStep[k]), endTime[k]});
     quakes_.clear();
     for (uint64_t q = 0; q < nq; ++q) {
-        Quake Q{long(first[q]), long(last[q]), t0[q], t1[q], {}, {}, open[q] != 0};
+        Quake Q{long(first[q]), long(last[q]), t0[q], t1[q], {}, {}, open[q] != 0, long(active[q])};
         Q.micro.assign(microIdx.begin() + microStart[q], microIdx.begin() + microStart[q + 1]);
         Q.bodies.assign(bodies.begin() + bodyStart[q], bodies.begin() + bodyStart[q + 1]);
         quakes_.push_back(std::move(Q));
     }
     open_.assign(openList.begin(), openList.end());
+    episodes_.clear();
+    for (std::size_t k = 0; k < epLink.size(); ++k) episodes_[epLink[k]] = std::size_t(epMicro[k]);
     consumed_ = std::size_t(consumed);
     dirty_ = c.integer(pre + "dirty") != 0;
 }

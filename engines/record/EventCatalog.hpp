@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/Engine.hpp"
@@ -25,6 +26,7 @@ class EventCatalog : public EngineT<EventCatalog> {
     long gap = 1;
     double c1 = HUGE_VAL, c2 = 2.0 / 3.0;
     bool slips = true;
+    bool slip_work = true;
 
     struct Micro {
         long step;
@@ -32,7 +34,10 @@ class EventCatalog : public EngineT<EventCatalog> {
         int32_t link, i, j;
         uint8_t mechanism;  // 0 tensile break, 1 shear break, 2 slip onset
         double energy, x, y;
-        long quake;
+        long quake;         // index into quakes_ (the earthquake it belongs to)
+        double work = 0.0;  // slip: the friction work of its episode so far (slip_work)
+        long endStep;       // slip: the step its episode ended (or the last step seen while open)
+        double endTime;
     };
     struct Quake {
         long firstStep, lastStep;
@@ -40,6 +45,7 @@ class EventCatalog : public EngineT<EventCatalog> {
         std::vector<std::size_t> micro;  // indices into micro_
         std::vector<int32_t> bodies;     // sorted
         bool open = true;
+        long active = 0;  // slip episodes of its micro-events still going on (keep it open)
     };
     const std::vector<Micro>& micro() const { return micro_; }
     const std::vector<Quake>& quakes() const { return quakes_; }
@@ -48,6 +54,7 @@ class EventCatalog : public EngineT<EventCatalog> {
     std::vector<Micro> micro_;
     std::vector<Quake> quakes_;
     std::vector<std::size_t> open_;  // indices of open quakes
+    std::unordered_map<int32_t, std::size_t> episodes_;  // link id -> micro-event of its open slip episode
     std::size_t consumed_ = 0;       // scene.events already read
     bool dirty_ = false;
     bool joins(const Quake& q, const Micro& m) const;

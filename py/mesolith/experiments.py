@@ -588,7 +588,7 @@ def wing_measures(br, tips, r0, until_step, radius_r0=3.0, reach_r0=10.0):
 # crack front crosses one particle in about 3 steps) and within distance_r0 = 1.5 r0 (the
 # neighbouring links, not only those sharing a particle).
 SEISMIC = dict(density=0.002, gamma=2.0, lmin_r0=2.0, lmax_r0=10.0, lam=0.2, hold_after=10.0, weibull=2.0, gap=3,
-               distance_r0=1.5)
+               distance_r0=1.5, slip_energy="episode")
 WEIBULL_SEED_OFFSET = 1000003  # the strengths' random stream: seed + this (the faults use seed)
 
 
@@ -614,6 +614,9 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
                         help="fault sets at these angles from the x axis, degrees (default: uniform orientations)")
     parser.add_argument("--fault-spread", type=float, default=0.0, help="+- scatter of --fault-angles, degrees")
     parser.add_argument("--lam", type=float, default=SEISMIC["lam"], help="confinement sigma2 / sigma1 up to t = 10")
+    parser.add_argument("--slip-energy", choices=("episode", "onset"), default=SEISMIC["slip_energy"],
+                        help="a slip's seismic energy: 'episode' (onset spring energy + friction work until it re-locks "
+                             "or departs, record.Catalog slip_work) or 'onset' (the spring energy only, before issue 5)")
     return parser
 
 
@@ -622,7 +625,7 @@ def seismic_options(args):
     return dict(nx=args.nx, ny=args.ny, weibull=args.weibull or None, gap=args.gap,
                 distance=args.distance * PAPER["r0"], t_max=args.t_end, strain_rate=args.strain_rate, eta=args.eta,
                 fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d, fault_angles=args.fault_angles,
-                fault_spread=args.fault_spread, lam=args.lam)
+                fault_spread=args.fault_spread, lam=args.lam, slip_energy=args.slip_energy)
 
 
 def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], density=SEISMIC["density"],
@@ -631,15 +634,18 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05,
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
                    rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None,
-                   fault_angles=None, fault_spread=0.0):
+                   fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"]):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
     `seed`), bond strengths Fr0, Fs0, M0 times Weibull factors of modulus `weibull` and unit
     mean (defects.weibull, seed + WEIBULL_SEED_OFFSET; None: uniform strengths),
     sigma1 = rate t (+ amplitude sin(2 pi t / period)), sigma2 = lam sigma1 for
-    t < hold_after then constant, record.Catalog (micro-events: breaks and slip onsets; joined
-    when sharing a particle or within `distance`, at most `gap` steps apart),
+    t < hold_after then constant, record.Catalog (micro-events: breaks and slips; joined
+    when sharing a particle or within `distance`, at most `gap` steps apart; a slip's energy
+    by `slip_energy`: "episode", the energy the slip dissipates, its onset spring energy plus
+    the friction work until the contact re-locks or departs, its earthquake open while it
+    slides; "onset": the spring energy only, as before issue 5),
     run to failure (run_to_failure, with max_strain; with a perturbation, the stress-drop rule
     only once the peak exceeds 10 amplitude). Writes <out>/<name>.csv (time series),
     <out>/<name>_catalog.csv, <out>/<name>_micro.csv (and VTK frames with vtk_every).
@@ -660,6 +666,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     sliding friction of the fault contacts (None: the lattice's 0.6, 0.5); fault_angles,
     fault_spread: fault sets at these angles from the x axis +- spread degrees
     (defects.random_faults; None: uniform orientations)."""
+    if slip_energy not in ("episode", "onset"):
+        raise _ml().ParameterError("slip_energy = %r is out of range: allowed 'episode', 'onset'" % (slip_energy,))
     import mesolith.plot as mplot
     ml = _ml()
     os.makedirs(out, exist_ok=True)
@@ -686,7 +694,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                               platen_speed=speed)
     cpath = os.path.join(out, name + "_catalog.csv")
     eng.append(ml.record.Catalog(path=cpath, micro_path=os.path.join(out, name + "_micro.csv"), gap=gap,
-                                 distance=distance))
+                                 distance=distance, slip_work=slip_energy == "episode"))
     scene.engines = eng
     run = run_to_failure(scene, t_max=t_max, max_strain=max_strain, min_peak=10.0 * abs(amplitude))
     snaps = run.pop("snapshots")
@@ -694,11 +702,12 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     E = cat["energy"]
     brk = (cat["tensile"] + cat["shear"]) > 0
     e_ref = float(E[brk].min()) if brk.any() else float(E[E > 0].min())
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):  # E <= 0 (a slip whose friction work is < 0): no M
         cat["M"] = 2.0 / 3.0 * np.log10(E / e_ref)
     run.update(faults=int(len(faults.length)), fault_bonds=int(len(faults.bonds)), bonds=int(len(sample.bonds)),
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
                density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull, strain_rate=strain_rate, eta=eta,
-               fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d, fault_angles=fault_angles, fault_spread=fault_spread)
+               fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d, fault_angles=fault_angles, fault_spread=fault_spread,
+               slip_energy=slip_energy)
     return {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,
             "sample": sample, "faults": faults, "snapshots": snaps}

@@ -537,7 +537,7 @@ class Scene:
         (total + dissipated + released - boundary_work: constant when the books close)."""
         return dict(self._s.energy())
 
-    EVENT_KINDS = ("tensile_break", "shear_break", "slip_onset", "lock", "depart", "touch")
+    EVENT_KINDS = ("tensile_break", "shear_break", "slip_onset", "lock", "depart", "touch", "slip_end")
 
     def events(self):
         """Link events since the last clear_events(), in order: a dict of arrays step, time, link,

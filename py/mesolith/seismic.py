@@ -311,20 +311,34 @@ def poisson_times(n, t_end, seed=0):
     return np.sort(rng.random(n) * t_end)
 
 
-def rejoin(micro, gap=1, distance=0.0, slips=True):
+def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True):
     """The earthquakes of a micro-event log (read_catalog of record.Catalog's micro_path) under
     another joining rule, by record.Catalog's own rule: a micro-event joins the open earthquakes
     that hold one of its particles (or a micro-event within `distance`) and whose last
-    micro-event is at most `gap` steps before it; one that joins several merges them. Lets a
-    study compare catalog rules without rerunning the simulation. Returns a dict like
+    micro-event ends at most `gap` steps before it (a slip ends where its episode ends,
+    end_step of the log); one that joins several merges them. Lets a study compare catalog
+    rules without rerunning the simulation. slip_work=False: the slips as instantaneous
+    micro-events with their onset spring energy only (onset_energy of the log: the catalog
+    record.Catalog writes with slip_work=False, to round-off). Returns a dict like
     read_catalog's of the catalog (start_time, end_time, start_step, end_step, x, y, energy,
-    links, tensile, shear, slip; no magnitudes), in the order of the first micro-events."""
+    links, tensile, shear, slip, slip_work; no magnitudes), in the order of the first
+    micro-events. Logs without end_step and slip_work (before issue 5) are read as
+    instantaneous micro-events without friction work."""
     if gap < 0 or distance < 0:
         raise _mesolith.ParameterError("gap = %r, distance = %r are out of range: allowed >= 0" % (gap, distance))
     mech = np.asarray(micro["mechanism"])
     use = np.ones(mech.size, bool) if slips else (mech != "slip")
     step = np.asarray(micro["step"])[use]
     tm = np.asarray(micro["time"], float)[use]
+    E = np.asarray(micro["energy"], float)[use]
+    if slip_work and "end_step" in micro:
+        end = np.asarray(micro["end_step"])[use]
+        tend = np.asarray(micro["end_time"], float)[use]
+        W = np.asarray(micro["slip_work"], float)[use]
+    else:
+        end, tend, W = step, tm, np.zeros(step.size)
+        if "onset_energy" in micro:
+            E = np.asarray(micro["onset_energy"], float)[use]
     bi, bj = np.asarray(micro["i"])[use], np.asarray(micro["j"])[use]
     x, y = np.asarray(micro["x"], float)[use], np.asarray(micro["y"], float)[use]
     kind = mech[use]
@@ -360,22 +374,22 @@ def rejoin(micro, gap=1, distance=0.0, slips=True):
         parent[k] = q
         bodies[q].update((int(bi[k]), int(bj[k])))
         members[q].append(k)
-        last[q] = max(last[q], s)
+        last[q] = max(last[q], end[k])
     roots = sorted(members, key=lambda r: members[r][0])
-    E = np.asarray(micro["energy"], float)[use]
     out = {k: [] for k in ("start_time", "end_time", "start_step", "end_step", "x", "y", "energy", "links",
-                           "tensile", "shear", "slip")}
+                           "tensile", "shear", "slip", "slip_work")}
     for r in roots:
         mm = np.asarray(members[r])
-        e = E[mm]
+        e = np.maximum(E[mm], 0.0)  # centroid weights, as record.Catalog's (a slip's E may be < 0)
         w = e.sum()
         out["start_time"].append(tm[mm].min())
-        out["end_time"].append(tm[mm].max())
+        out["end_time"].append(tend[mm].max())
         out["start_step"].append(step[mm].min())
-        out["end_step"].append(step[mm].max())
+        out["end_step"].append(end[mm].max())
+        out["slip_work"].append(W[mm].sum())
         out["x"].append(float(np.sum(e * x[mm]) / w) if w > 0 else float(x[mm].mean()))
         out["y"].append(float(np.sum(e * y[mm]) / w) if w > 0 else float(y[mm].mean()))
-        out["energy"].append(w)
+        out["energy"].append(E[mm].sum())
         out["links"].append(len(set(np.asarray(micro["link"])[use][mm].tolist())))
         for name in ("tensile", "shear", "slip"):
             out[name].append(int(np.sum(kind[mm] == name)))

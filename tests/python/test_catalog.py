@@ -77,7 +77,8 @@ def test_gap_parameter(tmp_path):
 
 def test_catalog_energy_equals_released_energy_of_the_ledger(tmp_path):
     """The paper's uniaxial run to a little past failure: the catalog's energies (breaks and
-    slip onsets) add up to scene.energy()['released'] (to round-off of the sums)."""
+    slips: onset spring energy + the friction work of the episode) add up to
+    scene.energy()['released'] + ['slip_work'] (to round-off of the sums)."""
     scene = ml.Scene(dt=0.01)
     sample = ml.lattice.triangular(scene, nx=25, ny=51, r0=4.0, mass=1.0, Kr=1000.0, nu=0.2, eps_m=0.0075, C=0.5,
                                    D=1 / 6)
@@ -89,8 +90,9 @@ def test_catalog_energy_equals_released_energy_of_the_ledger(tmp_path):
     scene.run(until=lambda s: s.published().get("fracture.broken_tension", 0) > 40, check_every=20, max_steps=8000)
     c = ml.seismic.read_catalog(str(tmp_path / "c.csv"))
     m = ml.seismic.read_catalog(str(tmp_path / "m.csv"))
-    released = scene.energy()["released"]
-    assert released > 0 and len(c["id"]) > 1
+    e = scene.energy()
+    released = e["released"] + e["slip_work"]
+    assert e["released"] > 0 and e["slip_work"] > 0 and len(c["id"]) > 1
     assert c["energy"].sum() == pytest.approx(released, rel=1e-10)
     assert m["energy"].sum() == pytest.approx(released, rel=1e-10)
-    assert len(m["step"]) == len(scene.events()["step"]) - int(np.sum(np.isin(scene.events()["kind"], [3, 4, 5])))
+    assert len(m["step"]) == len(scene.events()["step"]) - int(np.sum(np.isin(scene.events()["kind"], [3, 4, 5, 6])))

@@ -1,4 +1,6 @@
 """The b-value estimator on synthetic Gutenberg-Richter catalogs of known b."""
+import math
+
 import numpy as np
 import pytest
 
@@ -182,8 +184,8 @@ def test_rate_and_release_series():
 def test_seismicity_run_small_sample(tmp_path):
     """The Fig. 9 model on a small sample (15 x 25, 1 s): faults cut bonds, the catalog's
     magnitudes put the smallest earthquake with a break at M = 0 (slip-only ones may be below),
-    the energies add up to the ledger's released energy, and the axial load carries the
-    sinusoidal perturbation asked for."""
+    the energies add up to the ledger's released energy plus the friction work of the slip
+    episodes, and the axial load carries the sinusoidal perturbation asked for."""
     import mesolith.experiments as ex
     res = ex.seismicity_run(str(tmp_path), "s", nx=15, ny=25, density=0.004, seed=2, amplitude=0.3, period=4.0,
                             t_max=400.0)
@@ -191,7 +193,13 @@ def test_seismicity_run_small_sample(tmp_path):
     assert run["faults"] > 0 and run["fault_bonds"] > 0 and run["earthquakes"] > 10
     brk = (cat["tensile"] + cat["shear"]) > 0
     assert cat["M"][brk].min() == pytest.approx(0.0, abs=1e-12)
-    assert cat["energy"].sum() == pytest.approx(res["scene"].energy()["released"], rel=1e-9)
+    # The catalog and the ledger agree: every break's released strain energy, every slip's onset
+    # spring energy (released) and the friction work of the slip episodes (slip_work, a part of
+    # dissipated_friction), to the round-off of sums in different orders (rel 1e-9).
+    e = res["scene"].energy()
+    assert 0 < e["slip_work"] <= e["dissipated_friction"]
+    assert cat["energy"].sum() == pytest.approx(e["released"] + e["slip_work"], rel=1e-9)
+    assert cat["slip_work"].sum() == pytest.approx(e["slip_work"], rel=1e-9)
     t = ser["time"]
     applied = 0.2 * t + 0.3 * np.sin(2 * np.pi * t / 4.0)
     assert ser["axial.stress"] == pytest.approx(applied, abs=1e-9)
@@ -452,3 +460,184 @@ def test_gr_quality_accepts_one_law_and_rejects_two():
         q = ml.seismic.gr_quality(m, 0.0)
         assert q["ks"] > 1.36 and q["span"] == pytest.approx(m.max())
     assert np.isnan(ml.seismic.gr_quality([0.5], 0.0)["ks"])
+
+
+# ---- the energy of a slip: onset spring energy + the friction work of its episode (issue 5) ----
+
+def _sliding_contact(tmp_path, x0, w, slide_steps, slip_work=True):
+    """Two particles (radius 1, r0 = 2, Kr = 1000, Kt = Ks = Kr/3, mu_s = 0.6, mu_d = 0.4; body 0
+    fixed, body 1 prescribed): a collider-style contact pushed in to x = x0 at rest locks (rule
+    h), body 1 then moves along +y at w until the static spring reaches mu_s |Fr| (slip onset,
+    C -> B), slides on for slide_steps steps and stops (Vt = 0: it re-locks, rule c). Returns
+    the scene, the catalog and the micro-event log, and the y of body 1 at every step."""
+    KR, KS, MU_S, MU_D = 1000.0, 1000.0 / 3.0, 0.6, 0.4
+    s = ml.Scene(dt=0.01)
+    s.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((2.0, 0.0), mass=1.0, radius=1.0)
+    s.interactions.contact(0, 1, Kr=KR, Ks=KS, mu_s=MU_S, mu_d=MU_D)
+    s.bodies.pos[1] = (x0 + 0.001, 0.0)
+    s.bodies.fix([0])
+    s.bodies.block([1], "xyt", velocity=(-0.1, 0.0), omega=0.0)
+    cpath, mpath = str(tmp_path / "cat.csv"), str(tmp_path / "micro.csv")
+    s.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(), ml.friction.States(),
+                 ml.record.Catalog(path=cpath, micro_path=mpath, gap=1, slip_work=slip_work)]
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == 2
+    s.bodies.vel[1] = (0.0, w)
+    ys, onset = [0.0], None
+    for n in range(2000):
+        s.run(steps=1)
+        ys.append(float(s.bodies.pos[1, 1]))
+        if onset is None and int(s.interactions.state[0]) == 1:
+            onset = len(ys) - 1
+        if onset is not None and len(ys) - 1 == onset + slide_steps:
+            break
+    assert onset is not None and onset > 20
+    assert s.published()["friction.episodes"] == 1
+    s.bodies.vel[1] = (0.0, 0.0)
+    s.run(steps=3)
+    assert int(s.interactions.state[0]) == 2
+    return s, ml.seismic.read_catalog(cpath), ml.seismic.read_catalog(mpath), np.array(ys), onset, (KR, KS, MU_D)
+
+
+def test_slip_energy_is_the_onset_spring_energy_plus_the_sliding_friction_work(tmp_path):
+    """A single contact slipping a known distance under a known normal force: body 1 at x = x0
+    moves along y, so the bond direction turns by phi = atan(y / x0), the shear coordinate is
+    s = L0 phi (no spins) and the normal force N = Kr (L0 - sqrt(x0^2 + y^2)). The friction
+    work of the episode, from the onset (y_on) to the stop (y_end), is W = mu_d int N ds =
+    mu_d Kr L0 int (L0 - x0 / cos phi) dphi = mu_d Kr L0 [L0 phi - x0 artanh(sin phi)] between
+    the two angles (closed form).
+
+    Asserted: the engine's episode work (micro-event slip_work, the ledger's slip_work) equals W
+    within rel 1e-6: friction.Coulomb integrates by the trapezoidal rule between steps
+    (dphi = 5e-5), whose error for this smooth N(phi) is (phi1 - phi0) dphi^2 / 12 max|N''| ~
+    1e-11 relative; and to 1e-10 it equals the same trapezoidal sum over the step positions.
+    The slip is one micro-event and one earthquake from the onset step to the re-lock step
+    (the episode's steps joined), its energy the onset spring energy (released) + W; the
+    ledger's slip_work is a part of dissipated_friction (here all of it), and the balance
+    closes."""
+    x0, w, slide = 1.99, 0.01, 300
+    s, cat, micro, ys, onset, (KR, KS, MU_D) = _sliding_contact(tmp_path, x0, w, slide)
+    L0 = 2.0
+    e = s.energy()
+    assert len(micro["step"]) == 1 and len(cat["energy"]) == 1
+    assert micro["mechanism"][0] == "slip"
+    on_step = int(micro["step"][0])
+    end_step = int(micro["end_step"][0])
+    phi0, phi1 = math.atan2(ys[onset], x0), math.atan2(ys[onset + slide], x0)
+
+    def F(phi):
+        return L0 * phi - x0 * math.atanh(math.sin(phi))
+    W = MU_D * KR * L0 * (F(phi1) - F(phi0))
+    assert W > 0.05
+    phis = np.arctan2(ys[onset:onset + slide + 1], x0)
+    N = KR * (L0 - np.hypot(x0, ys[onset:onset + slide + 1]))
+    W_trap = float(np.sum(0.5 * (N[1:] + N[:-1]) * MU_D * L0 * np.diff(phis)))
+    work = float(micro["slip_work"][0])
+    assert work == pytest.approx(W, rel=1e-6)
+    assert work == pytest.approx(W_trap, rel=1e-10)
+    assert e["slip_work"] == pytest.approx(work, rel=1e-12)
+    assert e["slip_work"] == pytest.approx(e["dissipated_friction"], rel=1e-12)
+    assert cat["energy"][0] == pytest.approx(e["released"] + work, rel=1e-12)
+    assert micro["energy"][0] == pytest.approx(e["released"] + work, rel=1e-12)
+    # the onset spring energy: (mu_s N)^2 / (2 Kt) at the onset, to the overshoot of the step
+    # that crosses the threshold (ds grows by L0 w dt / x0 = 1e-4 per step, ds ~ 0.018: < 2 %)
+    N_on = KR * (L0 - math.hypot(x0, ys[onset]))
+    assert e["released"] == pytest.approx((0.6 * N_on) ** 2 / (2 * KS), rel=0.02)
+    # one earthquake lasting the episode: from the onset to the step it re-locked
+    assert cat["start_step"][0] == on_step and cat["end_step"][0] == end_step == on_step + slide + 1
+    assert cat["slip"][0] == 1 and cat["links"][0] == 1
+    ev = s.events()
+    kinds = [ml.Scene.EVENT_KINDS[k] for k in ev["kind"]]
+    assert kinds == ["slip_onset", "slip_end"]
+    assert ev["energy"][1] == work and ev["step"][1] == end_step
+
+
+def test_slip_energy_old_behaviour_switch(tmp_path):
+    """record.Catalog(slip_work=False) is the catalog before issue 5: a slip is the onset spring
+    energy only and an instantaneous micro-event; the simulation is the same (the catalog only
+    reads), the ledger still books slip_work. On the small seismicity run both catalogs come from
+    one run each: 'onset' gives energies summing to the ledger's released energy (rel 1e-9),
+    its slip onset energies are the new log's onset_energy (exactly), and rejoin of the
+    new log with slip_work=False gives the old catalog."""
+    s, cat, micro, ys, onset, _ = _sliding_contact(tmp_path, 1.99, 0.01, 300, slip_work=False)
+    e = s.energy()
+    assert micro["slip_work"][0] == 0.0 and micro["end_step"][0] == micro["step"][0]
+    assert cat["energy"][0] == e["released"] and e["slip_work"] > 0.05
+    assert cat["end_step"][0] == cat["start_step"][0]
+    import mesolith.experiments as ex
+    kw = dict(nx=15, ny=25, density=0.004, seed=3, weibull=2.0)
+    new = ex.seismicity_run(str(tmp_path), "new", **kw)
+    old = ex.seismicity_run(str(tmp_path), "old", slip_energy="onset", **kw)
+    assert np.array_equal(new["series"]["axial.stress"], old["series"]["axial.stress"])
+    eo = old["scene"].energy()
+    assert old["catalog"]["energy"].sum() == pytest.approx(eo["released"], rel=1e-9)
+    assert np.all(old["catalog"]["slip_work"] == 0.0)
+    mn = ml.seismic.read_catalog(str(tmp_path / "new_micro.csv"))
+    mo = ml.seismic.read_catalog(str(tmp_path / "old_micro.csv"))
+    assert np.array_equal(mn["step"], mo["step"]) and np.array_equal(mn["link"], mo["link"])
+    assert np.array_equal(mn["onset_energy"], mo["energy"])
+    assert np.array_equal(mn["energy"], mn["onset_energy"] + mn["slip_work"])
+    c = ml.seismic.rejoin(mn, gap=ex.SEISMIC["gap"], distance=ex.SEISMIC["distance_r0"] * ex.PAPER["r0"],
+                          slip_work=False)
+    assert len(c["energy"]) == len(old["catalog"]["energy"])
+    assert np.allclose(c["energy"], old["catalog"]["energy"], rtol=1e-9)
+    assert np.array_equal(c["end_step"], old["catalog"]["end_step"])
+    # the new energies: more, as each slip now carries its friction work
+    assert new["catalog"]["energy"].sum() > old["catalog"]["energy"].sum()
+    with pytest.raises(ml.ParameterError, match="slip_energy"):
+        ex.seismicity_run(str(tmp_path), "bad", slip_energy="work", **kw)
+    with pytest.raises(ml.ParameterError, match="slip_work"):
+        ml.record.Catalog(path="x.csv", slip_work="yes")
+
+
+class _Events(ml.PyEngine):
+    """Appends hand-made link events at given steps: {step: [(link, kind, energy), ...]}."""
+    role = "state"
+
+    def __init__(self, plan):
+        super().__init__()
+        self.plan = plan
+
+    def action(self, scene):
+        for link, kind, energy in self.plan.get(scene.step, ()):
+            scene.add_event(link, kind, energy)
+
+
+@pytest.mark.parametrize("slip_work", [True, False])
+def test_a_slip_episode_keeps_its_earthquake_open(tmp_path, slip_work):
+    """Joining with slip episodes (gap 3, distance 0): particles 0-1-2-3 in a row, links 0 (0-1),
+    1 (1-2), 2 (2-3). A slip onset on link 0 at step 10 (energy 1), a break of link 1 at step 30
+    (energy 2: shares particle 1, 20 steps later, while link 0 still slides), the slip's end at
+    step 40 (friction work 5), a break of link 2 at step 43 (shares particle 2 with the
+    earthquake, 3 steps after its last activity) and one of link 0 again at step 50 (10 steps
+    after the end: a new earthquake).
+
+    Asserted: with slip_work, one earthquake of energy 1 + 2 + 5 + 4 = 12 from step 10 to 43,
+    then the break at 50 alone; without (the old rule) the slip is instantaneous, each event is
+    more than 3 steps after the one before: four earthquakes of 1, 2, 4, 8. rejoin of the
+    micro-event log gives the same catalog."""
+    s = ml.Scene(dt=0.01)
+    for k in range(4):
+        s.bodies.add((2.0 * k, 0.0), mass=1.0, radius=1.0)
+    for k in range(3):
+        s.interactions.bond(k, k + 1, 1000.0, 300.0, 100.0, 10.0, 5.0, 3.0, L0=2.0)
+    s.bodies.fix([0, 1, 2, 3])
+    plan = {10: [(0, "slip_onset", 1.0)], 30: [(1, "tensile_break", 2.0)], 40: [(0, "slip_end", 5.0)],
+            43: [(2, "tensile_break", 4.0)], 50: [(0, "shear_break", 8.0)]}
+    cpath, mpath = str(tmp_path / "c.csv"), str(tmp_path / "m.csv")
+    s.engines = [ml.integrate.Verlet(), ml.bond.Linear(), _Events(plan),
+                 ml.record.Catalog(path=cpath, micro_path=mpath, gap=3, slip_work=slip_work)]
+    s.run(steps=60)
+    cat, micro = ml.seismic.read_catalog(cpath), ml.seismic.read_catalog(mpath)
+    if slip_work:
+        assert list(cat["energy"]) == [12.0, 8.0]
+        assert list(cat["start_step"]) == [10, 50] and list(cat["end_step"]) == [43, 50]
+        assert list(cat["slip_work"]) == [5.0, 0.0] and list(cat["links"]) == [3, 1]
+        assert list(micro["end_step"]) == [40, 30, 43, 50]
+    else:
+        assert list(cat["energy"]) == [1.0, 2.0, 4.0, 8.0]
+        assert list(micro["end_step"]) == [10, 30, 43, 50]
+    c = ml.seismic.rejoin(micro, gap=3)
+    for k in ("energy", "start_step", "end_step", "links", "slip_work"):
+        assert np.array_equal(c[k], cat[k]), k
