@@ -71,6 +71,9 @@ for seed in args.seeds:
     wall = time.time() - t0
     run, cat, ser = res["run"], res["catalog"], res["series"]
     t, E, M = cat["start_time"], cat["energy"], cat["M"]
+    # a slip whose friction work came out < 0 (the trapezoidal rule at a velocity reversal: rare, of
+    # round-off size) may leave an earthquake with E <= 0: it counts as 0 (sqrt(E), sum E) and has no M
+    E = np.maximum(E, 0.0)
     rate = ml.seismic.load_rate(rate=0.2, amplitude=args.amplitude, period=args.period)
     up = ml.seismic.loading(t, rate)
     big = int(np.argmax(E))

@@ -6,7 +6,8 @@ bond law, bond strengths with Weibull heterogeneity of modulus 2 (--weibull; 0: 
 (mesolith.defects.random_faults: uniform positions and directions, lengths P(l) ~ c l^-gamma
 between 2 r0 and 10 r0, c = 0.002 faults per unit area by default: 139 faults), sigma1 = 0.2 t,
 sigma2 = 0.2 sigma1 for t < 10 then constant (experiments.compression_engines lam=0.2,
-hold_after=10). record.Catalog joins the micro-events (bond breaks, slip onsets) within
+hold_after=10). record.Catalog joins the micro-events (bond breaks, slips: onset spring energy + friction work of the
+episode, --slip-energy onset for the spring energy only) within
 1.5 r0 and 3 steps (--distance, --gap) into earthquakes; M = 2/3 log10(E / E_ref) (eq. 12), E_ref the
 energy of the smallest earthquake with a bond break (see experiments.seismicity_run). The run
 stops as run_to_failure does (stress below half its peak, 5 % shortening, or --t-end).
@@ -45,6 +46,9 @@ res = ex.seismicity_run(out, "seismicity", density=args.density, gamma=args.gamm
 wall = time.time() - t0
 run, cat, ser = res["run"], res["catalog"], res["series"]
 t, E, M = cat["start_time"], cat["energy"], cat["M"]
+# a slip whose friction work came out < 0 (the trapezoidal rule at a velocity reversal: rare, of
+# round-off size) may leave an earthquake with E <= 0: it counts as 0 (sqrt(E), sum E) and has no M
+E = np.maximum(E, 0.0)
 title = "%d x %d, %d faults (c = %g, gamma = %g), seed %d" % (args.nx, args.ny, run["faults"], args.density,
                                                               args.gamma, args.seed)
 

@@ -365,6 +365,10 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     const auto active = v5 ? c.get<int64_t>(pre + "quake/active", nq) : std::vector<int64_t>(nq, 0);
     const auto epLink = v5 ? c.get<int32_t>(pre + "episode/link") : std::vector<int32_t>();
     const auto epMicro = v5 ? c.get<int64_t>(pre + "episode/micro", epLink.size()) : std::vector<int64_t>();
+    for (int64_t q : quake)
+        if (q < -1 || q >= int64_t(nq)) c.fail(what + "earthquake index of a micro-event out of range");
+    for (int64_t n : active)
+        if (n < 0) c.fail(what + "negative count of slip episodes");
     for (int64_t k : epMicro)
         if (k < 0 || uint64_t(k) >= nm || quake[std::size_t(k)] < 0 || uint64_t(quake[std::size_t(k)]) >= nq)
             c.fail(what + "slip episode index out of range");

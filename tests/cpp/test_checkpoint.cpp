@@ -7,7 +7,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "core/Checkpoint.hpp"
 #include "test_util.hpp"
@@ -83,6 +85,57 @@ TEST(Checkpoint, RestartedFractureRunIsBitwiseTheSame) {
     expectSameScene(*a, b);
     fs::remove_all(da);
     fs::remove_all(db);
+}
+
+// Slip episodes across a restart (issue 5): a checkpoint taken while contacts slide in slip
+// episodes (their friction work so far in the link column slip_w, the catalog's open episodes)
+// continues to the same catalog file, byte for byte, and the catalog's energies are the
+// ledger's released + slip_work (to round-off of sums in another order).
+TEST(Checkpoint, RestartDuringSlipEpisodesGivesTheSameCatalog) {
+    const std::string da = tempDir("episodes");
+    auto a = fractureScene(da);
+    long at = 0;
+    for (; at < 400; ++at) {
+        a->advance(1);
+        if (at > 60 && a->published["friction.episodes"] > 0 && a->published["friction.episode_work"] > 0) break;
+    }
+    ASSERT_LT(at, 400) << "the checkpoint must be taken during a slip episode";
+    const std::string bytes = a->checkpoint().bytes();
+    a->advance(200);
+    a->flush();
+    auto slurp = [](const std::string& p) {
+        std::ifstream f(p);
+        std::stringstream ss;
+        ss << f.rdbuf();
+        return ss.str();
+    };
+    const std::string catA = slurp(da + "/cat.csv");
+    ASSERT_GT(catA.size(), 100u);
+    double sum = 0.0;
+    long slipWork = 0;
+    {
+        std::istringstream in(catA);
+        std::string line;
+        std::getline(in, line);
+        while (std::getline(in, line)) {
+            std::vector<std::string> f;
+            std::stringstream ls(line);
+            for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+            sum += std::stod(f[7]);
+            slipWork += std::stod(f[13]) > 0;
+        }
+    }
+    EXPECT_GT(slipWork, 0) << "some earthquakes carry friction work";
+    const double ledger = a->energy.released + a->energy.slipWork;
+    EXPECT_NEAR(sum, ledger, 1e-9 * ledger);
+    fs::remove(da + "/cat.csv");
+    Scene b;
+    b.restore(Checkpoint::fromBytes(bytes));
+    b.advance(200);
+    b.flush();
+    expectSameScene(*a, b);
+    EXPECT_EQ(slurp(da + "/cat.csv"), catA);
+    fs::remove_all(da);
 }
 
 TEST(Checkpoint, SameSceneGivesTheSameBytesAndNumpyLayout) {
