@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "core/Checkpoint.hpp"
@@ -41,13 +42,28 @@ void Verlet::declare(Declaration<Verlet>& d) {
 
 void Verlet::refreshInverses(const Scene& s) {
     const BodyStore& b = s.bodies;
-    if (inverseEpoch_ == s.epoch() && invMass_.size() == b.size()) return;
-    invMass_.resize(b.size());
-    invInertia_.resize(b.size());
-    for (std::size_t i = 0; i < b.size(); ++i) {
-        invMass_[i] = 1.0 / b.mass[i];
-        invInertia_[i] = 1.0 / b.inertia[i];
+    if (inverseEpoch_ == s.epoch() && inverseSize_ == b.size()) return;
+    const std::size_t n = b.size();
+    // Every body with the same mass and inertia (bit for bit; a lattice of one radius): one
+    // 1/m and one 1/I, no columns (16 B per body less to stream in each half kick).
+    bool same = n > 0;
+    for (std::size_t i = 1; i < n && same; ++i)
+        same = std::memcmp(&b.mass[i], &b.mass[0], sizeof(double)) == 0 &&
+               std::memcmp(&b.inertia[i], &b.inertia[0], sizeof(double)) == 0;
+    if (same) {
+        invMass_.clear(), invInertia_.clear();
+        invMass_.shrink_to_fit(), invInertia_.shrink_to_fit();
+        invMass0_ = 1.0 / b.mass[0];
+        invInertia0_ = 1.0 / b.inertia[0];
+    } else {
+        invMass_.resize(n);
+        invInertia_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            invMass_[i] = 1.0 / b.mass[i];
+            invInertia_[i] = 1.0 / b.inertia[i];
+        }
     }
+    inverseSize_ = n;
     inverseEpoch_ = s.epoch();
 }
 
@@ -62,8 +78,10 @@ void Verlet::action(Scene& s) {
     double* th = b.theta.data();
     double* om = b.omega.data();
     const double* tq = b.torque.data();
-    const double* im = invMass_.data();
-    const double* iI = invInertia_.data();
+    const bool uniform = invMass_.empty();  // one 1/m, one 1/I (refreshInverses)
+    const double* im = uniform ? nullptr : invMass_.data();
+    const double* iI = uniform ? nullptr : invInertia_.data();
+    const double im0 = invMass0_, iI0 = invInertia0_;
     const uint32_t* fl = b.flags.data();
 
     // Work of the supports at blocked dofs: -F . dx, half with the force at t, half at t+dt. The
@@ -93,8 +111,9 @@ void Verlet::action(Scene& s) {
     // the same operations: keep them in step.
     auto halfKick = [&](long i) {
         const uint32_t fi = fl[i];
-        const double vx = vel[2 * i] + h * f[2 * i] * im[i], vy = vel[2 * i + 1] + h * f[2 * i + 1] * im[i];
-        const double w = om[i] + h * tq[i] * iI[i];
+        const double mi = uniform ? im0 : im[i], Ii = uniform ? iI0 : iI[i];
+        const double vx = vel[2 * i] + h * f[2 * i] * mi, vy = vel[2 * i + 1] + h * f[2 * i + 1] * mi;
+        const double w = om[i] + h * tq[i] * Ii;
         vel[2 * i] = (fi & BlockX) ? vel[2 * i] : vx;
         vel[2 * i + 1] = (fi & BlockY) ? vel[2 * i + 1] : vy;
         om[i] = (fi & BlockRotation) ? om[i] : w;
@@ -113,7 +132,7 @@ void Verlet::action(Scene& s) {
     }
     double* fz = b.force.data();
     double* tz = b.torque.data();
-    const verletsimd::Args va{pos, vel, th, om, f, tq, im, iI, fl, fz, tz, dt, h, BlockX, BlockY, BlockRotation};
+    const verletsimd::Args va{pos, vel, th, om, f, tq, im, iI, fl, fz, tz, dt, h, BlockX, BlockY, BlockRotation, im0, iI0};
     constexpr long kPart = 2048;  // bodies per piece of the vector loops on threads
     const long nPart = (n + kPart - 1) / kPart;
     const bool par = n >= kParallelMin;

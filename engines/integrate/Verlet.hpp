@@ -23,8 +23,12 @@ class Verlet : public EngineT<Verlet> {
     // 1/mass and 1/inertia per body: the kicks multiply (a division per dof and half kick was a
     // third of the divisions of a step). Rebuilt when the scene's epoch or size changed (a
     // script may have set masses between advance() calls; no engine changes them inside one).
+    // When every body has the same mass and inertia the columns are empty and invMass0_,
+    // invInertia0_ hold the one value.
     void refreshInverses(const Scene& s);
     std::vector<double> invMass_, invInertia_;
+    double invMass0_ = 0.0, invInertia0_ = 0.0;
+    std::size_t inverseSize_ = 0;
     uint64_t inverseEpoch_ = 0;
     bool haveBalance0_ = false;
     double balance0_ = 0.0, scale0_ = 0.0;

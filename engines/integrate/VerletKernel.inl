@@ -12,6 +12,7 @@
     const double* __restrict tq = (a).tq;                                                         \
     const double* __restrict im = (a).im;                                                         \
     const double* __restrict iI = (a).iI;                                                         \
+    const double im0 = (a).im0, iI0 = (a).iI0;                                                    \
     const uint32_t* __restrict fl = (a).fl;                                                       \
     const double h = (a).h;                                                                       \
     const uint32_t bx = (a).blockX, by = (a).blockY, br = (a).blockRot
@@ -30,22 +31,30 @@ inline double pick(bool keep, double a, double b) {
 }
 
 // v += dt/2 a on the free dofs of body i, kept by a select (Verlet::action's halfKick); the new
-// velocities in nvx, nvy, nw.
+// velocities in nvx, nvy, nw. kUniform: every body's 1/m and 1/I are im0 and iI0 (the same
+// values, so the same bits, without streaming two columns).
 #define MESOLITH_VERLET_HALF_KICK(i)                                                              \
     const uint32_t fi = fl[i];                                                                    \
-    const double mi = im[i];                                                                      \
+    const double mi = kUniform ? im0 : im[i];                                                     \
+    const double Ii = kUniform ? iI0 : iI[i];                                                     \
     const double ox = vel[2 * (i)], oy = vel[2 * (i) + 1], ow = om[i];                            \
     const double vx = ox + h * f[2 * (i)] * mi, vy = oy + h * f[2 * (i) + 1] * mi;                \
-    const double w = ow + h * tq[i] * iI[i];                                                      \
+    const double w = ow + h * tq[i] * Ii;                                                         \
     const double nvx = pick((fi & bx) != 0, ox, vx), nvy = pick((fi & by) != 0, oy, vy);          \
     const double nw = pick((fi & br) != 0, ow, w);                                                \
     vel[2 * (i)] = nvx, vel[2 * (i) + 1] = nvy, om[i] = nw
 
-void kickAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
+template <bool kUniform>
+void kickLoop(const mesolith::verletsimd::Args& a, long i0, long i1) {
     MESOLITH_VERLET_LOCALS(a);
     for (long i = i0; i < i1; ++i) {
         MESOLITH_VERLET_HALF_KICK(i);
     }
+}
+
+void kickAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
+    if (a.im) kickLoop<false>(a, i0, i1);
+    else kickLoop<true>(a, i0, i1);
 }
 
 void driftAny(const mesolith::verletsimd::Args& a, long i0, long i1) {

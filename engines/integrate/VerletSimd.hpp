@@ -14,13 +14,14 @@ struct Args {
     double* om;
     const double* f;   // 2 per body
     const double* tq;
-    const double* im;  // 1 / mass (Verlet's cache)
-    const double* iI;  // 1 / inertia
+    const double* im;  // 1 / mass (Verlet's cache); null when every body has the same: im0
+    const double* iI;  // 1 / inertia; null when every body has the same: iI0
     const uint32_t* fl;
     double* fz;   // the same columns as f and tq, set to +0 by the kick-drift once read (the
     double* tz;   // zeroing that Scene::computeForces would do next, done while in the cache)
     double dt, h;                  // time step and dt / 2
     uint32_t blockX, blockY, blockRot;  // BodyFlag bits
+    double im0, iI0;                    // the common 1 / mass and 1 / inertia (im, iI null)
 };
 
 // Bodies [i0, i1): half kick (v += h F (1/m), omega += h M (1/I) on the free dofs) and drift

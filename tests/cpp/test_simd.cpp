@@ -258,6 +258,42 @@ TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
     }
 }
 
+// integrate.Verlet keeps one 1/m and one 1/I when every body has the same mass and inertia
+// (no columns): the bits of the per-body columns. Scene B is scene A plus a far, unlinked body of
+// another mass (so B takes the columns); the first n bodies must agree bit for bit at every
+// level, also after a script changes one body's mass between advance() calls (A must notice and
+// leave the uniform path: a stale 1/m would give body 7 other bits).
+TEST(Simd, UniformMassesGiveTheColumnBits) {
+    LevelGuard lg;
+    for (const simd::Level l : levels()) {
+        SCOPED_TRACE(simd::name(l));
+        simd::set(l);
+        auto a = deformed(300, 40, "bond.Linear", 0.15);
+        auto b = deformed(300, 40, "bond.Linear", 0.15);
+        for (Scene* s : {a.get(), b.get()})
+            for (std::size_t k = 0; k < s->bodies.size(); ++k) s->bodies.mass[k] = 1.3, s->bodies.inertia[k] = 0.17;
+        const std::size_t n = a->bodies.size();
+        b->bodies.add(1e6, 1e6, 2.5, 0.5, 0.3);
+        auto first = [n](const std::vector<double>& v, std::size_t per) {
+            return std::vector<double>(v.begin(), v.begin() + long(per * n));
+        };
+        auto same = [&](const char* when) {
+            SCOPED_TRACE(when);
+            EXPECT_TRUE(mtest::sameBits(first(a->bodies.pos, 2), first(b->bodies.pos, 2)));
+            EXPECT_TRUE(mtest::sameBits(first(a->bodies.vel, 2), first(b->bodies.vel, 2)));
+            EXPECT_TRUE(mtest::sameBits(first(a->bodies.omega, 1), first(b->bodies.omega, 1)));
+        };
+        a->advance(5), b->advance(5);
+        same("uniform");
+        a->bodies.mass[7] = 2.1, b->bodies.mass[7] = 2.1;
+        a->advance(5), b->advance(5);
+        same("one mass changed");
+        double vmax = 0;
+        for (double v : a->bodies.vel) vmax = std::max(vmax, std::fabs(v));
+        EXPECT_GT(vmax, 0.01);  // the bodies move
+    }
+}
+
 TEST(Simd, LevelNamesAndErrors) {
     LevelGuard lg;
     EXPECT_STREQ(simd::name(simd::Level::Scalar), "scalar");
