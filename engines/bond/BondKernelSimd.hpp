@@ -31,6 +31,7 @@ struct LinkArgs {
     const int32_t* material;  // per link, index into mats
     const double* mats;       // the material table, matStride doubles per material
     int32_t matStride, offKr, offKs, offKm;
+    int32_t oneMaterial;      // 1: the table has one material (every link's): no gathers
 };
 
 // Per-link results of one block, structure of arrays (entry q is link k0 + q). Filled for the

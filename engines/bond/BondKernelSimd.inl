@@ -14,6 +14,7 @@
 
 constexpr double kPi = 3.14159265358979323846, kTwoPi = 2.0 * kPi;
 constexpr unsigned kFull = (1u << W) - 1u;
+constexpr long kAhead = 1024;  // links ahead that blockKernel prefetches
 
 // The scalar wrapAngle's rare branch (x > pi or x <= -pi).
 inline double wrapSlow(double x) {
@@ -78,6 +79,14 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
     const V half = vset(0.5), zero = vset(0.0);
     for (long q = 0; q < n; q += W) {
         const long k = k0 + q;
+        // The link columns a few blocks ahead: at L(700,1400) the bond loop reads a dozen
+        // streams that the hardware prefetchers do not all follow. (Read-only hints: no bits.)
+        __builtin_prefetch(a.n0 + 2 * (k + kAhead));
+        __builtin_prefetch(a.n0 + 2 * (k + kAhead) + 8);
+        __builtin_prefetch(a.L0 + k + kAhead);
+        __builtin_prefetch(a.li + k + kAhead);
+        __builtin_prefetch(a.lj + k + kAhead);
+        __builtin_prefetch(a.material + k + kAhead);
         unsigned live = 0;
         for (int l = 0; l < W; ++l) live |= unsigned(a.state[k + l] == 0) << l;
         const I ii = iload(a.li + k), jj = iload(a.lj + k);
@@ -86,7 +95,8 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         const V dy = vsub(vgather(a.pos + 1, j2), vgather(a.pos + 1, i2));
         const I mk = imuladd(iload(a.material + k), a.matStride, 0);
         const V len = vload(a.L0 + k);
-        const V Kr = vgather(a.mats + a.offKr, mk);
+        const bool one = a.oneMaterial != 0;
+        const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
         const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
         const V dr = vsub(r, len);
         const V Fr = vmul(Kr, dr);
@@ -117,7 +127,8 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                 const V aj = a.armJ ? vload(a.armJ + k) : vmul(half, len);
                 ds = vadd(vmul(ai, psiI), vmul(aj, psiJ));
                 dth = vsub(psiI, psiJ);
-                const V Ks = vgather(a.mats + a.offKs, mk), Km = vgather(a.mats + a.offKm, mk);
+                const V Ks = one ? vset(a.mats[a.offKs]) : vgather(a.mats + a.offKs, mk);
+                const V Km = one ? vset(a.mats[a.offKm]) : vgather(a.mats + a.offKm, mk);
                 Fs = vmul(Ks, ds);
                 M = vmul(Km, dth);
                 if constexpr (K == mesolith::bondsimd::LinearBend) {  // no shear

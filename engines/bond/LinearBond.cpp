@@ -56,6 +56,7 @@ bondsimd::LinkArgs linkArgs(const Scene& s) {
     a.offKr = int32_t(offsetof(Material, Kr) / sizeof(double));
     a.offKs = int32_t(offsetof(Material, Ks) / sizeof(double));
     a.offKm = int32_t(offsetof(Material, Km) / sizeof(double));
+    a.oneMaterial = L.materials.size() == 1;
     return a;
 }
 
