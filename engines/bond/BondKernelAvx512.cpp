@@ -1,4 +1,4 @@
-// The bond kernels with AVX-512 (F, DQ, VL): 8 links per vector. Compiled with
+// The bond kernels with AVX-512 (F, DQ, VL): 16 links per vector (two registers). Compiled with
 // -mavx512f -mavx512dq -mavx512vl -ffp-contract=off (CMakeLists.txt); called only when the CPU
 // has them (core/Simd.hpp). Includes nothing of the project but the plain-data interface: see
 // BondKernelSimd.hpp.
@@ -12,42 +12,76 @@
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
 namespace {
 
-constexpr int W = 8;
-using V = __m512d;
-using I = __m256i;
-using Mask = __mmask8;
+// Two 8-lane registers per vector (16 links): every primitive issues its instruction for both
+// halves side by side, so the out-of-order core always has two independent dependency chains in
+// its window (the kernel's chain, gather -> sqrt -> reciprocal -> atan2 -> forces, is longer
+// than one block's instructions can cover: the single-register kernel waited on it).
+constexpr int W = mesolith::bondsimd::kLanesAvx512;
+struct V {
+    __m512d a, b;
+};
+struct I {
+    __m256i a, b;
+};
+using Mask = __mmask16;
 
-inline V vset(double x) { return _mm512_set1_pd(x); }
-inline V vload(const double* p) { return _mm512_loadu_pd(p); }
-inline void vstore(double* p, V x) { _mm512_storeu_pd(p, x); }
-inline V vadd(V a, V b) { return _mm512_add_pd(a, b); }
-inline V vsub(V a, V b) { return _mm512_sub_pd(a, b); }
-inline V vmul(V a, V b) { return _mm512_mul_pd(a, b); }
-inline V vdiv(V a, V b) { return _mm512_div_pd(a, b); }
+inline Mask join(__mmask8 lo, __mmask8 hi) { return Mask(unsigned(lo) | unsigned(hi) << 8); }
+inline __mmask8 lo8(Mask m) { return __mmask8(m & 0xFF); }
+inline __mmask8 hi8(Mask m) { return __mmask8(m >> 8); }
+
+inline V vset(double x) { return {_mm512_set1_pd(x), _mm512_set1_pd(x)}; }
+inline V vload(const double* p) { return {_mm512_loadu_pd(p), _mm512_loadu_pd(p + 8)}; }
+inline void vstore(double* p, V x) { _mm512_storeu_pd(p, x.a), _mm512_storeu_pd(p + 8, x.b); }
+inline V vadd(V x, V y) { return {_mm512_add_pd(x.a, y.a), _mm512_add_pd(x.b, y.b)}; }
+inline V vsub(V x, V y) { return {_mm512_sub_pd(x.a, y.a), _mm512_sub_pd(x.b, y.b)}; }
+inline V vmul(V x, V y) { return {_mm512_mul_pd(x.a, y.a), _mm512_mul_pd(x.b, y.b)}; }
+inline V vdiv(V x, V y) { return {_mm512_div_pd(x.a, y.a), _mm512_div_pd(x.b, y.b)}; }
 // (masked forms of sqrt and gather: GCC 12 warns about the plain ones' undefined source operand)
-inline V vsqrt(V a) { return _mm512_maskz_sqrt_pd(0xFF, a); }
+inline V vsqrt(V x) { return {_mm512_maskz_sqrt_pd(0xFF, x.a), _mm512_maskz_sqrt_pd(0xFF, x.b)}; }
 // fastRecip's seed: double(1.0f / float(r)) per lane (masked forms: see vsqrt).
-inline V vseed(V r) {
+inline __m512d seed8(__m512d r) {
     return _mm512_maskz_cvtps_pd(0xFF, _mm256_div_ps(_mm256_set1_ps(1.0f), _mm512_maskz_cvtpd_ps(0xFF, r)));
 }
-inline V vneg(V a) { return _mm512_xor_pd(a, _mm512_set1_pd(-0.0)); }
-inline V vabs(V a) { return _mm512_andnot_pd(_mm512_set1_pd(-0.0), a); }
-inline Mask vgt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
-inline Mask vle(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LE_OQ); }
-inline Mask mand(Mask a, Mask b) { return Mask(a & b); }
-inline Mask mor(Mask a, Mask b) { return Mask(a | b); }
-inline unsigned mbits(Mask m) { return unsigned(m); }
-inline I iload(const int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
-inline I iadd(I a, I b) { return _mm256_add_epi32(a, b); }
-inline I imuladd(I a, int32_t m, int32_t c) {
-    return _mm256_add_epi32(_mm256_mullo_epi32(a, _mm256_set1_epi32(m)), _mm256_set1_epi32(c));
+inline V vseed(V r) { return {seed8(r.a), seed8(r.b)}; }
+inline V vneg(V x) {
+    const __m512d m = _mm512_set1_pd(-0.0);
+    return {_mm512_xor_pd(x.a, m), _mm512_xor_pd(x.b, m)};
 }
-inline V vgather(const double* base, I idx) { return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx, base, 8); }
+inline V vabs(V x) {
+    const __m512d m = _mm512_set1_pd(-0.0);
+    return {_mm512_andnot_pd(m, x.a), _mm512_andnot_pd(m, x.b)};
+}
+inline Mask vgt(V x, V y) {
+    return join(_mm512_cmp_pd_mask(x.a, y.a, _CMP_GT_OQ), _mm512_cmp_pd_mask(x.b, y.b, _CMP_GT_OQ));
+}
+inline Mask vle(V x, V y) {
+    return join(_mm512_cmp_pd_mask(x.a, y.a, _CMP_LE_OQ), _mm512_cmp_pd_mask(x.b, y.b, _CMP_LE_OQ));
+}
+inline Mask mand(Mask x, Mask y) { return Mask(x & y); }
+inline Mask mor(Mask x, Mask y) { return Mask(x | y); }
+inline unsigned mbits(Mask m) { return unsigned(m); }
+inline I iload(const int32_t* p) {
+    return {_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)),
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 8))};
+}
+inline I iadd(I x, I y) { return {_mm256_add_epi32(x.a, y.a), _mm256_add_epi32(x.b, y.b)}; }
+inline I imuladd(I x, int32_t m, int32_t c) {
+    const __m256i vm = _mm256_set1_epi32(m), vc = _mm256_set1_epi32(c);
+    return {_mm256_add_epi32(_mm256_mullo_epi32(x.a, vm), vc), _mm256_add_epi32(_mm256_mullo_epi32(x.b, vm), vc)};
+}
+inline V vgather(const double* base, I idx) {
+    return {_mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx.a, base, 8),
+            _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx.b, base, 8)};
+}
 // 2W interleaved doubles (x0 y0 x1 y1 ...) into x and y.
-inline void vdeint(const double* p, V& x, V& y) {
-    const V lo = _mm512_loadu_pd(p), hi = _mm512_loadu_pd(p + 8);
+inline void deint8(const double* p, __m512d& x, __m512d& y) {
+    const __m512d lo = _mm512_loadu_pd(p), hi = _mm512_loadu_pd(p + 8);
     x = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi);
     y = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), hi);
+}
+inline void vdeint(const double* p, V& x, V& y) {
+    deint8(p, x.a, y.a);
+    deint8(p + 16, x.b, y.b);
 }
 
 #include "engines/bond/BondKernelSimd.inl"

@@ -43,7 +43,13 @@ struct alignas(64) BlockOut {
     double Fr[kBlock], Fs[kBlock], M[kBlock], dr[kBlock], ds[kBlock], dth[kBlock];
 };
 
-// Links k0 .. k0 + n - 1 (n a multiple of the lanes: 4 for AVX2, 8 for AVX-512, n <= kBlock).
+// Links per vector of the kernels: AVX-512 works on two 8-lane registers at once (see
+// BondKernelAvx512.cpp), AVX2 on one 4-lane register.
+constexpr int kLanesAvx512Half = 8;
+constexpr int kLanesAvx512 = 2 * kLanesAvx512Half;
+constexpr int kLanesAvx2 = 4;
+
+// Links k0 .. k0 + n - 1 (n a multiple of the lanes: kLanesAvx2, kLanesAvx512; n <= kBlock).
 using BlockFn = void (*)(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
 void blockAvx2(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
 void blockAvx512(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);

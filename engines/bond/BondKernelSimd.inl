@@ -81,9 +81,8 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         const long k = k0 + q;
         // The link columns a few blocks ahead: at L(700,1400) the bond loop reads a dozen
         // streams that the hardware prefetchers do not all follow. (Read-only hints: no bits.)
-        __builtin_prefetch(a.n0 + 2 * (k + kAhead));
-        __builtin_prefetch(a.n0 + 2 * (k + kAhead) + 8);
-        __builtin_prefetch(a.L0 + k + kAhead);
+        for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
+        for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);
         __builtin_prefetch(a.li + k + kAhead);
         __builtin_prefetch(a.lj + k + kAhead);
         __builtin_prefetch(a.material + k + kAhead);

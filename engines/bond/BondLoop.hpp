@@ -64,8 +64,8 @@ struct SimdBlock {
 // The vector function of the active SIMD level (null at level scalar) and its lanes.
 inline bondsimd::BlockFn simdBlockFn(int& lanes) {
     switch (simd::active()) {
-        case simd::Level::Avx512: lanes = 8; return bondsimd::blockAvx512;
-        case simd::Level::Avx2: lanes = 4; return bondsimd::blockAvx2;
+        case simd::Level::Avx512: lanes = bondsimd::kLanesAvx512; return bondsimd::blockAvx512;
+        case simd::Level::Avx2: lanes = bondsimd::kLanesAvx2; return bondsimd::blockAvx2;
         default: lanes = 1; return nullptr;
     }
 }
