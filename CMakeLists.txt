@@ -42,13 +42,15 @@ target_compile_options(mesolith_core PRIVATE -Wall -Wextra)
 add_compile_options(-ffp-contract=off)
 target_compile_options(mesolith_core PRIVATE -ffp-contract=off)
 # The per-ISA kernels (runtime dispatch, core/Simd.hpp): only these sources get the AVX flags, and
-# they include no inline code of the project (engines/bond/BondKernelSimd.hpp says why).
+# they include no inline code of the project (engines/bond/BondKernelSimd.hpp says why). They throw
+# and call nothing that throws: -fno-exceptions keeps the C++ personality's weak reference out of
+# their objects (tests/cpp/check_simd_objects.sh accepts no weak symbol there).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   file(GLOB MESOLITH_AVX2_SOURCES CONFIGURE_DEPENDS engines/*/*Avx2.cpp)
   file(GLOB MESOLITH_AVX512_SOURCES CONFIGURE_DEPENDS engines/*/*Avx512.cpp)
-  set_source_files_properties(${MESOLITH_AVX2_SOURCES} PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  set_source_files_properties(${MESOLITH_AVX2_SOURCES} PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off;-fno-exceptions")
   set_source_files_properties(${MESOLITH_AVX512_SOURCES} PROPERTIES
-    COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-ffp-contract=off")
+    COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-ffp-contract=off;-fno-exceptions")
 else()
   target_compile_definitions(mesolith_core PRIVATE MESOLITH_NO_SIMD)
 endif()
