@@ -33,6 +33,11 @@ inline Mask vle(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_LE_OQ); }
 inline Mask mand(Mask a, Mask b) { return _mm256_and_pd(a, b); }
 inline Mask mor(Mask a, Mask b) { return _mm256_or_pd(a, b); }
 inline unsigned mbits(Mask m) { return unsigned(_mm256_movemask_pd(m)); }
+inline V vkeep(unsigned bits, V x) {
+    const __m256i lane = _mm256_setr_epi64x(1, 2, 4, 8);
+    const __m256i on = _mm256_cmpeq_epi64(_mm256_and_si256(_mm256_set1_epi64x(static_cast<long long>(bits)), lane), lane);
+    return _mm256_and_pd(_mm256_castsi256_pd(on), x);
+}
 inline I iload(const int32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
 inline I iadd(I a, I b) { return _mm_add_epi32(a, b); }
 inline I imuladd(I a, int32_t m, int32_t c) {

@@ -60,6 +60,9 @@ inline Mask vle(V x, V y) {
 inline Mask mand(Mask x, Mask y) { return Mask(x & y); }
 inline Mask mor(Mask x, Mask y) { return Mask(x | y); }
 inline unsigned mbits(Mask m) { return unsigned(m); }
+inline V vkeep(unsigned bits, V x) {
+    return {_mm512_maskz_mov_pd(__mmask8(bits & 0xFFu), x.a), _mm512_maskz_mov_pd(__mmask8(bits >> 8 & 0xFFu), x.b)};
+}
 inline I iload(const int32_t* p) {
     return {_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)),
             _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 8))};

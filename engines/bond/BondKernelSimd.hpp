@@ -11,6 +11,9 @@ namespace bondsimd {
 
 // Links per block: a divisor of kReduceChunk (2048), so that no block straddles two energy chunks.
 constexpr long kBlock = 128;
+// Lanes of the energy sums (BlockOut::eacc): a multiple of every kernel's vector width and a
+// divisor of kBlock, so that a vector's links fall into consecutive lanes.
+constexpr long kAccLanes = 16;
 
 // The kernels (the scalar ones they reproduce bit for bit): LinearBond's linearBondVariant<kShear,
 // kBend> with bondAngles, and CentralBond's centralBond.
@@ -35,12 +38,16 @@ struct LinkArgs {
 };
 
 // Per-link results of one block, structure of arrays (entry q is link k0 + q). Filled for the
-// intact links; the other entries hold garbage. es (em) only for kernels with shear (bending)
-// energy; Fr .. dth only when outputs are asked for.
+// intact links; the other entries hold garbage. Fr .. dth only when outputs are asked for.
 struct alignas(64) BlockOut {
     double fjx[kBlock], fjy[kBlock], ti[kBlock], tj[kBlock];
-    double er[kBlock], es[kBlock], em[kBlock];
     double Fr[kBlock], Fs[kBlock], M[kBlock], dr[kBlock], ds[kBlock], dth[kBlock];
+    // The strain energies (radial, shear, bending) of the intact links, summed by residue class:
+    // eacc[e][l] += energy of link k for every k with k mod kAccLanes = l, in increasing k. Set to
+    // +0 by the caller at the start of a chunk of links, added to by the kernels (not
+    // overwritten); the chunk's energy is then eacc[e][0] + eacc[e][1] + ... in that order
+    // (engines/bond/BondLoop.hpp). The same sums at every SIMD level and thread count.
+    double eacc[3][kAccLanes];
 };
 
 // Links per vector of the kernels: AVX-512 works on two 8-lane registers at once (see

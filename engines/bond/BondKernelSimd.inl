@@ -3,7 +3,8 @@
 // includes this file, inside an anonymous namespace:
 //   W (lanes), V (doubles), I (int32 indices), Mask, and
 //   vset vload vstore vadd vsub vmul vdiv vsqrt vneg vabs vgt vle mand mor mbits vblend
-//   iload iadd imuladd vgather vdeint, and vseed (the float reciprocal of fastRecip, widened).
+//   iload iadd imuladd vgather vdeint, vseed (the float reciprocal of fastRecip, widened), and
+//   vkeep (the lanes whose bit is set, +0 in the others).
 // Every operation is the scalar code's IEEE operation on the same operands in the same order
 // (no FMA: the sources are compiled with -ffp-contract=off), so every lane gives the bits of the
 // scalar kernel. The scalar code: linearBondVariant, linearBondFromAngles, linkForceOnJ
@@ -14,6 +15,8 @@
 
 constexpr double kPi = 3.14159265358979323846, kTwoPi = 2.0 * kPi;
 constexpr unsigned kFull = (1u << W) - 1u;
+constexpr long kAccLanes = mesolith::bondsimd::kAccLanes;
+static_assert(kAccLanes % W == 0, "a vector's links must fall into consecutive energy lanes");
 constexpr long kAhead = 1024;  // links ahead that blockKernel prefetches
 
 // The scalar wrapAngle's rare branch (x > pi or x <= -pi).
@@ -60,6 +63,11 @@ inline V recipV(V r, unsigned live) {
     }
     return x;
 }
+
+// acc[l] += e[l] on the live lanes (+0 on the others: the energies are >= +0 or NaN, so adding
+// +0 changes no bit of the sums, which start at +0). acc: the lanes' accumulators of the link
+// residue classes k mod kAccLanes (BlockOut::eacc).
+inline void vaccum(double* acc, V e, unsigned live) { vstore(acc, vadd(vload(acc), vkeep(live, e))); }
 
 // wrapAngle per lane.
 inline V wrapV(V x, unsigned live) {
@@ -135,7 +143,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                     fjy = vmul(vneg(Fr), ny);
                     ti = M;
                     tj = vneg(M);
-                    vstore(o.em + q, vmul(vmul(vmul(half, Km), dth), dth));
+                    vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
                 } else {  // linkForceOnJ(Fr, Fs, ai + aj, inv, nx, ny)
                     const V ft = vmul(vmul(Fs, vadd(ai, aj)), inv);
                     fjx = vadd(vmul(vneg(Fr), nx), vmul(ft, ny));
@@ -143,12 +151,12 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                     if constexpr (K == mesolith::bondsimd::LinearFull) {
                         ti = vadd(vmul(Fs, ai), M);
                         tj = vsub(vmul(Fs, aj), M);
-                        vstore(o.em + q, vmul(vmul(vmul(half, Km), dth), dth));
+                        vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
                     } else {
                         ti = vmul(Fs, ai);
                         tj = vmul(Fs, aj);
                     }
-                    vstore(o.es + q, vmul(vmul(vmul(half, Ks), ds), ds));
+                    vaccum(o.eacc[1] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Ks), ds), ds), live);
                 }
             }
         }
@@ -156,7 +164,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         vstore(o.fjy + q, fjy);
         vstore(o.ti + q, ti);
         vstore(o.tj + q, tj);
-        vstore(o.er + q, vmul(vmul(vmul(half, Kr), dr), dr));
+        vaccum(o.eacc[0] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Kr), dr), dr), live);
         if constexpr (kOut) {
             vstore(o.Fr + q, Fr);
             vstore(o.Fs + q, Fs);

@@ -1,5 +1,6 @@
 // The loop shared by the bond laws: every intact link evaluated by a kernel, its force and
-// moments scattered onto its two bodies, strain energies summed per chunk of links in order.
+// moments scattered onto its two bodies, strain energies summed per chunk of links in a fixed
+// order (by residue class of the link index, see "Energy sums" below).
 // The same bits with any number of threads.
 //
 // Summation order (what makes it deterministic). For every body the bond loop computes
@@ -23,6 +24,14 @@
 //     (3 doubles) that is added to the forces afterwards.
 // Broken links (not intact) contribute nothing: adding +-0 to a sum that is not -0 leaves it
 // unchanged, so skipping them gives the same bits (the split path still fills their slots).
+//
+// Energy sums. Per chunk of kReduceChunk links and per energy (radial, shear, bending), lane l
+// of bondsimd::kAccLanes (16) sums the energies of the chunk's intact links k with
+// k mod 16 = l, in increasing k, from +0; the chunk's energy is lane 0 + lane 1 + ... + lane 15,
+// and the step's the chunks' in order. The vector kernels add a vector of consecutive links to
+// consecutive lanes at once (a 16-link AVX-512 vector to all 16, a 4-link AVX2 vector to 4 of
+// them), the scalar kernel one link at a time: the same operations in the same order, so the
+// same bits at every level and thread count, without a serial chain of one addition per link.
 //
 // Vector kernels (core/Simd.hpp level avx2 or avx512, a SimdBlock given): each chunk is cut into
 // blocks of bondsimd::kBlock links; a vector kernel (engines/bond/BondKernelAvx*.cpp) computes
@@ -113,7 +122,17 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
     double* sb = kSplit ? w.side.data() : nullptr;
     double* F = kOutputs ? L.force.data() : nullptr;
     double* G = kOutputs ? L.geom.data() : nullptr;
-    double er = 0.0, es = 0.0, em = 0.0;
+    // The chunk's strain energies by residue class of the link index (bondsimd::BlockOut::eacc);
+    // the vector kernels add to them, the scalar kernel's links below.
+    alignas(64) bondsimd::BlockOut blk;  // (the rest uninitialised: filled before it is read)
+    constexpr long kLanes = bondsimd::kAccLanes;
+    auto addEnergies = [&](long k, const BondResult& o) {
+        if constexpr (kScatter) {
+            blk.eacc[0][k & (kLanes - 1)] += o.energy_r;
+            if constexpr (kShearEnergy) blk.eacc[1][k & (kLanes - 1)] += o.energy_s;
+            if constexpr (kBendEnergy) blk.eacc[2][k & (kLanes - 1)] += o.energy_m;
+        }
+    };
     // Body i's force and torque are held in registers (hx, hy, ht) while successive links have
     // the same i (the links are sorted by body i): the same sums in the same order as adding to
     // memory link by link (no other link end of the run can be body i: a link's j is not its
@@ -131,9 +150,6 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
     // Link k (intact) with result o: its contributions to its bodies, energies and outputs.
     auto consume = [&](long k, long i, long j, const BondResult& o) {
         if constexpr (kScatter) {
-            er += o.energy_r;
-            if constexpr (kShearEnergy) es += o.energy_s;
-            if constexpr (kBendEnergy) em += o.energy_m;
             if (kSplit && bnd[i]) {
                 sb[3 * slot] = -o.fjx;
                 sb[3 * slot + 1] = -o.fjy;
@@ -179,10 +195,10 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
         }
     };
     for (long c = c0; c < c1; ++c) {
-        er = es = em = 0.0;
+        for (auto& e : blk.eacc)
+            for (double& x : e) x = 0.0;
         const long end = std::min(nl, (c + 1) * long(kReduceChunk));
         if constexpr (kVec) {
-            alignas(64) bondsimd::BlockOut blk;  // (uninitialised: filled before it is read)
             for (long b0 = c * long(kReduceChunk); b0 < end; b0 += bondsimd::kBlock) {
                 const long b1 = std::min(end, b0 + bondsimd::kBlock);
                 const long nv = (b1 - b0) / vec->lanes * vec->lanes;
@@ -194,8 +210,8 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                     const long i = li[k], j = lj[k], q = k - b0;
                     const double dx = pos[2 * j] - pos[2 * i], dy = pos[2 * j + 1] - pos[2 * i + 1];
                     const BondResult o = kernel(L, k, dx, dy, th[i], th[j]);
+                    addEnergies(k, o);
                     blk.fjx[q] = o.fjx, blk.fjy[q] = o.fjy, blk.ti[q] = o.ti, blk.tj[q] = o.tj;
-                    blk.er[q] = o.energy_r, blk.es[q] = o.energy_s, blk.em[q] = o.energy_m;
                     blk.Fr[q] = o.Fr, blk.Fs[q] = o.Fs, blk.M[q] = o.M;
                     blk.dr[q] = o.dr, blk.ds[q] = o.ds, blk.dth[q] = o.dtheta;
                 }
@@ -208,9 +224,7 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                     const long q = k - b0;
                     BondResult o;  // the block's result: only the fields consume() reads
                     o.fjx = blk.fjx[q], o.fjy = blk.fjy[q], o.ti = blk.ti[q], o.tj = blk.tj[q];
-                    o.energy_r = blk.er[q];
-                    o.energy_s = kShearEnergy ? blk.es[q] : 0.0;
-                    o.energy_m = kBendEnergy ? blk.em[q] : 0.0;
+                    o.energy_r = o.energy_s = o.energy_m = 0.0;  // (summed in blk.eacc)
                     if constexpr (kOutputs) {
                         o.Fr = blk.Fr[q], o.Fs = blk.Fs[q], o.M = blk.M[q];
                         o.dr = blk.dr[q], o.ds = blk.ds[q], o.dtheta = blk.dth[q];
@@ -228,10 +242,18 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                     continue;
                 }
                 const double dx = pos[2 * j] - pos[2 * i], dy = pos[2 * j + 1] - pos[2 * i + 1];
-                consume(k, i, j, kernel(L, k, dx, dy, th[i], th[j]));
+                const BondResult o = kernel(L, k, dx, dy, th[i], th[j]);
+                addEnergies(k, o);
+                consume(k, i, j, o);
             }
         }
         if constexpr (kScatter) {
+            double er = 0.0, es = 0.0, em = 0.0;  // the lanes in order
+            for (long l = 0; l < kLanes; ++l) {
+                er += blk.eacc[0][l];
+                es += blk.eacc[1][l];
+                em += blk.eacc[2][l];
+            }
             w.partial[3 * c] = er;
             w.partial[3 * c + 1] = es;
             w.partial[3 * c + 2] = em;
