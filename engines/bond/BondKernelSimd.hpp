@@ -50,11 +50,10 @@ struct alignas(64) BlockOut {
     double eacc[3][kAccLanes];
 };
 
-// Links per vector of the kernels: AVX-512 works on two 8-lane registers at once (see
-// BondKernelAvx512.cpp), AVX2 on one 4-lane register.
-constexpr int kLanesAvx512Half = 8;
-constexpr int kLanesAvx512 = 2 * kLanesAvx512Half;
-constexpr int kLanesAvx2 = 4;
+// Links per vector of the kernels: both work on two registers at once (see
+// BondKernelAvx512.cpp): two 8-lane AVX-512 registers, two 4-lane AVX2 registers.
+constexpr int kLanesAvx512 = 16;
+constexpr int kLanesAvx2 = 8;
 
 // Links k0 .. k0 + n - 1 (n a multiple of the lanes: kLanesAvx2, kLanesAvx512; n <= kBlock).
 using BlockFn = void (*)(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
