@@ -49,6 +49,11 @@ shared cores (125 s). The study of doc/seismicity.md (104 runs of 50 x 101, 12-3
 Variants of the model (experiments.add_seismic_arguments): --strain-rate (displacement control),
 --eta, --fault-mu-s, --fault-mu-d, --fault-angles, --fault-spread, --weibull, --lam; with
 --mechanisms, what the earthquakes are (fault slip or breaks; doc/seismicity.md, issue 5).
+A slip's energy (issue 5): by default the energy its episode dissipates (onset spring energy +
+friction work until it re-locks or departs; --slip-energy onset runs with the spring energy
+only). --no-slip-work fits the onset-only catalog (the one before issue 5) rebuilt from each
+run's micro-event log (seismic.rejoin slip_work=False, the catalog record.Catalog writes with
+slip_work=False): the old and the new energies on the same runs, e.g. with --reuse.
 """
 import argparse
 import json
@@ -75,6 +80,9 @@ p.add_argument("--window", choices=["all", "pre-peak"], default="all",
 p.add_argument("--mechanisms", action="store_true",
                help="per run, the shares of the earthquakes above the run's maxc + 0.2 whose energy is mostly "
                     "fault slip / breaks, and the fault-slip share of their energy (seismic.fault_involvement)")
+p.add_argument("--no-slip-work", action="store_true",
+               help="fit the onset-only catalog (slip energy = onset spring energy, before issue 5), rebuilt from "
+                    "each run's micro-event log by seismic.rejoin(slip_work=False)")
 p.add_argument("--mechanism-mc", type=float, default=None,
                help="with --mechanisms: count the earthquakes above this M instead of each run's maxc + 0.2")
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
@@ -96,9 +104,10 @@ def est(e):
     return {"b": e.b, "sigma": e.sigma if np.isfinite(e.sigma) else None, "mc": e.mc, "n": e.n}
 
 
-def mechanism(name, c, g, seed, cat, keep, n_fault_bonds):
+def mechanism(name, c, g, seed, cat, micro, keep, n_fault_bonds):
     """What the earthquakes above the run's maxc + 0.2 (of the fitted window) are: the faults
-    are drawn again on a fresh lattice (the same seed gives the same faults)."""
+    are drawn again on a fresh lattice (the same seed gives the same faults). micro: the
+    micro-event log of the catalog `cat` (its energies and earthquake column)."""
     sc = ml.Scene(dt=ex.PAPER["dt"])
     smp = ml.lattice.triangular(sc, nx=args.nx, ny=args.ny, r0=R0, mass=ex.PAPER["mass"], Kr=ex.PAPER["Kr"],
                                 nu=ex.PAPER["nu"], eps_m=ex.DEFAULTS["eps_m"], C=ex.DEFAULTS["C"], D=ex.PAPER["D"],
@@ -107,7 +116,6 @@ def mechanism(name, c, g, seed, cat, keep, n_fault_bonds):
                                   spread=args.fault_spread)
     if len(fs.bonds) != n_fault_bonds:
         raise RuntimeError("%s: the faults drawn again cut %d bonds, the run's %d" % (name, len(fs.bonds), n_fault_bonds))
-    micro = ml.seismic.read_catalog(os.path.join(rdir, name + "_micro.csv"))
     fi = ml.seismic.fault_involvement(micro, fs.fault_of_links, fs.length / R0, n_earthquakes=cat["id"].size)
     E = cat["energy"]
     M = np.full(E.size, -np.inf)
@@ -158,6 +166,9 @@ def one(c, g, seed):
         with open(jpath) as f:
             r = json.load(f)
         cat = ml.seismic.read_catalog(cpath)
+        booked = r.get("slip_energy", "onset")  # runs from before issue 5 booked the onset only
+        if booked != args.slip_energy and not (args.no_slip_work and args.slip_energy == "episode"):
+            raise RuntimeError("%s: the run booked slip energy %r, asked %r" % (name, booked, args.slip_energy))
     else:
         res = ex.seismicity_run(rdir, name, density=c, gamma=g, lmin_r0=args.lmin, lmax_r0=args.lmax, seed=seed,
                                 csv_every=50, **ex.seismic_options(args))
@@ -165,6 +176,14 @@ def one(c, g, seed):
         r.update(name=name, lmin_r0=args.lmin, lmax_r0=args.lmax)
         with open(jpath, "w") as f:
             json.dump(r, f, indent=1)
+    micro = None
+    if args.no_slip_work or args.mechanisms:
+        micro = ml.seismic.read_catalog(os.path.join(rdir, name + "_micro.csv"))
+    if args.no_slip_work and r.get("slip_energy", "onset") == "episode":
+        cat, ids = ml.seismic.rejoin(micro, gap=args.gap, distance=args.distance * R0, slip_work=False, labels=True)
+        cat["id"] = np.arange(cat["energy"].size)
+        micro = dict(micro, energy=micro["onset_energy"], earthquake=ids)
+        r = dict(r, catalog="onset-only, rejoined from the micro-event log")
     E = cat["energy"]
     keep = E > 0
     if args.window == "pre-peak":
@@ -173,7 +192,7 @@ def one(c, g, seed):
     fits = ml.seismic.gr_fits(M)
     r = dict(r, n_events=int(M.size), b={m: est(getattr(fits, m)) for m in PER_RUN})
     if args.mechanisms:
-        r["mechanism"] = mechanism(name, c, g, seed, cat, keep, r["fault_bonds"])
+        r["mechanism"] = mechanism(name, c, g, seed, cat, micro, keep, r["fault_bonds"])
     runs.append(r)
     cache[name] = (M, r)
     print("%s: %d faults (%d cut bonds), %d earthquakes, M %.2f to %.2f, b gof %s maxc %.2f lsq %.2f, %.1f s" % (

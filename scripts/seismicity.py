@@ -16,7 +16,9 @@ Writes: seismicity.csv (time series), seismicity_catalog.csv, seismicity_micro.c
 faults.png (Fig. 9: the sample with its faults), failure.png (stages), rate.png (Fig. 10),
 energy.png (Fig. 11: cumulative energy and Benioff strain), mt.png (Fig. 12: M-t with the
 axial stress), fmd.png (frequency-magnitude distribution with b three ways), vtk/ frames,
-summary.json. About 25 s for the default (50 x 101) on one core (see doc/seismicity.md)
+summary.json (with "onset_only": the same numbers for the catalog with the old slip energy,
+the onset spring energy only, rebuilt from the micro-event log by seismic.rejoin; and the
+friction-work part of the catalog's energy). About 25 s for the default (50 x 101) on one core (see doc/seismicity.md)
 
     ./dev run scripts/seismicity.py --out out/seismicity [--seed 1] [--density 0.002] [--gamma 2]
                                     [--nx 25 --ny 51] [--vtk-every 500]
@@ -89,6 +91,36 @@ run.update(wall_seconds_total=wall, largest={"time": float(t[big]), "energy": fl
            earthquakes_M_ge_0=int(keep.sum()), slip_only_earthquakes=int(np.sum((cat["tensile"] + cat["shear"]) == 0)),
            magnitude_range=[float(mb.min()), float(mb.max())],
            b={"maxc_plus_0.2": est(fits.maxc), "gof_90": est(fits.gof), "least_squares": est(fits.lsq)})
+
+def catalog_numbers(c, M):
+    """Counts, the largest earthquake and the b fits of a catalog with magnitudes M."""
+    e = np.maximum(c["energy"], 0.0)
+    k = int(np.argmax(e))
+    ok = M >= 0
+    f = ml.seismic.gr_fits(M[ok])
+    brk = (c["tensile"] + c["shear"]) > 0
+    order = np.sort(M[np.isfinite(M)])[::-1]
+    return {"earthquakes": int(e.size), "with_breaks": int(brk.sum()), "slip_only": int((~brk).sum()),
+            "earthquakes_M_ge_0": int(ok.sum()),
+            "M_ge_0_before_peak": int(np.sum(ok & (c["start_time"] < run["time_at_peak"]))), "largest": {"time": float(c["start_time"][k]), "energy": float(e[k]),
+                                                             "M": float(M[k]), "links": int(c["links"][k])},
+            "second_M": float(order[1]) if order.size > 1 else None,
+            "slip_only_M_max": float(M[~brk].max()) if (~brk).any() else None,
+            "slip_only_energy_max": float(e[~brk].max()) if (~brk).any() else None,
+            "b": {"maxc_plus_0.2": est(f.maxc), "gof_90": est(f.gof), "least_squares": est(f.lsq)}}
+
+
+run["new"] = catalog_numbers(cat, M)
+if "slip_work" in cat:
+    run["slip_work_of_catalog_energy"] = float(np.sum(cat["slip_work"]) / np.sum(E))
+if args.slip_energy == "episode":  # the old catalog (onset spring energy only) of the same run
+    micro = ml.seismic.read_catalog(os.path.join(out, "seismicity_micro.csv"))
+    old = ml.seismic.rejoin(micro, gap=args.gap, distance=args.distance * ex.PAPER["r0"], slip_work=False)
+    ob = (old["tensile"] + old["shear"]) > 0
+    e_ref_old = float(old["energy"][ob].min())
+    with np.errstate(divide="ignore", invalid="ignore"):
+        M_old = 2.0 / 3.0 * np.log10(old["energy"] / e_ref_old)
+    run["onset_only"] = dict(catalog_numbers(old, M_old), e_ref=e_ref_old)
 ex.write_summary(out, [run], {"model": dict(ex.SEISMIC, density=args.density, gamma=args.gamma, gap=args.gap,
                                             weibull=args.weibull, distance_r0=args.distance),
                               "magnitudes": "M = 2/3 log10(E / e_ref), e_ref the smallest earthquake with a break"})

@@ -311,7 +311,7 @@ def poisson_times(n, t_end, seed=0):
     return np.sort(rng.random(n) * t_end)
 
 
-def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True):
+def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False):
     """The earthquakes of a micro-event log (read_catalog of record.Catalog's micro_path) under
     another joining rule, by record.Catalog's own rule: a micro-event joins the open earthquakes
     that hold one of its particles (or a micro-event within `distance`) and whose last
@@ -323,7 +323,9 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True):
     read_catalog's of the catalog (start_time, end_time, start_step, end_step, x, y, energy,
     links, tensile, shear, slip, slip_work; no magnitudes), in the order of the first
     micro-events. Logs without end_step and slip_work (before issue 5) are read as
-    instantaneous micro-events without friction work."""
+    instantaneous micro-events without friction work. labels=True: returns (catalog, ids), ids
+    the index in the catalog of the earthquake of each micro-event of the log (-1 for the slips
+    left out by slips=False), the log's 'earthquake' column for this rule (fault_involvement)."""
     if gap < 0 or distance < 0:
         raise _mesolith.ParameterError("gap = %r, distance = %r are out of range: allowed >= 0" % (gap, distance))
     mech = np.asarray(micro["mechanism"])
@@ -394,7 +396,24 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True):
         for name in ("tensile", "shear", "slip"):
             out[name].append(int(np.sum(kind[mm] == name)))
     ints = ("start_step", "end_step", "links", "tensile", "shear", "slip")
-    return {k: np.asarray(v, np.int64 if k in ints else float) for k, v in out.items()}
+    cat = {k: np.asarray(v, np.int64 if k in ints else float) for k, v in out.items()}
+    if not labels:
+        return cat
+    index = {r: n for n, r in enumerate(roots)}
+    ids = np.full(mech.size, -1, np.int64)
+    ids[np.flatnonzero(use)] = [index[members_root] for members_root in _roots(parent)]
+    return cat, ids
+
+
+def _roots(parent):
+    """The root of every element of a union forest given by parent (parent[k] <= k)."""
+    root = list(parent)
+    for k in range(len(root)):
+        r = k
+        while root[r] != r:
+            r = root[r]
+        root[k] = r
+    return root
 
 
 # ---- b against a parameter: one mc per series, trends with a bootstrap over seeds -----------

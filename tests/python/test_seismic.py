@@ -583,6 +583,10 @@ def test_slip_energy_old_behaviour_switch(tmp_path):
     assert len(c["energy"]) == len(old["catalog"]["energy"])
     assert np.allclose(c["energy"], old["catalog"]["energy"], rtol=1e-9)
     assert np.array_equal(c["end_step"], old["catalog"]["end_step"])
+    # labels: the earthquake of each micro-event, the old log's own column
+    _, ids = ml.seismic.rejoin(mn, gap=ex.SEISMIC["gap"], distance=ex.SEISMIC["distance_r0"] * ex.PAPER["r0"],
+                               slip_work=False, labels=True)
+    assert np.array_equal(ids, mo["earthquake"])
     # the new energies: more, as each slip now carries its friction work
     assert new["catalog"]["energy"].sum() > old["catalog"]["energy"].sum()
     with pytest.raises(ml.ParameterError, match="slip_energy"):
@@ -641,3 +645,6 @@ def test_a_slip_episode_keeps_its_earthquake_open(tmp_path, slip_work):
     c = ml.seismic.rejoin(micro, gap=3)
     for k in ("energy", "start_step", "end_step", "links", "slip_work"):
         assert np.array_equal(c[k], cat[k]), k
+    c, ids = ml.seismic.rejoin(micro, gap=3, labels=True)
+    assert np.array_equal(ids, micro["earthquake"])
+    assert list(ml.seismic.rejoin(micro, gap=3, slips=False, labels=True)[1]) == [-1, 0, 1, 2]
