@@ -54,6 +54,9 @@ friction work until it re-locks or departs; --slip-energy onset runs with the sp
 only). --no-slip-work fits the onset-only catalog (the one before issue 5) rebuilt from each
 run's micro-event log (seismic.rejoin slip_work=False, the catalog record.Catalog writes with
 slip_work=False): the old and the new energies on the same runs, e.g. with --reuse.
+--no-slip-hold: the new energies, but the slips joined as instantaneous micro-events at their
+onsets (seismic.rejoin hold=False; what the friction work does to the energies, without the
+earthquakes a sliding contact holds open).
 """
 import argparse
 import json
@@ -83,6 +86,10 @@ p.add_argument("--mechanisms", action="store_true",
 p.add_argument("--no-slip-work", action="store_true",
                help="fit the onset-only catalog (slip energy = onset spring energy, before issue 5), rebuilt from "
                     "each run's micro-event log by seismic.rejoin(slip_work=False)")
+p.add_argument("--no-slip-hold", action="store_true",
+               help="fit the catalog rebuilt from each run's micro-event log with the slips' episode energy but "
+                    "joined as instantaneous micro-events at their onsets (seismic.rejoin hold=False): the energy "
+                    "part of the new slip energy without its joining part")
 p.add_argument("--mechanism-mc", type=float, default=None,
                help="with --mechanisms: count the earthquakes above this M instead of each run's maxc + 0.2")
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
@@ -177,13 +184,20 @@ def one(c, g, seed):
         with open(jpath, "w") as f:
             json.dump(r, f, indent=1)
     micro = None
-    if args.no_slip_work or args.mechanisms:
+    if args.no_slip_work or args.no_slip_hold or args.mechanisms:
         micro = ml.seismic.read_catalog(os.path.join(rdir, name + "_micro.csv"))
     if args.no_slip_work and r.get("slip_energy", "onset") == "episode":
         cat, ids = ml.seismic.rejoin(micro, gap=args.gap, distance=args.distance * R0, slip_work=False, labels=True)
         cat["id"] = np.arange(cat["energy"].size)
         micro = dict(micro, energy=micro["onset_energy"], earthquake=ids)
         r = dict(r, catalog="onset-only, rejoined from the micro-event log")
+    elif args.no_slip_hold:
+        if r.get("slip_energy", "onset") != "episode":
+            raise RuntimeError("%s: --no-slip-hold needs runs booked with the episode slip energy" % name)
+        cat, ids = ml.seismic.rejoin(micro, gap=args.gap, distance=args.distance * R0, hold=False, labels=True)
+        cat["id"] = np.arange(cat["energy"].size)
+        micro = dict(micro, earthquake=ids)
+        r = dict(r, catalog="episode energy, slips joined at their onsets, rejoined from the micro-event log")
     E = cat["energy"]
     keep = E > 0
     if args.window == "pre-peak":

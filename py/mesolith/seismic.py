@@ -311,7 +311,7 @@ def poisson_times(n, t_end, seed=0):
     return np.sort(rng.random(n) * t_end)
 
 
-def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False):
+def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False, hold=True):
     """The earthquakes of a micro-event log (read_catalog of record.Catalog's micro_path) under
     another joining rule, by record.Catalog's own rule: a micro-event joins the open earthquakes
     that hold one of its particles (or a micro-event within `distance`) and whose last
@@ -325,7 +325,10 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False)
     micro-events. Logs without end_step and slip_work (before issue 5) are read as
     instantaneous micro-events without friction work. labels=True: returns (catalog, ids), ids
     the index in the catalog of the earthquake of each micro-event of the log (-1 for the slips
-    left out by slips=False), the log's 'earthquake' column for this rule (fault_involvement)."""
+    left out by slips=False), the log's 'earthquake' column for this rule (fault_involvement).
+    hold=False (with slip_work): a slip keeps its episode's energy but joins as an instantaneous
+    micro-event at its onset (it does not hold its earthquake open while it slides): separates
+    the effect of the friction work on the energies from its effect on the joining."""
     if gap < 0 or distance < 0:
         raise _mesolith.ParameterError("gap = %r, distance = %r are out of range: allowed >= 0" % (gap, distance))
     mech = np.asarray(micro["mechanism"])
@@ -334,8 +337,8 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False)
     tm = np.asarray(micro["time"], float)[use]
     E = np.asarray(micro["energy"], float)[use]
     if slip_work and "end_step" in micro:
-        end = np.asarray(micro["end_step"])[use]
-        tend = np.asarray(micro["end_time"], float)[use]
+        end = np.asarray(micro["end_step"])[use] if hold else step
+        tend = np.asarray(micro["end_time"], float)[use] if hold else tm
         W = np.asarray(micro["slip_work"], float)[use]
     else:
         end, tend, W = step, tm, np.zeros(step.size)

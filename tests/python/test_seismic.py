@@ -648,3 +648,7 @@ def test_a_slip_episode_keeps_its_earthquake_open(tmp_path, slip_work):
     c, ids = ml.seismic.rejoin(micro, gap=3, labels=True)
     assert np.array_equal(ids, micro["earthquake"])
     assert list(ml.seismic.rejoin(micro, gap=3, slips=False, labels=True)[1]) == [-1, 0, 1, 2]
+    # hold=False: the episode's energy, but the slip joins as an instantaneous micro-event at its onset
+    c = ml.seismic.rejoin(micro, gap=3, hold=False)
+    assert list(c["energy"]) == ([6.0, 2.0, 4.0, 8.0] if slip_work else [1.0, 2.0, 4.0, 8.0])
+    assert list(c["end_step"]) == [10, 30, 43, 50]
