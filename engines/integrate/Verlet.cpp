@@ -63,6 +63,10 @@ void Verlet::refreshInverses(const Scene& s) {
             invInertia_[i] = 1.0 / b.inertia[i];
         }
     }
+    // The bodies with a blocked dof, in increasing order (the supports' work visits only them).
+    supported_.clear();
+    for (std::size_t i = 0; i < n; ++i)
+        if (b.flags[i]) supported_.push_back(int32_t(i));
     inverseSize_ = n;
     inverseEpoch_ = s.epoch();
 }
@@ -84,23 +88,16 @@ void Verlet::action(Scene& s) {
     const double im0 = invMass0_, iI0 = invInertia0_;
     const uint32_t* fl = b.flags.data();
 
-    // Work of the supports at blocked dofs: -F . dx, half with the force at t, half at t+dt. The
-    // flags are scanned 32 at a time (a vectorised OR): most bodies have none.
+    // Work of the supports at blocked dofs: -F . dx, half with the force at t, half at t+dt, over
+    // the bodies with a blocked dof in increasing order (refreshInverses lists them; a scan of
+    // every body's flags was serial work of the order of a body column per half step).
     auto supportWork = [&]() {
         double w = 0.0;
-        constexpr long kScan = 32;
-        for (long i0 = 0; i0 < n; i0 += kScan) {
-            const long i1 = std::min(n, i0 + kScan);
-            uint32_t any = 0;
-            for (long i = i0; i < i1; ++i) any |= fl[i];
-            if (!any) continue;
-            for (long i = i0; i < i1; ++i) {
-                const uint32_t fi = fl[i];
-                if (!fi) continue;
-                if (fi & BlockX) w -= f[2 * i] * vel[2 * i] * dt;
-                if (fi & BlockY) w -= f[2 * i + 1] * vel[2 * i + 1] * dt;
-                if (fi & BlockRotation) w -= tq[i] * om[i] * dt;
-            }
+        for (const int32_t i : supported_) {
+            const uint32_t fi = fl[i];
+            if (fi & BlockX) w -= f[2 * i] * vel[2 * i] * dt;
+            if (fi & BlockY) w -= f[2 * i + 1] * vel[2 * i + 1] * dt;
+            if (fi & BlockRotation) w -= tq[i] * om[i] * dt;
         }
         return 0.5 * w;
     };

@@ -27,6 +27,9 @@ class Verlet : public EngineT<Verlet> {
     // invInertia0_ hold the one value.
     void refreshInverses(const Scene& s);
     std::vector<double> invMass_, invInertia_;
+    // The bodies with a flag set (a blocked dof), rebuilt with the inverses: flags change only
+    // outside advance() or in an opaque (Python) engine, both of which change the epoch.
+    std::vector<int32_t> supported_;
     double invMass0_ = 0.0, invInertia0_ = 0.0;
     std::size_t inverseSize_ = 0;
     uint64_t inverseEpoch_ = 0;
