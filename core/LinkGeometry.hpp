@@ -34,7 +34,8 @@ inline double fastAtan2(double s, double c) {
 // bond loop): a single-precision reciprocal as the seed, then two Newton steps
 // x <- x + x (1 - r x) in double. The seed's relative error is below 2^-23 (the rounding of r to
 // float and of the float quotient); the first step squares it (2^-46), the second leaves the
-// rounding of 1 - r x and of the last sum: within 2 ulp of 1/r (doc/theory.md, "Bond forces").
+// rounding of r x, of 1 - r x and of the last sum: within 1.5 ulp of 1/r (doc/theory.md,
+// section 3, "1/r without a double division"; test BondKernel.FastReciprocal).
 // Outside [1e-30, 1e30] (no float seed there; also 0, inf, NaN) it is the division itself. The
 // vector kernels (engines/bond/BondKernelSimd.inl, recipV) do the same operations.
 inline double fastRecip(double r) {
