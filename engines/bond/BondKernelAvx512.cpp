@@ -26,8 +26,6 @@ struct I {
 using Mask = __mmask16;
 
 inline Mask join(__mmask8 lo, __mmask8 hi) { return Mask(unsigned(lo) | unsigned(hi) << 8); }
-inline __mmask8 lo8(Mask m) { return __mmask8(m & 0xFF); }
-inline __mmask8 hi8(Mask m) { return __mmask8(m >> 8); }
 
 inline V vset(double x) { return {_mm512_set1_pd(x), _mm512_set1_pd(x)}; }
 inline V vload(const double* p) { return {_mm512_loadu_pd(p), _mm512_loadu_pd(p + 8)}; }

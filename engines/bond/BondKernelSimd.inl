@@ -2,7 +2,7 @@
 // source defines for its instruction set (BondKernelAvx2.cpp, BondKernelAvx512.cpp) before it
 // includes this file, inside an anonymous namespace:
 //   W (lanes), V (doubles), I (int32 indices), Mask, and
-//   vset vload vstore vadd vsub vmul vdiv vsqrt vneg vabs vgt vle mand mor mbits vblend
+//   vset vload vstore vadd vsub vmul vdiv vsqrt vneg vabs vgt vle mand mor mbits
 //   iload iadd imuladd vgather vdeint, vseed (the float reciprocal of fastRecip, widened), and
 //   vkeep (the lanes whose bit is set, +0 in the others).
 // Every operation is the scalar code's IEEE operation on the same operands in the same order

@@ -29,7 +29,7 @@
 // of bondsimd::kAccLanes (16) sums the energies of the chunk's intact links k with
 // k mod 16 = l, in increasing k, from +0; the chunk's energy is lane 0 + lane 1 + ... + lane 15,
 // and the step's the chunks' in order. The vector kernels add a vector of consecutive links to
-// consecutive lanes at once (a 16-link AVX-512 vector to all 16, a 4-link AVX2 vector to 4 of
+// consecutive lanes at once (a 16-link AVX-512 vector to all 16, an 8-link AVX2 vector to 8 of
 // them), the scalar kernel one link at a time: the same operations in the same order, so the
 // same bits at every level and thread count, without a serial chain of one addition per link.
 //
@@ -133,7 +133,7 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
             if constexpr (kBendEnergy) blk.eacc[2][k & (kLanes - 1)] += o.energy_m;
         }
     };
-    // Body i's force and torque are held in registers (hx, hy, ht) while successive links have
+    // Body i's force and torque are held in registers (hxy, ht) while successive links have
     // the same i (the links are sorted by body i): the same sums in the same order as adding to
     // memory link by link (no other link end of the run can be body i: a link's j is not its
     // i), without a store-to-load chain through memory per link. `held` is the body in them
@@ -147,7 +147,8 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
             to[held] = ht;
         }
     };
-    // Link k (intact) with result o: its contributions to its bodies, energies and outputs.
+    // Link k (intact) with result o: its contributions to its bodies, and its outputs (the
+    // energies go to blk.eacc: addEnergies, or the vector kernel).
     auto consume = [&](long k, long i, long j, const BondResult& o) {
         if constexpr (kScatter) {
             if (kSplit && bnd[i]) {

@@ -40,7 +40,7 @@ void Verlet::declare(Declaration<Verlet>& d) {
         .positive();
 }
 
-void Verlet::refreshInverses(const Scene& s) {
+void Verlet::refreshBodyCaches(const Scene& s) {
     const BodyStore& b = s.bodies;
     if (inverseEpoch_ == s.epoch() && inverseSize_ == b.size()) return;
     const std::size_t n = b.size();
@@ -72,7 +72,7 @@ void Verlet::refreshInverses(const Scene& s) {
 }
 
 void Verlet::action(Scene& s) {
-    refreshInverses(s);
+    refreshBodyCaches(s);
     BodyStore& b = s.bodies;
     const long n = long(b.size());
     const double dt = s.dt(), h = 0.5 * dt;
@@ -82,14 +82,14 @@ void Verlet::action(Scene& s) {
     double* th = b.theta.data();
     double* om = b.omega.data();
     const double* tq = b.torque.data();
-    const bool uniform = invMass_.empty();  // one 1/m, one 1/I (refreshInverses)
+    const bool uniform = invMass_.empty();  // one 1/m, one 1/I (refreshBodyCaches)
     const double* im = uniform ? nullptr : invMass_.data();
     const double* iI = uniform ? nullptr : invInertia_.data();
     const double im0 = invMass0_, iI0 = invInertia0_;
     const uint32_t* fl = b.flags.data();
 
     // Work of the supports at blocked dofs: -F . dx, half with the force at t, half at t+dt, over
-    // the bodies with a blocked dof in increasing order (refreshInverses lists them; a scan of
+    // the bodies with a blocked dof in increasing order (refreshBodyCaches lists them; a scan of
     // every body's flags was serial work of the order of a body column per half step).
     auto supportWork = [&]() {
         double w = 0.0;

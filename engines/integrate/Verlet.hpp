@@ -20,12 +20,12 @@ class Verlet : public EngineT<Verlet> {
 
   private:
     void checkEnergy(Scene& s);
-    // 1/mass and 1/inertia per body: the kicks multiply (a division per dof and half kick was a
-    // third of the divisions of a step). Rebuilt when the scene's epoch or size changed (a
-    // script may have set masses between advance() calls; no engine changes them inside one).
-    // When every body has the same mass and inertia the columns are empty and invMass0_,
-    // invInertia0_ hold the one value.
-    void refreshInverses(const Scene& s);
+    // What the kicks and the supports' work read of the bodies, rebuilt when the scene's epoch
+    // or size changed (a script may have set masses between advance() calls; no engine changes
+    // them inside one): 1/mass and 1/inertia per body (the kicks multiply; a division per dof
+    // and half kick was a third of the divisions of a step), or, when every body has the same
+    // mass and inertia, empty columns and the one value in invMass0_, invInertia0_.
+    void refreshBodyCaches(const Scene& s);
     std::vector<double> invMass_, invInertia_;
     // The bodies with a flag set (a blocked dof), rebuilt with the inverses: flags change only
     // outside advance() or in an opaque (Python) engine, both of which change the epoch.

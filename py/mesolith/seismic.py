@@ -347,7 +347,6 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
     bi, bj = np.asarray(micro["i"])[use], np.asarray(micro["j"])[use]
     x, y = np.asarray(micro["x"], float)[use], np.asarray(micro["y"], float)[use]
     kind = mech[use]
-    parent = list(range(step.size))  # micro -> earthquake root (union by the oldest)
     open_q = []   # roots of open earthquakes
     last = {}     # root -> last step
     bodies = {}   # root -> set of particles
@@ -374,9 +373,7 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
                 bodies[q] |= bodies.pop(h)
                 members[q] += members.pop(h)
                 last[q] = max(last[q], last.pop(h))
-                parent[h] = q
                 open_q.remove(h)
-        parent[k] = q
         bodies[q].update((int(bi[k]), int(bj[k])))
         members[q].append(k)
         last[q] = max(last[q], end[k])
@@ -402,21 +399,12 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
     cat = {k: np.asarray(v, np.int64 if k in ints else float) for k, v in out.items()}
     if not labels:
         return cat
-    index = {r: n for n, r in enumerate(roots)}
+    joined = np.empty(step.size, np.int64)  # the catalog index of each used micro-event
+    for n, r in enumerate(roots):
+        joined[members[r]] = n
     ids = np.full(mech.size, -1, np.int64)
-    ids[np.flatnonzero(use)] = [index[members_root] for members_root in _roots(parent)]
+    ids[np.flatnonzero(use)] = joined
     return cat, ids
-
-
-def _roots(parent):
-    """The root of every element of a union forest given by parent (parent[k] <= k)."""
-    root = list(parent)
-    for k in range(len(root)):
-        r = k
-        while root[r] != r:
-            r = root[r]
-        root[k] = r
-    return root
 
 
 # ---- b against a parameter: one mc per series, trends with a bootstrap over seeds -----------
