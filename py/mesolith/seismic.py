@@ -347,63 +347,102 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
     bi, bj = np.asarray(micro["i"])[use], np.asarray(micro["j"])[use]
     x, y = np.asarray(micro["x"], float)[use], np.asarray(micro["y"], float)[use]
     kind = mech[use]
-    open_q = []   # roots of open earthquakes
-    last = {}     # root -> last step
-    bodies = {}   # root -> set of particles
-    members = {}  # root -> list of micro indices (for the distance rule)
+    link = np.asarray(micro["link"])[use]
+    n = step.size
+    # The joining, micro-event by micro-event (record.Catalog's rule). An earthquake is named by
+    # its first micro-event (its root); merged earthquakes are united under the older root
+    # (union-find). An earthquake is open at step s while s - last <= gap (last: the latest end
+    # of its micro-events); a closed one never reopens (steps do not decrease and a closed
+    # earthquake is not extended), so openness is checked where an earthquake is met. The open
+    # earthquakes hold disjoint particles (a micro-event on a particle of an open earthquake
+    # joins it), so a particle's latest earthquake is the only open one it can be in; the
+    # distance rule looks at the micro-events in the 3 x 3 cells (of side >= distance) around
+    # the micro-event's place.
+    parent = list(range(n))
+    last = [0] * n
+
+    def find(q):
+        r = q
+        while parent[r] != r:
+            r = parent[r]
+        while parent[q] != r:  # path compression
+            parent[q], q = r, parent[q]
+        return r
+
+    body_eq = {}  # particle -> an earthquake (root at the time) that holds it
+    cell = distance * (1.0 + 1e-9)  # |dx| <= distance: the cells differ by at most 1
+    grid = {}     # cell -> micro-events in it (those of closed earthquakes dropped when met)
     d2 = distance * distance
-    for k in range(step.size):
-        s = step[k]
-        open_q = [q for q in open_q if s - last[q] <= gap]
-        hit = []
-        for q in open_q:
-            if bi[k] in bodies[q] or bj[k] in bodies[q]:
-                hit.append(q)
-            elif distance > 0:
-                mm = members[q]
-                if np.any((x[mm] - x[k]) ** 2 + (y[mm] - y[k]) ** 2 <= d2):
-                    hit.append(q)
-        if not hit:
-            q = k
-            last[q], bodies[q], members[q] = s, set(), []
-            open_q.append(q)
+    stepl, endl = step.tolist(), end.tolist()
+    bil, bjl, xl, yl = bi.tolist(), bj.tolist(), x.tolist(), y.tolist()
+    for k in range(n):
+        s = stepl[k]
+        hit = set()
+        for b in (bil[k], bjl[k]):
+            q = body_eq.get(b)
+            if q is not None:
+                q = find(q)
+                if s - last[q] <= gap:
+                    hit.add(q)
+        if distance > 0:
+            cx, cy = math.floor(xl[k] / cell), math.floor(yl[k] / cell)
+            for key in ((cx + a, cy + c) for a in (-1, 0, 1) for c in (-1, 0, 1)):
+                ms = grid.get(key)
+                if not ms:
+                    continue
+                keep = []
+                for m in ms:
+                    q = find(m)
+                    if s - last[q] > gap:
+                        continue  # closed for good
+                    keep.append(m)
+                    if q not in hit and (xl[m] - xl[k]) ** 2 + (yl[m] - yl[k]) ** 2 <= d2:
+                        hit.add(q)
+                if len(keep) < len(ms):
+                    grid[key] = keep
+            grid.setdefault((cx, cy), []).append(k)
+        if hit:
+            q = min(hit)  # the oldest; the others merge into it
+            for h in hit:
+                if h != q:
+                    parent[h] = q
+                    last[q] = max(last[q], last[h])
+            parent[k] = q
         else:
-            q = hit[0]
-            for h in hit[1:]:
-                bodies[q] |= bodies.pop(h)
-                members[q] += members.pop(h)
-                last[q] = max(last[q], last.pop(h))
-                open_q.remove(h)
-        bodies[q].update((int(bi[k]), int(bj[k])))
-        members[q].append(k)
-        last[q] = max(last[q], end[k])
-    roots = sorted(members, key=lambda r: members[r][0])
-    out = {k: [] for k in ("start_time", "end_time", "start_step", "end_step", "x", "y", "energy", "links",
-                           "tensile", "shear", "slip", "slip_work")}
-    for r in roots:
-        mm = np.asarray(members[r])
-        e = np.maximum(E[mm], 0.0)  # centroid weights, as record.Catalog's (a slip's E may be < 0)
-        w = e.sum()
-        out["start_time"].append(tm[mm].min())
-        out["end_time"].append(tend[mm].max())
-        out["start_step"].append(step[mm].min())
-        out["end_step"].append(end[mm].max())
-        out["slip_work"].append(W[mm].sum())
-        out["x"].append(float(np.sum(e * x[mm]) / w) if w > 0 else float(x[mm].mean()))
-        out["y"].append(float(np.sum(e * y[mm]) / w) if w > 0 else float(y[mm].mean()))
-        out["energy"].append(E[mm].sum())
-        out["links"].append(len(set(np.asarray(micro["link"])[use][mm].tolist())))
-        for name in ("tensile", "shear", "slip"):
-            out[name].append(int(np.sum(kind[mm] == name)))
-    ints = ("start_step", "end_step", "links", "tensile", "shear", "slip")
-    cat = {k: np.asarray(v, np.int64 if k in ints else float) for k, v in out.items()}
+            q = k
+        last[q] = max(last[q], s, endl[k])
+        body_eq[bil[k]] = body_eq[bjl[k]] = q
+    root = np.fromiter((find(k) for k in range(n)), np.int64, n)
+    roots, label = np.unique(root, return_inverse=True)  # in the order of their first micro-events
+    nq = roots.size
+    order = np.argsort(label, kind="stable")  # each earthquake's micro-events, in log order
+    first = np.searchsorted(label[order], np.arange(nq))
+
+    def per(a, ufunc):
+        return ufunc.reduceat(np.asarray(a)[order], first) if nq else np.zeros(0, np.asarray(a).dtype)
+
+    def total(a):  # sums in log order
+        return np.bincount(label, weights=np.asarray(a, float), minlength=nq)
+
+    e = np.maximum(E, 0.0)  # centroid weights, as record.Catalog's (a slip's E may be < 0)
+    w = total(e)
+    cnt = np.bincount(label, minlength=nq)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cxm = np.where(w > 0, total(e * x) / w, total(x) / cnt)
+        cym = np.where(w > 0, total(e * y) / w, total(y) / cnt)
+    pairs = np.unique(np.stack([label, np.asarray(link, np.int64)]), axis=1) if n else np.zeros((2, 0), np.int64)
+    cat = {"start_time": per(tm, np.minimum), "end_time": per(tend, np.maximum),
+           "start_step": per(np.asarray(step, np.int64), np.minimum).astype(np.int64),
+           "end_step": per(np.asarray(end, np.int64), np.maximum).astype(np.int64),
+           "x": cxm, "y": cym, "energy": total(E), "links": np.bincount(pairs[0], minlength=nq).astype(np.int64),
+           "tensile": np.bincount(label, weights=kind == "tensile", minlength=nq).astype(np.int64),
+           "shear": np.bincount(label, weights=kind == "shear", minlength=nq).astype(np.int64),
+           "slip": np.bincount(label, weights=kind == "slip", minlength=nq).astype(np.int64),
+           "slip_work": total(W)}
     if not labels:
         return cat
-    joined = np.empty(step.size, np.int64)  # the catalog index of each used micro-event
-    for n, r in enumerate(roots):
-        joined[members[r]] = n
     ids = np.full(mech.size, -1, np.int64)
-    ids[np.flatnonzero(use)] = joined
+    ids[np.flatnonzero(use)] = label
     return cat, ids
 
 

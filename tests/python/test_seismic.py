@@ -239,6 +239,52 @@ def test_rejoin_hand_made_sequences():
     assert list(ml.seismic.rejoin(m, gap=3, slips=False)["energy"]) == [3.0, 8.0]
 
 
+def _rejoin_by_definition(step, end, bi, bj, x, y, gap, distance):
+    """The joining rule stated directly, for the test below: micro-events k < l are linked when,
+    at l's step, the earthquake of k is still open (its latest end within `gap` steps of l) and k
+    shares a particle with l or lies within `distance`; the earthquakes are the connected groups
+    built in log order. Quadratic: for small logs only. Returns each micro-event's group, numbered
+    in the order of first micro-events."""
+    n = len(step)
+    group = list(range(n))
+    for l in range(n):
+        last = {}
+        for k in range(l):  # the latest end of each earthquake so far
+            last[group[k]] = max(last.get(group[k], -10**9), end[k], step[k])
+        hit = {group[k] for k in range(l) if step[l] - last[group[k]] <= gap and
+               ({bi[k], bj[k]} & {bi[l], bj[l]} or (x[k] - x[l]) ** 2 + (y[k] - y[l]) ** 2 <= distance ** 2)}
+        if hit:
+            g = min(hit)
+            group = [g if q in hit else q for q in group]
+            group[l] = g
+    firsts = sorted(set(group))
+    return [firsts.index(g) for g in group]
+
+
+def test_rejoin_matches_the_rule_stated_directly():
+    """seismic.rejoin (particle map and a grid of cells for the distance rule) gives the groups of
+    the rule written out pairwise, on random logs dense enough to merge, split and close
+    earthquakes (micro-events on 12 particles within 10 x 10, slips holding up to 6 steps)."""
+    rng = np.random.default_rng(5)
+    for trial in range(30):
+        n = 60
+        step = np.sort(rng.integers(0, 40, n))
+        bi = rng.integers(0, 12, n)
+        bj = (bi + 1 + rng.integers(0, 11, n)) % 12
+        mech = rng.choice(["tensile", "shear", "slip"], n)
+        end = np.where(mech == "slip", step + rng.integers(0, 7, n), step)
+        x, y = rng.random(n) * 10, rng.random(n) * 10
+        micro = {"step": step, "time": 0.01 * step, "link": rng.integers(0, 30, n), "i": bi, "j": bj,
+                 "mechanism": mech, "energy": rng.random(n), "x": x, "y": y, "end_step": end,
+                 "end_time": 0.01 * end, "slip_work": np.zeros(n)}
+        gap, distance = int(rng.integers(0, 4)), float(rng.choice([0.0, 0.5, 1.5]))
+        c, ids = ml.seismic.rejoin(micro, gap=gap, distance=distance, labels=True)
+        ref = _rejoin_by_definition(step, end, bi, bj, x, y, gap, distance)
+        assert list(ids) == ref, (trial, gap, distance)
+        assert c["energy"] == pytest.approx(np.bincount(ref, weights=micro["energy"]), rel=1e-12)
+        assert list(c["links"]) == [len(set(micro["link"][np.asarray(ref) == q])) for q in range(max(ref) + 1)]
+
+
 def test_rejoin_reproduces_the_engine_catalog_and_heterogeneity_loads_the_catalog(tmp_path):
     """On a 15 x 25 run (about 1 s each) rejoin with the engine's gap and distance gives the
     engine's catalog (same energies, link counts); and Weibull strength heterogeneity (modulus
