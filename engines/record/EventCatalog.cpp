@@ -135,10 +135,16 @@ void EventCatalog::action(Scene& s) {
         Quake& q = quakes_[target];
         micro_[idx].quake = long(target);
         q.micro.push_back(idx);
-        q.bodies.push_back(m.i);
-        q.bodies.push_back(m.j);
-        std::sort(q.bodies.begin(), q.bodies.end());
-        q.bodies.erase(std::unique(q.bodies.begin(), q.bodies.end()), q.bodies.end());
+        // The merged bodies appended above, sorted once; this micro-event's two inserted in place
+        // (sorting the whole list per micro-event made the catalog quadratic in a long earthquake).
+        if (hit.size() > 1) {
+            std::sort(q.bodies.begin(), q.bodies.end());
+            q.bodies.erase(std::unique(q.bodies.begin(), q.bodies.end()), q.bodies.end());
+        }
+        for (const int32_t body : {m.i, m.j}) {
+            const auto at = std::lower_bound(q.bodies.begin(), q.bodies.end(), body);
+            if (at == q.bodies.end() || *at != body) q.bodies.insert(at, body);
+        }
         q.lastStep = std::max(q.lastStep, m.step);
         q.t1 = std::max(q.t1, m.time);
         if (mech == 2 && slip_work) {
