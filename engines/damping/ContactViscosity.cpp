@@ -61,7 +61,7 @@ void ContactViscosity::apply(const Scene&, const std::vector<double>& v, std::ve
     }
 }
 
-double ContactViscosity::gershgorin(const Scene& s, double h) const {
+double ContactViscosity::gershgorin(const Scene& s, double h) {
     // Row sums of |C| per body: each link adds at most 2 (eta_n + eta_t g^2 + eta_t g a) to a
     // translational row and 2 eta_t a (g + a) to a spin row.
     const std::size_t nb = s.bodies.size();

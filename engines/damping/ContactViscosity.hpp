@@ -17,7 +17,7 @@ class ContactViscosity : public EngineT<ContactViscosity, ViscousBase> {
   protected:
     void collect(Scene& s) override;
     void apply(const Scene& s, const std::vector<double>& v, std::vector<double>& out) const override;
-    double gershgorin(const Scene& s, double h) const override;
+    double gershgorin(const Scene& s, double h) override;
 
   private:
     struct Link {

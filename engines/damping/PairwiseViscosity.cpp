@@ -31,45 +31,85 @@ void PairwiseViscosity::collect(Scene& s) {
     const InteractionStore& L = s.interactions;
     const BodyStore& b = s.bodies;
     const long nb = long(b.size());
-    count_.assign(nb, 0);
-    if (eta == 0.0) return;
+    const long nl = long(L.size());
+    if (eta == 0.0) {
+        count_.assign(nb, 0);
+        listsKey_ = 0;  // (rebuilt when eta is set again)
+        return;
+    }
     // Per body, the links acted on in the adjacency's (increasing) order, in the body's slots of
-    // the adjacency: (first_[i], count_[i]).
+    // the adjacency: (first_[i], count_[i]). A link is acted on when intact, or broken and in
+    // contact (B, C with r < L0). The lists depend on the adjacency and on that flag per link
+    // only: they are rebuilt when either changed, and kept otherwise (most steps: a contact
+    // that goes from sliding to locked stays in contact).
     const Adjacency& adj = s.adjacency();
     first_ = adj.start.data();
-    other_.resize(adj.link.size());
+    const bool sameBase = listsKey_ == s.epoch() && listsVersion_ == adj.version && listsBodies_ == nb &&
+                          long(onPrev_.size()) == nl && long(entryOther_.size()) == long(adj.link.size());
+    if (!sameBase) {  // the other body of every slot, 3 x its id
+        entryOther_.resize(adj.link.size());
+        for (long i = 0; i < nb; ++i)
+            for (int64_t p = adj.start[i]; p < adj.start[i + 1]; ++p) {
+                const int32_t k = adj.link[p];
+                entryOther_[p] = 3 * int32_t(adj.side[p] ? L.i[k] : L.j[k]);
+            }
+    }
+    on_.resize(nl);
     const double* pos = b.pos.data();
+    const uint8_t* st = L.state.data();
+#pragma omp parallel for schedule(static) if (nl >= kParallelMin)
+    for (long k = 0; k < nl; ++k) {
+        bool on = st[k] == uint8_t(LinkState::Intact);
+        if (!on && (st[k] == uint8_t(LinkState::Sliding) || st[k] == uint8_t(LinkState::Locked))) {
+            const long li = L.i[k], lj = L.j[k];
+            const double dx = pos[2 * lj] - pos[2 * li], dy = pos[2 * lj + 1] - pos[2 * li + 1];
+            on = dx * dx + dy * dy < L.L0[k] * L.L0[k];
+        }
+        on_[k] = on;
+    }
+    listsChanged_ = !(sameBase && on_ == onPrev_ && long(count_.size()) == nb);
+    if (!listsChanged_) return;
+    count_.assign(nb, 0);
+    other_.resize(adj.link.size());
 #pragma omp parallel for schedule(static) if (nb >= kParallelMin)
     for (long i = 0; i < nb; ++i) {
         int64_t q = adj.start[i];
-        for (int64_t p = adj.start[i]; p < adj.start[i + 1]; ++p) {
-            const int32_t k = adj.link[p];
-            const uint8_t st = L.state[k];
-            const long li = L.i[k], lj = L.j[k];
-            bool on = st == uint8_t(LinkState::Intact);
-            if (!on && (st == uint8_t(LinkState::Sliding) || st == uint8_t(LinkState::Locked))) {
-                const double dx = pos[2 * lj] - pos[2 * li], dy = pos[2 * lj + 1] - pos[2 * li + 1];
-                on = dx * dx + dy * dy < L.L0[k] * L.L0[k];
-            }
-            if (on) other_[q++] = 3 * int32_t(adj.side[p] ? li : lj);
-        }
+        for (int64_t p = adj.start[i]; p < adj.start[i + 1]; ++p)
+            if (on_[adj.link[p]]) other_[q++] = entryOther_[p];
         count_[i] = int32_t(q - adj.start[i]);
     }
+    onPrev_.swap(on_);
+    listsKey_ = s.epoch();
+    listsVersion_ = adj.version;
+    listsBodies_ = nb;
 }
 
 // (C x) of body i, gathered: the terms of its links in increasing link index, from 0, as a serial
 // loop over the links adds them (+eta (x_i - x_j) on i, -eta (x_i - x_j) on j). The term on j is
 // written eta (x_j - x_i): the same bits, since a - b = -(b - a) exactly in IEEE arithmetic
 // (up to the sign of a zero, which cannot show in a sum that starts from +0).
-#define MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)                    \
-    double c0 = 0.0, c1 = 0.0;                                    \
-    {                                                             \
-        const int32_t* o_ = &other_[first_[i]];                   \
-        const double xi0 = x[3 * (i)], xi1 = x[3 * (i) + 1];      \
-        for (int32_t p = 0, e = count_[i]; p < e; ++p) {          \
-            c0 += eta * (xi0 - x[o_[p]]);                         \
-            c1 += eta * (xi1 - x[o_[p] + 1]);                     \
-        }                                                         \
+// A body with 6 pairs (inside a triangular lattice) takes an unrolled copy of the loop: the
+// same terms in the same order, without the loop's exit branch (mispredicted where the counts
+// vary, at faults and boundaries).
+#define MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)                              \
+    double c0 = 0.0, c1 = 0.0;                                              \
+    {                                                                       \
+        const int32_t* o_ = &other_[first_[i]];                             \
+        const double xi0 = x[3 * (i)], xi1 = x[3 * (i) + 1];                \
+        const int32_t e_ = count_[i];                                       \
+        if (e_ == 6) {                                                      \
+            c0 += eta * (xi0 - x[o_[0]]), c1 += eta * (xi1 - x[o_[0] + 1]); \
+            c0 += eta * (xi0 - x[o_[1]]), c1 += eta * (xi1 - x[o_[1] + 1]); \
+            c0 += eta * (xi0 - x[o_[2]]), c1 += eta * (xi1 - x[o_[2] + 1]); \
+            c0 += eta * (xi0 - x[o_[3]]), c1 += eta * (xi1 - x[o_[3] + 1]); \
+            c0 += eta * (xi0 - x[o_[4]]), c1 += eta * (xi1 - x[o_[4] + 1]); \
+            c0 += eta * (xi0 - x[o_[5]]), c1 += eta * (xi1 - x[o_[5] + 1]); \
+        } else {                                                            \
+            for (int32_t p = 0; p < e_; ++p) {                              \
+                c0 += eta * (xi0 - x[o_[p]]);                               \
+                c1 += eta * (xi1 - x[o_[p] + 1]);                           \
+            }                                                               \
+        }                                                                   \
     }
 
 void PairwiseViscosity::apply(const Scene& s, const std::vector<double>& v, std::vector<double>& out) const {
@@ -130,12 +170,15 @@ void PairwiseViscosity::sweep(const Scene& s, double h, const std::vector<double
 
 #undef MESOLITH_PAIRWISE_GATHER
 
-double PairwiseViscosity::gershgorin(const Scene& s, double h) const {
+double PairwiseViscosity::gershgorin(const Scene& s, double h) {
+    // The same lists, masses (the epoch) and h as at the last call: the same bound.
+    if (!listsChanged_ && boundEpoch_ == s.epoch() && boundH_ == h && boundEta_ == eta) return bound_;
     double g = 0.0;
     for (std::size_t i = 0; i < count_.size(); ++i) {
         const double gi = h * 2.0 * eta * double(count_[i]) / s.bodies.mass[i];
         if (gi > g) g = gi;
     }
+    bound_ = g, boundEpoch_ = s.epoch(), boundH_ = h, boundEta_ = eta;
     return g;
 }
 

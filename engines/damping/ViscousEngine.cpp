@@ -145,26 +145,36 @@ void ViscousBase::implicitKick(Scene& s, double h) {
     std::vector<double>& F = F_;
     std::vector<double>& x = x_;
     std::vector<uint8_t>& freeDof = freeDof_;
-    mass.resize(n);
     vh.resize(n);
     F.resize(n);
     x.resize(n);
-    freeDof.resize(n);
+    // Masses and blocked dofs change only where the epoch does (Scene::epoch).
+    if (packedEpoch_ != s.epoch() || mass.size() != n) {
+        mass.resize(n);
+        freeDof.resize(n);
+        for (std::size_t i = 0; i < nb; ++i) {
+            const uint32_t fl = b.flags[i];
+            mass[3 * i] = mass[3 * i + 1] = b.mass[i];
+            mass[3 * i + 2] = b.inertia[i];
+            freeDof[3 * i] = !(fl & BlockX);
+            freeDof[3 * i + 1] = !(fl & BlockY);
+            freeDof[3 * i + 2] = !(fl & BlockRotation);
+        }
+        packedEpoch_ = s.epoch();
+    }
     for (std::size_t i = 0; i < nb; ++i) {
-        const uint32_t fl = b.flags[i];
-        mass[3 * i] = mass[3 * i + 1] = b.mass[i];
-        mass[3 * i + 2] = b.inertia[i];
         vh[3 * i] = b.vel[2 * i];
         vh[3 * i + 1] = b.vel[2 * i + 1];
         vh[3 * i + 2] = b.omega[i];
         F[3 * i] = b.force[2 * i];
         F[3 * i + 1] = b.force[2 * i + 1];
         F[3 * i + 2] = b.torque[i];
-        freeDof[3 * i] = !(fl & BlockX);
-        freeDof[3 * i + 1] = !(fl & BlockY);
-        freeDof[3 * i + 2] = !(fl & BlockRotation);
     }
-    for (std::size_t k = 0; k < n; ++k) x[k] = freeDof[k] ? vh[k] + h * F[k] / mass[k] : vh[k];
+    // y / m written y where m = 1 (the same number, without the division's latency).
+    for (std::size_t k = 0; k < n; ++k) {
+        const double y = h * F[k];
+        x[k] = freeDof[k] ? vh[k] + (mass[k] == 1.0 ? y : y / mass[k]) : vh[k];
+    }
     lastBound = gershgorin(s, h);
     bool useCG = solver == "cg" || (solver == "auto" && !(lastBound < 1.0));
     if (solver != "auto" && solver != "cg" && solver != "fixed_point")

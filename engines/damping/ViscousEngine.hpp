@@ -36,7 +36,7 @@ class ViscousBase : public Engine {
     // out = C v for generalized velocities v = (vx, vy, omega) per body.
     virtual void apply(const Scene& s, const std::vector<double>& v, std::vector<double>& out) const = 0;
     // An upper bound of max_i (h / m_i) sum_j |C_ij| over the free degrees of freedom.
-    virtual double gershgorin(const Scene& s, double h) const = 0;
+    virtual double gershgorin(const Scene& s, double h) = 0;
     // One sweep of the fixed-point iteration: xn_k = vh_k + h (F_k - (C x)_k) / m_k on the free
     // dofs (the others keep x_k); delta = max |xn_k - x_k| and scale = max |xn_k| over the free
     // dofs, both NaN when any term is. The default calls apply() and loops over the dofs; an
@@ -62,6 +62,7 @@ class ViscousBase : public Engine {
     std::vector<double> tmp_, tmp2_, xn_;
     std::vector<double> mass_, vh_, F_, x_, start_;
     std::vector<uint8_t> freeDof_;
+    uint64_t packedEpoch_ = 0;  // mass_ and freeDof_ are of this epoch
 };
 
 template <class E>

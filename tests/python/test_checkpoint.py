@@ -287,3 +287,27 @@ def test_recorder_on_a_full_device_raises_state_error_and_scene_saves(tmp_path):
         s.run(steps=200)
     s.save(str(tmp_path / "after.npz"))
     assert ml.Scene.load(str(tmp_path / "after.npz")).step == s.step
+
+
+
+class _Touch(ml.PyEngine):
+    """Does nothing; being a Python engine it is opaque: the scene's epoch changes after it at
+    every step, so every cache keyed on the epoch is rebuilt at every step."""
+
+    def action(self, scene):
+        pass
+
+
+def test_caches_kept_within_a_run_give_the_bits_of_caches_rebuilt_every_step(tmp_path, single_thread):
+    """The engines keep caches while the epoch lasts (damping.Pairwise's pair lists and
+    contraction bound, the viscous solver's packed masses and blocked dofs, the collider's and
+    the bond loop's lists) and rebuild them when it changes. A run with an opaque engine in the
+    list (a new epoch at every step) gives the same bits as one without, through fracture,
+    friction and new contacts. (Separate run() calls are not the same test: each re-evaluates
+    the forces at its start, with the full-step velocities; doc/user-guide.md.)"""
+    a = small_scene(str(tmp_path / "a"))
+    a.run(steps=STEPS)
+    assert broken_bonds(a) > 300
+    b = small_scene(str(tmp_path / "b"), extra=[_Touch(label="touch")])
+    b.run(steps=STEPS)
+    assert_same_bits(a, b)
