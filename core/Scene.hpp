@@ -150,7 +150,15 @@ class Scene {
     // contact); no engine makes a link intact again.
     const std::vector<int32_t>& nonIntactLinks();
     // Called by an engine that set a link that was intact to another state.
-    void linksLeftIntact() { nonIntactValid_ = false; }
+    void linksLeftIntact() {
+        nonIntactValid_ = false;
+        ++leftIntact_;
+    }
+    // Changes with every linksLeftIntact() call: with step, epoch and topologyVersion, it says
+    // whether the intact links and the positions are those of an earlier force evaluation
+    // (positions change only in the integrator, once per step; a re-evaluation after state
+    // changes in the same step sees the same ones).
+    uint64_t leftIntactSerial() const { return leftIntact_; }
     // A map entry (energy ledger, published values) looked up by name once per epoch: engines
     // that write the same entries at every step keep one SlotCache per entry and write
     // through slot(...) (the entry is created, at 0, where operator[] would create it).
@@ -256,6 +264,7 @@ class Scene {
     uint64_t epoch_ = nextEpoch();
     bool inAdvance_ = false;  // advance() is running (its force evaluations keep the epoch)
     std::vector<int32_t> nonIntact_;
+    uint64_t leftIntact_ = 0;
     bool nonIntactValid_ = false;
     uint64_t nonIntactEpoch_ = 0, nonIntactTopology_ = 0;
     std::size_t nonIntactSize_ = 0;

@@ -271,11 +271,53 @@ void bondRangeAny(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, doub
     else bondRange<kOutputs, kScatter, kSplit, kShearEnergy, kBendEnergy, false>(s, w, c0, c1, slot, fo, to, kernel, vec);
 }
 
+// Re-evaluation. A state engine that changes link states makes the scene evaluate the forces
+// again in the same step (Scene::advance), at the same positions. If no link left state A since
+// the last evaluation (friction states changed, nothing broke), the bond loop's result is that
+// evaluation's, bit for bit: the same kernel on the same columns. So the bodies' sums and the
+// energies of the last evaluation are kept, and a re-evaluation with the same key (step, epoch,
+// topology, Scene::leftIntactSerial, sizes, kernel variant) adds them instead of running the
+// loop: the same bits. The links' force and geom are still those of that evaluation (no engine
+// writes an intact link's between evaluations). They are kept only once a re-evaluation has
+// been seen (3 doubles per body: none in a scene that never re-evaluates).
+inline bool sameEvaluation(const BondScratch::Memo& m, const Scene& s, int tag) {
+    return m.step == s.step && m.epoch == s.epoch() && m.topology == s.interactions.topologyVersion &&
+           m.leftIntact == s.leftIntactSerial() && m.nb == s.bodies.size() && m.nl == s.interactions.size() &&
+           m.tag == tag;
+}
+
 template <bool kOutputs, bool kShearEnergy, bool kBendEnergy, class Kernel>
 void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) {
     BodyStore& b = s.bodies;
     const InteractionStore& L = s.interactions;
     const long nb = long(b.size()), nl = long(L.size());
+    BondScratch::Memo& memo = w.memo;
+    const int tag = int(kOutputs) + 2 * int(kShearEnergy) + 4 * int(kBendEnergy) + 8 * (vec ? vec->kernel + 1 : 0);
+    const bool again = sameEvaluation(memo, s, tag);
+    if (again && memo.have) {
+        const double* m = memo.sums.data();
+        double* f = b.force.data();
+        double* t = b.torque.data();
+        if (s.bodyForcesZero()) {  // +0 + acc is acc
+            std::copy(m, m + 2 * nb, f);
+            std::copy(m + 2 * nb, m + 3 * nb, t);
+        } else {
+#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
+            for (long i = 0; i < nb; ++i) {
+                f[2 * i] += m[2 * i];
+                f[2 * i + 1] += m[2 * i + 1];
+                t[i] += m[2 * nb + i];
+            }
+        }
+        s.energy.strain["radial"] += memo.energy[0];
+        s.energy.strain["shear"] += memo.energy[1];
+        s.energy.strain["bending"] += memo.energy[2];
+        return;
+    }
+    if (again) memo.armed = true;  // a scene that re-evaluates: keep the sums from now on
+    memo.have = false;
+    memo.step = s.step, memo.epoch = s.epoch(), memo.topology = L.topologyVersion;
+    memo.leftIntact = s.leftIntactSerial(), memo.nb = std::size_t(nb), memo.nl = std::size_t(nl), memo.tag = tag;
     const long nChunks = long((nl + kReduceChunk - 1) / kReduceChunk);
     w.partial.assign(3 * nChunks, 0.0);
     int T = 1;
@@ -314,6 +356,11 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) 
             to[i] += w.side[3 * e + 2];
         }
     }
+    if (memo.armed) {  // the bodies' sums of this evaluation (fo, to: the forces or w.acc)
+        memo.sums.resize(3 * std::size_t(nb));
+        std::copy(fo, fo + 2 * nb, memo.sums.begin());
+        std::copy(to, to + nb, memo.sums.begin() + 2 * nb);
+    }
     if (!direct) {
         double* f = b.force.data();
         double* t = b.torque.data();
@@ -334,6 +381,10 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) 
     s.energy.strain["radial"] += er;
     s.energy.strain["shear"] += es;
     s.energy.strain["bending"] += em;
+    if (memo.armed) {
+        memo.energy[0] = er, memo.energy[1] = es, memo.energy[2] = em;
+        memo.have = true;
+    }
 }
 
 }  // namespace detail

@@ -26,6 +26,20 @@ struct BondScratch {
     std::vector<int32_t> entryBody;    // the body of each slot
     std::vector<double> side;          // 3 per slot: the contribution (fx, fy, torque)
 
+    // The result of the last evaluation, for a re-evaluation of the same state in the same step
+    // (engines/bond/BondLoop.hpp, "Re-evaluation"): its key, and once a re-evaluation has been
+    // seen (a scene that breaks or slides; none in a lattice that only deforms), the bodies'
+    // sums (fx fy interleaved, then torques) and the three strain energies.
+    struct Memo {
+        long step = -1;
+        uint64_t epoch = 0, topology = 0, leftIntact = 0;
+        std::size_t nb = 0, nl = 0;
+        int tag = -1;
+        bool armed = false, have = false;
+        std::vector<double> sums;
+        double energy[3] = {0.0, 0.0, 0.0};
+    } memo;
+
     void plan(const InteractionStore& L, std::size_t nBodies, int T);
 };
 

@@ -311,3 +311,19 @@ def test_caches_kept_within_a_run_give_the_bits_of_caches_rebuilt_every_step(tmp
     b = small_scene(str(tmp_path / "b"), extra=[_Touch(label="touch")])
     b.run(steps=STEPS)
     assert_same_bits(a, b)
+
+
+def test_reevaluation_reusing_the_bond_sums_gives_the_bits_of_a_fresh_evaluation(tmp_path, single_thread):
+    """A re-evaluation of the forces after friction state changes, in the step of an evaluation
+    at the same positions with no bond broken since, adds the bond loop's kept sums
+    (engines/bond/BondLoop.hpp, "Re-evaluation"). An opaque engine right after the integrator
+    gives every re-evaluation a new epoch, so that none reuses: the same bits, through
+    fracture, sliding and locking."""
+    a = small_scene(str(tmp_path / "a"))
+    a.run(steps=STEPS)
+    assert broken_bonds(a) > 300 and a.published()["friction.locks"] > 100
+    b = small_scene(str(tmp_path / "b"))
+    eng = b.engines
+    b.engines = eng[:1] + [_Touch(label="touch")] + eng[1:]
+    b.run(steps=STEPS)
+    assert_same_bits(a, b)
