@@ -74,6 +74,7 @@ int32_t InteractionStore::intern(const Material& m) {
     if (it != index_.end()) return last_ = it->second;
     if (materials.size() >= std::size_t(INT32_MAX)) throw ParameterError("too many distinct link materials");
     materials.push_back(m);
+    ++materialsVersion;
     const int32_t k = int32_t(materials.size() - 1);
     index_.emplace(bits(m), k);
     return last_ = k;
@@ -81,6 +82,7 @@ int32_t InteractionStore::intern(const Material& m) {
 
 void InteractionStore::setMaterials(std::vector<Material> m) {
     materials = std::move(m);
+    ++materialsVersion;
     index_.clear();
     indexValid_ = false;
     last_ = -1;

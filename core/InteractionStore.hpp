@@ -81,6 +81,9 @@ class InteractionStore {
     std::vector<double> theta0;
     std::vector<int32_t> material;     // index into materials, per link
     std::vector<Material> materials;   // the distinct link parameters (stiffnesses, strengths, friction)
+    // Changes whenever an entry of `materials` is added or the table is replaced (intern,
+    // setMaterials): caches of per-material values (fracture.Combined's reciprocals) key on it.
+    uint64_t materialsVersion = 0;
     // The bond outputs of the last force evaluation, 3 per link: force (Fr, Fs, M), Fr > 0 in
     // tension, and geom (dr, ds, dtheta). Empty while nothing reads them (Scene::
     // linkOutputsWanted); ensureOutputs() allocates them (zeros), Scene::refreshLinkOutputs()

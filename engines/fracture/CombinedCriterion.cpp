@@ -107,8 +107,15 @@ void CombinedCriterion::action(Scene& s) {
     const double* F = L.force.data();
     const int32_t* mat = L.material.data();
     const std::size_t nm = L.materials.size();
-    recip_.resize(nm);
-    for (std::size_t q = 0; q < nm; ++q) recip_[q] = recip(L.materials[q]);
+    // The reciprocals are computed again only when the material table changed
+    // (InteractionStore::materialsVersion, or a new epoch), not at every step: a sample with
+    // heterogeneous strengths has one entry per link, three divisions per link and step.
+    if (recipEpoch_ != s.epoch() || recipVersion_ != L.materialsVersion || recip_.size() != nm) {
+        recip_.resize(nm);
+        for (std::size_t q = 0; q < nm; ++q) recip_[q] = recip(L.materials[q]);
+        recipEpoch_ = s.epoch();
+        recipVersion_ = L.materialsVersion;
+    }
     const Recip* rec = recip_.data();
     const std::size_t nBlocks = (n + kBlock - 1) / kBlock;
     flags_.resize(nBlocks);

@@ -32,8 +32,9 @@ class CombinedCriterion : public EngineT<CombinedCriterion> {
   private:
     // Breaks the intact links of [k0, k1) that meet the criterion, in order; true if any.
     bool breakBlock(Scene& s, std::size_t k0, std::size_t k1);
-    std::vector<StrengthRecip> recip_;
-    std::vector<uint8_t> flags_;  // per block of links: may break (work array of action)  // 1/Fr0, 1/Fs0, 1/M0 per material (work array of action)
+    std::vector<StrengthRecip> recip_;  // 1/Fr0, 1/Fs0, 1/M0 per material, of recipEpoch_
+    uint64_t recipEpoch_ = 0, recipVersion_ = ~uint64_t(0);
+    std::vector<uint8_t> flags_;  // per block of links: may break (work array of action)
     Scene::SlotCache pubTension_, pubShear_;
 };
 
