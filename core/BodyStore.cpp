@@ -95,10 +95,10 @@ std::vector<int64_t> BodyStore::rowsOf(const int64_t* ids, std::size_t n, const 
     return out;
 }
 
-template <class T>
-static void permuteColumn(std::vector<T>& v, const std::vector<int64_t>& order, std::size_t width) {
+template <class Vec>
+static void permuteColumn(Vec& v, const std::vector<int64_t>& order, std::size_t width) {
     if (v.empty()) return;
-    std::vector<T> out(v.size());
+    Vec out(v.size());
     for (std::size_t r = 0; r < order.size(); ++r)
         for (std::size_t c = 0; c < width; ++c) out[width * r + c] = v[width * std::size_t(order[r]) + c];
     v.swap(out);

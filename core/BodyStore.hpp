@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/Column.hpp"
+
 namespace mesolith {
 
 // Degrees of freedom a body may have blocked. A blocked degree of freedom keeps its velocity
@@ -15,11 +17,11 @@ enum BodyFlag : uint32_t { BlockX = 1u, BlockY = 2u, BlockRotation = 4u, BlockAl
 
 class BodyStore {
   public:
-    std::vector<double> pos, vel, force;          // 2 per body
-    std::vector<double> theta, omega, torque;     // spin θ, ω = θ', moment M
-    std::vector<double> mass, inertia, radius;
-    std::vector<uint32_t> flags;                  // BodyFlag bits
-    std::vector<uint32_t> group;                  // free bit mask for scripts
+    Column<double> pos, vel, force;               // 2 per body
+    Column<double> theta, omega, torque;          // spin θ, ω = θ', moment M
+    Column<double> mass, inertia, radius;
+    Column<uint32_t> flags;                       // BodyFlag bits
+    Column<uint32_t> group;                       // free bit mask for scripts
     // Stable body ids, separate from the memory order (the row): a body keeps its id when the
     // bodies are reordered (Scene::reorderBodies). add() gives the next id (nextId, the creation
     // index while nothing was reordered or loaded: id == row then). Events, catalogs and VTK

@@ -72,13 +72,13 @@ class CheckpointWriter {
   public:
     // A view of `count` elements as `rows x cols` (cols = 1: a 1-D array); the data must stay
     // valid until write() or bytes().
-    template <class T>
-    void view(const std::string& name, const std::vector<T>& v, std::size_t cols = 1) {
+    template <class T, class A>
+    void view(const std::string& name, const std::vector<T, A>& v, std::size_t cols = 1) {
         add(name, DTypeOf<T>::value, shapeOf(v.size(), cols), v.data(), v.size() * sizeof(T), nullptr);
     }
     // Owned copies.
-    template <class T>
-    void copy(const std::string& name, const std::vector<T>& v, std::size_t cols = 1) {
+    template <class T, class A>
+    void copy(const std::string& name, const std::vector<T, A>& v, std::size_t cols = 1) {
         rawCopy(name, DTypeOf<T>::value, shapeOf(v.size(), cols), reinterpret_cast<const char*>(v.data()),
                 v.size() * sizeof(T));
     }
@@ -159,8 +159,8 @@ class Checkpoint {
     // Reads member `name` into out. rows: the expected number of rows (kAny: any); cols: the
     // expected second dimension (1: a 1-D array).
     static constexpr uint64_t kAny = ~uint64_t(0);
-    template <class T>
-    void read(const std::string& name, std::vector<T>& out, uint64_t rows = kAny, std::size_t cols = 1) const {
+    template <class T, class A>
+    void read(const std::string& name, std::vector<T, A>& out, uint64_t rows = kAny, std::size_t cols = 1) const {
         const Array& a = checked(name, DTypeOf<T>::value, rows, cols);
         out.resize(a.count());
         if (a.size) std::memcpy(out.data(), buf_.data() + a.offset, a.size);

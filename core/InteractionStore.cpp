@@ -196,8 +196,8 @@ void InteractionStore::dropHalfArms() {
     if (!hasArms()) return;
     for (std::size_t k = 0; k < size(); ++k)
         if (!halfArms(L0[k], armI_[k], armJ_[k])) return;
-    std::vector<double>().swap(armI_);
-    std::vector<double>().swap(armJ_);
+    Column<double>().swap(armI_);
+    Column<double>().swap(armJ_);
 }
 
 void InteractionStore::setArms(int which, const int64_t* ids, std::size_t n, const double* values,
@@ -209,7 +209,7 @@ void InteractionStore::setArms(int which, const int64_t* ids, std::size_t n, con
             throw ParameterError(name + " = " + std::to_string(values[q]) + " is out of range: allowed a finite arm");
     if (n == 0) return;
     ensureArms();
-    std::vector<double>& col = which == 0 ? armI_ : armJ_;
+    Column<double>& col = which == 0 ? armI_ : armJ_;
     for (std::size_t q = 0; q < n; ++q) col[ids ? std::size_t(ids[q]) : q] = values[nValues == 1 ? 0 : q];
 }
 
@@ -336,8 +336,8 @@ void InteractionStore::anchor(const BodyStore& b, std::size_t k, double us) {
     if (hasHistory()) us0[k] = us;
 }
 
-template <class T>
-static void compact(std::vector<T>& v, const std::vector<uint8_t>& drop, int width) {
+template <class Vec>
+static void compact(Vec& v, const std::vector<uint8_t>& drop, int width) {
     if (v.empty()) return;  // a lazy column not in use
     std::size_t w = 0;
     for (std::size_t k = 0; k < drop.size(); ++k) {

@@ -18,6 +18,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/Column.hpp"
+
 namespace mesolith {
 
 class BodyStore;
@@ -64,48 +66,45 @@ void checkMaterial(const Material& m);
 
 class InteractionStore {
   public:
-    std::vector<int32_t> i, j;         // the two bodies
-    std::vector<uint8_t> state;        // LinkState
-    std::vector<double> L0;            // equilibrium length
+    Column<int32_t> i, j;              // the two bodies
+    Column<uint8_t> state;             // LinkState
+    Column<double> L0;                 // equilibrium length
     // Contact-point arms a_i, a_j, one per link. Empty while every link's arms are exactly
     // 0.5 * L0 bit for bit; read them through armI(k), armJ(k). bond() gives equal radii r the
     // arms len * r / (2 r): len / 2 exactly where r is a power of two (the default lattice,
     // r0 = 4) and in most lattices (their few distinct lengths), but for some r a rounding away
     // from it (about one random length in ten). The first link with other arms
     // fills (materializes) both columns, with 0.5 * L0 for the links before; so does setArms().
-    std::vector<double> armI_, armJ_;
-    std::vector<double> n0;            // bond direction at the anchor (world frame), 2 per link
+    Column<double> armI_, armJ_;
+    Column<double> n0;                 // bond direction at the anchor (world frame), 2 per link
     // theta_i, theta_j at the anchor, 2 per link. Empty while every link's is +0 (a lattice of
     // unrotated bodies): theta - (+0) is theta, bit for bit, so theta0I(k) = +0 then. Filled
     // (materialized) by the first link anchored at another value.
-    std::vector<double> theta0;
-    std::vector<int32_t> material;     // index into materials, per link
+    Column<double> theta0;
+    Column<int32_t> material;          // index into materials, per link
     std::vector<Material> materials;   // the distinct link parameters (stiffnesses, strengths, friction)
-    // Changes whenever an entry of `materials` is added or the table is replaced (intern,
-    // setMaterials): caches of per-material values (fracture.Combined's reciprocals) key on it.
-    uint64_t materialsVersion = 0;
     // The bond outputs of the last force evaluation, 3 per link: force (Fr, Fs, M), Fr > 0 in
     // tension, and geom (dr, ds, dtheta). Empty while nothing reads them (Scene::
     // linkOutputsWanted); ensureOutputs() allocates them (zeros), Scene::refreshLinkOutputs()
     // fills them on demand.
-    std::vector<double> force;
-    std::vector<double> geom;
-    std::vector<uint8_t> kind;         // LinkKind
+    Column<double> force;
+    Column<double> geom;
+    Column<uint8_t> kind;              // LinkKind
     // Friction history, used only by links that are not intact (states B, C, D). Empty (all
     // zero) until a link leaves state A or a contact is made (ensureHistory()); then one value
     // per link. Static friction (state C): the shear spring is anchored when the link locks: the
     // reference directions are reset to the current bond direction and us0 holds the shear
     // displacement carried over, so ds = us0 + a_i psi_i + a_j psi_j (doc/model.md).
-    std::vector<double> us0;
-    std::vector<double> vt;            // relative tangential velocity at the contact point, last state check
+    Column<double> us0;
+    Column<double> vt;                 // relative tangential velocity at the contact point, last state check
     // Sliding friction work by the trapezoidal rule (friction.Coulomb): the shear coordinate
     // a_i psi_i + a_j psi_j and the friction force at the last evaluation in state B
     // (slipValid bit 0 = 0: none yet since the link started sliding). slipValid bit 1 (value 2):
     // the link slides in a slip episode (friction.States set it at a slip onset, C -> B; it ends
     // when the link re-locks or departs), and slipW holds the friction work of that episode so
     // far (friction.Coulomb; record.Catalog adds it to the slip's micro-event).
-    std::vector<double> slipS, slipF, slipW;
-    std::vector<uint8_t> slipValid;
+    Column<double> slipS, slipF, slipW;
+    Column<uint8_t> slipValid;
     static constexpr uint8_t kSlipPoint = 1, kSlipEpisode = 2;
     // Stable link ids, separate from the memory order: a link keeps its id when the links are
     // re-sorted (Scene::reorderBodies) or others are removed (contact.Grid, compaction).
@@ -232,6 +231,9 @@ class InteractionStore {
     // Incremented on every change of the set of links (add, remove, compaction), so that
     // engines can rebuild what they derive from it (adjacency lists).
     uint64_t topologyVersion = 0;
+    // Changes whenever an entry of `materials` is added or the table is replaced (intern,
+    // setMaterials): caches of per-material values (fracture.Combined's reciprocals) key on it.
+    uint64_t materialsVersion = 0;
 
   private:
     void pushLink(long a, long c, double len, double ai, double aj, int32_t m);

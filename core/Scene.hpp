@@ -264,7 +264,6 @@ class Scene {
     uint64_t epoch_ = nextEpoch();
     bool inAdvance_ = false;  // advance() is running (its force evaluations keep the epoch)
     std::vector<int32_t> nonIntact_;
-    uint64_t leftIntact_ = 0;
     bool nonIntactValid_ = false;
     uint64_t nonIntactEpoch_ = 0, nonIntactTopology_ = 0;
     std::size_t nonIntactSize_ = 0;
@@ -272,6 +271,7 @@ class Scene {
     double nestedSeconds_ = 0.0;
     std::string pendingSave_;
     std::function<void()> pendingSaveDone_;  // wall time of engine calls so far, for exclusive timing
+    uint64_t leftIntact_ = 0;  // linksLeftIntact() calls (leftIntactSerial)
 };
 
 namespace detail {

@@ -223,8 +223,8 @@ np::dtype dtypeOf() {
     return np::dtype::get_builtin<T>();
 }
 
-template <class T>
-np::ndarray view(bp::object owner, std::vector<T>& col, long rows, long width) {
+template <class T, class A>
+np::ndarray view(bp::object owner, std::vector<T, A>& col, long rows, long width) {
     // An empty column still gets a valid (zero-length) view.
     static T dummy{};
     T* data = col.empty() ? &dummy : col.data();

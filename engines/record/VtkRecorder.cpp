@@ -81,14 +81,14 @@ void VtkRecorder::writeFrame(const Scene& s) {
     points->SetNumberOfPoints(n);
     for (vtkIdType i = 0; i < n; ++i) points->SetPoint(i, b.pos[2 * i], b.pos[2 * i + 1], 0.0);
 
-    auto scalar = [&](const char* nm, const std::vector<double>& col) {
+    auto scalar = [&](const char* nm, const auto& col) {
         vtkNew<vtkDoubleArray> a;
         a->SetName(nm);
         a->SetNumberOfValues(n);
         for (vtkIdType i = 0; i < n; ++i) a->SetValue(i, col[i]);
         return a;
     };
-    auto vector = [&](const char* nm, const std::vector<double>& col) {
+    auto vector = [&](const char* nm, const auto& col) {
         vtkNew<vtkDoubleArray> a;
         a->SetName(nm);
         a->SetNumberOfComponents(3);

@@ -375,7 +375,7 @@ TEST(BondEngine, BodyForcesAreMinusStrainEnergyGradient) {
     Scene s;
     buildTriangle(s);
     s.computeForces();
-    const std::vector<double> F = s.bodies.force, T = s.bodies.torque;
+    const std::vector<double> F(s.bodies.force.begin(), s.bodies.force.end()), T(s.bodies.torque.begin(), s.bodies.torque.end());
     // Arms in proportion to the radii.
     EXPECT_DOUBLE_EQ(s.interactions.armI(0), s.interactions.L0[0] * 0.5 / 1.1);
     EXPECT_EQ(s.interactions.L0[2], 1.2);

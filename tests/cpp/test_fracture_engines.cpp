@@ -44,8 +44,8 @@ std::unique_ptr<Scene> crushed(int nx, int ny, double v, double skin, long gridE
     return s;
 }
 
-template <class T>
-bool sameVec(const std::vector<T>& a, const std::vector<T>& b) {
+template <class T, class A>
+bool sameVec(const std::vector<T, A>& a, const std::vector<T, A>& b) {
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 

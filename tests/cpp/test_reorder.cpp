@@ -71,7 +71,7 @@ std::vector<int64_t> rowsInB(const Scene& a, const Scene& b) {
 }
 
 // Max |a - b| over a per-body column of width w, b mapped by id.
-double maxDiff(const Scene& a, const Scene& b, const std::vector<double>& ca, const std::vector<double>& cb, int w) {
+double maxDiff(const Scene& a, const Scene& b, const Column<double>& ca, const Column<double>& cb, int w) {
     const auto r = rowsInB(a, b);
     double d = 0.0;
     for (std::size_t k = 0; k < a.bodies.size(); ++k)
@@ -79,7 +79,7 @@ double maxDiff(const Scene& a, const Scene& b, const std::vector<double>& ca, co
     return d;
 }
 
-bool sameBitsById(const Scene& a, const Scene& b, const std::vector<double>& ca, const std::vector<double>& cb, int w) {
+bool sameBitsById(const Scene& a, const Scene& b, const Column<double>& ca, const Column<double>& cb, int w) {
     const auto r = rowsInB(a, b);
     for (std::size_t k = 0; k < a.bodies.size(); ++k)
         if (std::memcmp(&ca[w * k], &cb[w * std::size_t(r[k])], w * sizeof(double)) != 0) return false;

@@ -652,7 +652,7 @@ TEST(Determinism, ThreadCountDoesNotChangeBits) {
     auto a = lattice(100, 100);
     ASSERT_GT(long(a->bodies.size()), mesolith::kParallelMin);
     ASSERT_GT(a->interactions.size(), 2048u);
-    const std::vector<double> start = a->bodies.pos;
+    const Column<double> start = a->bodies.pos;
     a->advance(40);
     omp_set_num_threads(2);
     auto b = lattice(100, 100);
@@ -689,7 +689,7 @@ TEST(Determinism, BondScatterEqualsOrderedGather) {
             s->engines.clear();
             if (before) s->engines.push_back(stress);
             s->computeForces();
-            std::vector<double> ref = s->bodies.force, refT = s->bodies.torque;
+            Column<double> ref = s->bodies.force, refT = s->bodies.torque;
             // The former gather: per-link results, then per body over its links in increasing order.
             std::vector<double> out(4 * L.size(), 0.0);
             for (std::size_t k = 0; k < L.size(); ++k) {

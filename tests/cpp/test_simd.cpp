@@ -85,7 +85,7 @@ std::unique_ptr<Scene> deformed(double Ks, double Km, const std::string& bond, d
 }
 
 struct Snapshot {
-    std::vector<double> pos, vel, theta, omega, force, torque, lforce, lgeom;
+    Column<double> pos, vel, theta, omega, force, torque, lforce, lgeom;
     std::map<std::string, double> energy;
 };
 
@@ -214,7 +214,7 @@ TEST(Simd, EveryLevelGivesTheScalarBits) {
 // are the bits the scalar kernel writes.
 TEST(Simd, OnDemandLinkOutputsAtEveryLevel) {
     LevelGuard lg;
-    std::vector<double> refF, refG;
+    Column<double> refF, refG;
     for (const simd::Level l : levels()) {
         simd::set(l);
         auto s = deformed(300, 40, "bond.Linear", 0.15);
@@ -235,7 +235,7 @@ TEST(Simd, OnDemandLinkOutputsAtEveryLevel) {
 // and the state the error leaves (every body kicked) is the same at every level.
 TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
     LevelGuard lg;
-    std::vector<double> refVel;
+    Column<double> refVel;
     for (const simd::Level l : levels()) {
         SCOPED_TRACE(simd::name(l));
         simd::set(l);
@@ -250,7 +250,7 @@ TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
         // Every NaN as one value: IEEE 754 leaves the sign and payload of a NaN result open when
         // two NaNs meet, and the compiler may swap the operands of an addition (x + y), so the
         // code paths of the levels may give NaNs of either sign; the finite values must match.
-        std::vector<double> v = s->bodies.vel;
+        Column<double> v = s->bodies.vel;
         for (double& x : v)
             if (std::isnan(x)) x = std::numeric_limits<double>::quiet_NaN();
         if (l == simd::Level::Scalar) refVel = v;
@@ -274,7 +274,7 @@ TEST(Simd, UniformMassesGiveTheColumnBits) {
             for (std::size_t k = 0; k < s->bodies.size(); ++k) s->bodies.mass[k] = 1.3, s->bodies.inertia[k] = 0.17;
         const std::size_t n = a->bodies.size();
         b->bodies.add(1e6, 1e6, 2.5, 0.5, 0.3);
-        auto first = [n](const std::vector<double>& v, std::size_t per) {
+        auto first = [n](const Column<double>& v, std::size_t per) {
             return std::vector<double>(v.begin(), v.begin() + long(per * n));
         };
         auto same = [&](const char* when) {

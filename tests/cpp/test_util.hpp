@@ -52,7 +52,8 @@ std::shared_ptr<mesolith::Engine> make(const std::string& name, Args&&... kv) {
 }
 
 // Bitwise equality of two double arrays (NaN-safe, distinguishes -0 from +0).
-inline bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
+template <class A, class B>
+inline bool sameBits(const std::vector<double, A>& a, const std::vector<double, B>& b) {
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
