@@ -51,14 +51,15 @@ inline Recip recip(const Material& mt) { return {1.0 / mt.Fr0, 1.0 / mt.Fs0, 1.0
 // Flags the blocks of kBlock links of [0, n) in which some link may meet the criterion
 // (states not looked at: a broken link only makes its block take the exact check). One
 // material: the reciprocals are constants and the loop has no gathers; several: gathered per
-// link. Compiled for AVX2 and the baseline (chosen at load time, target_clones): the filter's
-// own rounding never reaches a decision (see kSlack), so every variant gives the same bits. Not
-// for AVX-512: on this machine's Xeon its 512-bit loop made the next engine (bond.Linear) about
-// 7 % slower (the core's lower AVX-512 clock), more than the filter gained (doc/performance.md).
+// link. Compiled for AVX-512, AVX2 and the baseline (chosen at load time, target_clones): the
+// filter's own rounding never reaches a decision (see kSlack), so every variant gives the same
+// bits. (The AVX-512 clone was left out on the Xeon of 2026-12-12, whose lower AVX-512 clock
+// made bond.Linear 7 % slower; on the AMD Zen 5 of 2026-12-18 it halves the engine's time,
+// 2.4 -> 1.1 us per step at L(25,51), and bond.Linear does not change: doc/performance.md.)
 constexpr std::size_t kBlock = 256;
 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(MESOLITH_NO_CLONES)
-#define MESOLITH_FILTER_CLONES __attribute__((target_clones("avx2", "default")))
+#define MESOLITH_FILTER_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define MESOLITH_FILTER_CLONES
 #endif
