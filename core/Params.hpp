@@ -116,8 +116,12 @@ struct EngineInfo {
     // interactions.geom (dr, ds, dtheta), or writes them for the links it handles (friction).
     // The bond engines write these columns only while such an engine is in the scene's list
     // (or a script asked for them: Scene::linkOutputRequests); otherwise they are not even
-    // allocated (Scene::linkOutputsWanted, doc/ARCHITECTURE.md).
+    // allocated (Scene::linkOutputsWanted, doc/ARCHITECTURE.md). At every evaluation they
+    // write the force; the geom only while an engine reads it at every step (readsLinkGeom:
+    // Python engines), else it is evaluated where it is read (Scene::refreshLinkOutputs: a
+    // break's energy, a VTK frame, a checkpoint, a script).
     bool readsLinkOutputs = false;
+    bool readsLinkGeom = false;
     const ParamInfo* find(const std::string& n) const {
         for (auto& p : params)
             if (p.name == n) return &p;
@@ -144,6 +148,11 @@ class Declaration {
     }
     Declaration& readsLinkOutputs(bool on = true) {
         info_.readsLinkOutputs = on;
+        return *this;
+    }
+    Declaration& readsLinkGeom(bool on = true) {
+        info_.readsLinkGeom = on;
+        if (on) info_.readsLinkOutputs = true;
         return *this;
     }
     template <class T, class Base>

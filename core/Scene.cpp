@@ -159,13 +159,25 @@ bool Scene::linkOutputsWanted() const {
     return false;
 }
 
+bool Scene::linkGeomWanted() const {
+    if (linkOutputRequests > 0) return true;
+    for (auto& e : engines)
+        if (e && e->info().readsLinkGeom) return true;
+    return false;
+}
+
 void Scene::refreshLinkOutputs() {
     InteractionStore& L = interactions;
-    if (linkOutputsCurrent_ && L.hasOutputs()) return;
+    if (linkOutputsCurrent_ && linkGeomCurrent_ && L.hasOutputs()) return;
     L.ensureOutputs();
     for (auto& e : engines)
         if (e->info().role == Role::Force) e->writeLinkOutputs(*this);
-    linkOutputsCurrent_ = true;
+    linkOutputsCurrent_ = linkGeomCurrent_ = true;
+}
+
+void Scene::refreshLinkForces() {
+    if (linkOutputsCurrent_ && interactions.hasOutputs()) return;
+    refreshLinkOutputs();
 }
 
 void Scene::computeForces(bool withViscous, bool forcesZeroed) {
@@ -193,6 +205,7 @@ void Scene::computeForces(bool withViscous, bool forcesZeroed) {
         }
     forcesZero_ = false;
     linkOutputsCurrent_ = outputs;
+    linkGeomCurrent_ = outputs && linkGeomWanted();
     if (withViscous)
         if (Engine* v = viscous()) timed(*v, [&] { v->addForces(*this); });
     forcesValid_ = true;

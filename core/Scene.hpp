@@ -94,11 +94,18 @@ class Scene {
     // per link not allocated, nor written at every step).
     int linkOutputRequests = 0;
     bool linkOutputsWanted() const;
+    // Whether the bond engines write interactions.geom at every evaluation too (an engine of
+    // the list reads it at every step: readsLinkGeom, or a script's request); otherwise they
+    // write the force only and the geom is evaluated where it is read.
+    bool linkGeomWanted() const;
     // Makes interactions.force and geom hold the bond outputs of the last force evaluation:
     // a no-op when that evaluation wrote them; otherwise they are allocated and the force
     // engines' writeLinkOutputs() evaluate them from the current state (the same bits the
     // kernels write; body forces, torques and energies unchanged). Readers call it first.
     void refreshLinkOutputs();
+    // The same for interactions.force alone (a no-op after an evaluation that wrote the
+    // outputs, whether or not it wrote the geom): for readers of the forces only.
+    void refreshLinkForces();
     // True while computeForces() runs its force engines and none has added anything yet:
     // every body force and torque is +0 (the bond loop then adds straight into them, see
     // engines/bond/BondLoop.hpp).
@@ -259,7 +266,8 @@ class Scene {
     bool forcesValid_ = false;
     bool linksChanged_ = false;
     bool forcesZero_ = false;
-    bool linkOutputsCurrent_ = false;  // force, geom hold the outputs of the last evaluation
+    bool linkOutputsCurrent_ = false;  // force holds the outputs of the last evaluation
+    bool linkGeomCurrent_ = false;     // and geom too
     static uint64_t nextEpoch();
     uint64_t epoch_ = nextEpoch();
     bool inAdvance_ = false;  // advance() is running (its force evaluations keep the epoch)

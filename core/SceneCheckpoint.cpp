@@ -114,6 +114,9 @@ CheckpointWriter Scene::checkpoint() {
     // A checkpoint holds every link: parked ones come back first (the physics is the same
     // either way; the next compaction parks them again).
     returnParkedLinks(true);
+    // The geom of the last evaluation, where the bond engines wrote only the force (the file
+    // holds both; a restart takes them as that evaluation's).
+    if (linkOutputsCurrent_ && !linkGeomCurrent_ && interactions.hasOutputs()) refreshLinkOutputs();
     CheckpointWriter w;
     w.text("mesolith/format", kCheckpointFormat);
     w.integer("mesolith/version", kCheckpointVersion);
@@ -316,7 +319,7 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
     fresh.reevaluateForces = c.integer("scene/reevaluate_forces") != 0;
     fresh.forcesValid_ = c.integer("scene/forces_valid") != 0;
     // Saved force and geom are the outputs of the last evaluation before the save.
-    fresh.linkOutputsCurrent_ = fresh.interactions.hasOutputs();
+    fresh.linkOutputsCurrent_ = fresh.linkGeomCurrent_ = fresh.interactions.hasOutputs();
     fresh.energy.strain = c.table("energy/strain");
     fresh.energy.work = c.table("energy/work");
     fresh.energy.dissipated = c.table("energy/dissipated");

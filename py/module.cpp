@@ -194,6 +194,7 @@ class PyEngine : public Engine {
         // What a Python engine reads is not known: the bond engines keep the links' force and
         // geom up to date while one is in the list.
         info_.readsLinkOutputs = true;
+        info_.readsLinkGeom = true;
         opaque = true;  // and what it changes is not known either (Scene::epoch)
         Declaration<PyEngine> d(info_);
         declareCommon(d);
@@ -266,7 +267,7 @@ np::ndarray linkColumn(bp::object self, const std::string& name) {
     if (name == "state") return view(self, L.state, n, 1);
     // The bond outputs are kept only while an engine reads them; a script that asks gets them
     // current (evaluated now from the state when the last force evaluation did not write them).
-    if (name == "force") return s.refreshLinkOutputs(), view(self, L.force, n, 3);
+    if (name == "force") return s.refreshLinkForces(), view(self, L.force, n, 3);
     if (name == "geom") return s.refreshLinkOutputs(), view(self, L.geom, n, 3);
     // A script may change L0 through this view: the arms become columns of their own first
     // (while empty they are 0.5 * L0, and changing L0 must not move them).

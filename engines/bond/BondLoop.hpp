@@ -103,12 +103,13 @@ inline Pair pairAdd(Pair v, double a, double b) { return {v.x + a, v.y + b}; }
 inline Pair pairSub(Pair v, double a, double b) { return {v.x - a, v.y - b}; }
 #endif
 
-// Links [k0, k1) of one range, in increasing order. kOutputs: write interactions.force and geom
+// Links [k0, k1) of one range, in increasing order. kOutputs: 1 write interactions.force, 2 force
+// and geom
 // of the intact links; kScatter: add the forces to the bodies (fo: 2 per body, to: 1 per body);
 // kSplit: bodies flagged in w.boundary go to the side buffer from slot `slot` on. kVec: the
 // per-link results come block by block from vec (its vector kernel, the scalar kernel for the
 // block's last links that do not fill a vector), otherwise from the scalar kernel link by link.
-template <bool kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, bool kVec, class Kernel>
+template <int kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, bool kVec, class Kernel>
 void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double* fo, double* to, Kernel& kernel,
                const SimdBlock* vec) {
     InteractionStore& L = s.interactions;
@@ -121,7 +122,7 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
     const uint8_t* bnd = kSplit ? w.boundary.data() : nullptr;
     double* sb = kSplit ? w.side.data() : nullptr;
     double* F = kOutputs ? L.force.data() : nullptr;
-    double* G = kOutputs ? L.geom.data() : nullptr;
+    double* G = kOutputs == 2 ? L.geom.data() : nullptr;
     // The chunk's strain energies by residue class of the link index (bondsimd::BlockOut::eacc);
     // the vector kernels add to them, the scalar kernel's links below.
     alignas(64) bondsimd::BlockOut blk;  // (the rest uninitialised: filled before it is read)
@@ -180,9 +181,11 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
             F[3 * k] = o.Fr;
             F[3 * k + 1] = o.Fs;
             F[3 * k + 2] = o.M;
-            G[3 * k] = o.dr;
-            G[3 * k + 1] = o.ds;
-            G[3 * k + 2] = o.dtheta;
+            if constexpr (kOutputs == 2) {
+                G[3 * k] = o.dr;
+                G[3 * k + 1] = o.ds;
+                G[3 * k + 2] = o.dtheta;
+            }
         }
     };
     // A link that is not intact: the friction law's business (Table 1).
@@ -228,7 +231,7 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                     o.energy_r = o.energy_s = o.energy_m = 0.0;  // (summed in blk.eacc)
                     if constexpr (kOutputs) {
                         o.Fr = blk.Fr[q], o.Fs = blk.Fs[q], o.M = blk.M[q];
-                        o.dr = blk.dr[q], o.ds = blk.ds[q], o.dtheta = blk.dth[q];
+                        if constexpr (kOutputs == 2) o.dr = blk.dr[q], o.ds = blk.ds[q], o.dtheta = blk.dth[q];
                     } else {
                         o.Fr = o.Fs = o.M = o.dr = o.ds = o.dtheta = 0.0;
                     }
@@ -264,7 +267,7 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
 }
 
 // The range with the scalar or the vector kernel.
-template <bool kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, class Kernel>
+template <int kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, class Kernel>
 void bondRangeAny(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double* fo, double* to, Kernel& kernel,
                   const SimdBlock* vec) {
     if (vec) bondRange<kOutputs, kScatter, kSplit, kShearEnergy, kBendEnergy, true>(s, w, c0, c1, slot, fo, to, kernel, vec);
@@ -286,13 +289,13 @@ inline bool sameEvaluation(const BondScratch::Memo& m, const Scene& s, int tag) 
            m.tag == tag;
 }
 
-template <bool kOutputs, bool kShearEnergy, bool kBendEnergy, class Kernel>
+template <int kOutputs, bool kShearEnergy, bool kBendEnergy, class Kernel>
 void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) {
     BodyStore& b = s.bodies;
     const InteractionStore& L = s.interactions;
     const long nb = long(b.size()), nl = long(L.size());
     BondScratch::Memo& memo = w.memo;
-    const int tag = int(kOutputs) + 2 * int(kShearEnergy) + 4 * int(kBendEnergy) + 8 * (vec ? vec->kernel + 1 : 0);
+    const int tag = kOutputs + 3 * int(kShearEnergy) + 6 * int(kBendEnergy) + 12 * (vec ? vec->kernel + 1 : 0);
     const bool again = sameEvaluation(memo, s, tag);
     if (again && memo.have) {
         const double* m = memo.sums.data();
@@ -391,17 +394,20 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) 
 
 // kernel(L, k, dx, dy, theta_i, theta_j) -> BondResult for intact link k. kShearEnergy,
 // kBendEnergy = false: the kernel's energy_s (energy_m) is +0 for every link and is not summed
-// (a sum from +0 of +0 terms is +0: the same bits). The links' force and geom are written only
-// when the scene wants them (Scene::linkOutputsWanted).
+// (a sum from +0 of +0 terms is +0: the same bits). The links' force is written only when the
+// scene wants the outputs (Scene::linkOutputsWanted), their geom only when it wants that at
+// every evaluation (Scene::linkGeomWanted; otherwise Scene::refreshLinkOutputs evaluates it
+// where it is read).
 // vec: the kernel's vector version (SimdBlock::fn null or vec null: the scalar kernel only).
 template <bool kShearEnergy = true, bool kBendEnergy = true, class Kernel>
 void bondLoop(Scene& s, BondScratch& w, Kernel&& kernel, const SimdBlock* vec = nullptr) {
     if (vec && !vec->fn) vec = nullptr;
     if (s.linkOutputsWanted()) {
         s.interactions.ensureOutputs();
-        detail::bondForces<true, kShearEnergy, kBendEnergy>(s, w, kernel, vec);
+        if (s.linkGeomWanted()) detail::bondForces<2, kShearEnergy, kBendEnergy>(s, w, kernel, vec);
+        else detail::bondForces<1, kShearEnergy, kBendEnergy>(s, w, kernel, vec);
     } else {
-        detail::bondForces<false, kShearEnergy, kBendEnergy>(s, w, kernel, vec);
+        detail::bondForces<0, kShearEnergy, kBendEnergy>(s, w, kernel, vec);
     }
 }
 
@@ -415,7 +421,7 @@ void bondOutputs(Scene& s, BondScratch& w, Kernel&& kernel, const SimdBlock* vec
     const long nChunks = long((nl + kReduceChunk - 1) / kReduceChunk);
 #pragma omp parallel for schedule(static) if (nl >= kParallelMin)
     for (long c = 0; c < nChunks; ++c)
-        detail::bondRangeAny<true, false, false, true, true>(s, w, c, c + 1, 0, nullptr, nullptr, kernel, vec);
+        detail::bondRangeAny<2, false, false, true, true>(s, w, c, c + 1, 0, nullptr, nullptr, kernel, vec);
 }
 
 }  // namespace mesolith

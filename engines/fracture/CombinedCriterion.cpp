@@ -96,7 +96,7 @@ void flagBlocks(const double* F, const int32_t* mat, const Recip* rec, std::size
 }  // namespace
 
 void CombinedCriterion::action(Scene& s) {
-    s.refreshLinkOutputs();  // a no-op in a step: the bond engines wrote them (readsLinkOutputs)
+    s.refreshLinkForces();  // a no-op in a step: the bond engines wrote them (readsLinkOutputs)
     const InteractionStore& L = s.interactions;
     const std::size_t n = L.size();
     bool changed = false;
@@ -140,6 +140,9 @@ bool CombinedCriterion::breakBlock(Scene& s, std::size_t k0, std::size_t k1) {
         if (L.state[k] != uint8_t(LinkState::Intact)) continue;
         const double Fr = L.force[3 * k], Fs = L.force[3 * k + 1], M = L.force[3 * k + 2];
         if (criterion(Fr, Fs, M, L.mat(k).Fr0, L.mat(k).Fs0, L.mat(k).M0) < 1.0) continue;
+        // The bond's (dr, ds, dtheta) of this evaluation (the bond engines write the geom only
+        // where it is read: a no-op after the first break of the step).
+        s.refreshLinkOutputs();
         const double dr = L.geom[3 * k], ds = L.geom[3 * k + 1], dth = L.geom[3 * k + 2];
         const double stored = 0.5 * (L.mat(k).Kr * dr * dr + L.mat(k).Ks * ds * ds + L.mat(k).Km * dth * dth);
         const LinkFrame f = linkFrame(b, L, k);

@@ -30,7 +30,7 @@ void VirialStress::declare(Declaration<VirialStress>& d) {
 }
 
 void VirialStress::action(Scene& s) {
-    s.refreshLinkOutputs();
+    s.refreshLinkForces();
     const BodyStore& b = s.bodies;
     const InteractionStore& L = s.interactions;
     const bool region = x_range[1] > x_range[0] && y_range[1] > y_range[0];
