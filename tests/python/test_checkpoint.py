@@ -303,8 +303,11 @@ def test_caches_kept_within_a_run_give_the_bits_of_caches_rebuilt_every_step(tmp
     contraction bound, the viscous solver's packed masses and blocked dofs, the collider's and
     the bond loop's lists) and rebuild them when it changes. A run with an opaque engine in the
     list (a new epoch at every step) gives the same bits as one without, through fracture,
-    friction and new contacts. (Separate run() calls are not the same test: each re-evaluates
-    the forces at its start, with the full-step velocities; doc/user-guide.md.)"""
+    friction and new contacts. A Python engine may read the links' geom at every step, so with
+    it the bond engines write the geom at every evaluation; without it only where it is read
+    (a break's energy, a VTK frame, the comparison here): the same bits, break energies
+    included. (Separate run() calls are not the same test: each re-evaluates the forces at its
+    start, with the full-step velocities; doc/user-guide.md.)"""
     a = small_scene(str(tmp_path / "a"))
     a.run(steps=STEPS)
     assert broken_bonds(a) > 300
