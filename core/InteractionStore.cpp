@@ -176,6 +176,8 @@ void InteractionStore::ensureHistory() {
     slipF.assign(size(), 0.0);
     slipW.assign(size(), 0.0);
     slipValid.assign(size(), 0);
+    slipD.assign(size(), 0.0);
+    quiet.assign(size(), 0);
 }
 
 bool InteractionStore::halfArms(double len, double ai, double aj) {
@@ -228,8 +230,9 @@ void InteractionStore::reserve(std::size_t n) {
     if (!force.empty()) force.reserve(3 * n);
     if (!geom.empty()) geom.reserve(3 * n);
     if (hasHistory()) {
-        for (auto* v : {&us0, &vt, &slipS, &slipF, &slipW}) v->reserve(n);
+        for (auto* v : {&us0, &vt, &slipS, &slipF, &slipW, &slipD}) v->reserve(n);
         slipValid.reserve(n);
+        quiet.reserve(n);
     }
 }
 
@@ -275,6 +278,8 @@ void InteractionStore::pushLink(long a, long c, double len, double ai, double aj
         slipF.push_back(0.0);
         slipW.push_back(0.0);
         slipValid.push_back(0);
+        slipD.push_back(0.0);
+        quiet.push_back(0);
     }
     if (out)
         for (int k = 0; k < 3; ++k) {
@@ -358,7 +363,8 @@ void InteractionStore::remove(const std::vector<uint8_t>& drop) {
     compact(state, drop, 1);
     compact(kind, drop, 1);
     compact(slipValid, drop, 1);
-    for (auto* v : {&L0, &armI_, &armJ_, &us0, &vt, &slipS, &slipF, &slipW}) compact(*v, drop, 1);
+    compact(quiet, drop, 1);
+    for (auto* v : {&L0, &armI_, &armJ_, &us0, &vt, &slipS, &slipF, &slipW, &slipD}) compact(*v, drop, 1);
     for (auto* v : {&n0, &theta0}) compact(*v, drop, 2);
     for (auto* v : {&force, &geom}) compact(*v, drop, 3);
     dropIdentityIds();
@@ -476,7 +482,8 @@ void InteractionStore::clear() {
     state.clear();
     kind.clear();
     slipValid.clear();
-    for (auto* v : {&L0, &armI_, &armJ_, &n0, &theta0, &us0, &vt, &slipS, &slipF, &slipW, &force, &geom}) v->clear();
+    quiet.clear();
+    for (auto* v : {&L0, &armI_, &armJ_, &n0, &theta0, &us0, &vt, &slipS, &slipF, &slipW, &slipD, &force, &geom}) v->clear();
     setMaterials({});
     ++topologyVersion;
 }

@@ -103,6 +103,13 @@ class InteractionStore {
     // far (friction.Coulomb; record.Catalog adds it to the slip's micro-event).
     std::vector<double> slipS, slipF, slipW;
     std::vector<uint8_t> slipValid;
+    // slipD: the slip distance of the episode so far, sum of |increments| of a_i psi_i + a_j psi_j
+    // (friction.Coulomb; the slip-weakening coordinate of its d_c). quiet: the consecutive state
+    // checks at which the sliding link's Vt counted as vanished (friction.States relock_steps),
+    // signed: + or - the direction it slid in before the first of them.
+    // Both 0 outside a slip episode (quiet: outside state B).
+    std::vector<double> slipD;
+    std::vector<int32_t> quiet;
     static constexpr uint8_t kSlipPoint = 1, kSlipEpisode = 2;
     // Stable link ids, separate from the memory order: a link keeps its id when the links are
     // re-sorted (Scene::reorderBodies) or others are removed (contact.Grid, compaction).
@@ -184,6 +191,8 @@ class InteractionStore {
         f("slip_f", slipF, 1);
         f("slip_valid", slipValid, 1);
         f("slip_w", slipW, 1);
+        f("slip_d", slipD, 1);
+        f("quiet", quiet, 1);
         f("id", id_, 1);
     }
     // Permutes every link column: the link at order[r] moves to row r (a permutation of

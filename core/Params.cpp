@@ -1,5 +1,6 @@
 #include "Params.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 namespace mesolith {
@@ -59,6 +60,11 @@ std::string valueToString(const Value& v) {
 }
 
 std::string ParamInfo::rangeText() const {
+    if (type == ParamType::String && !choices.empty()) {
+        std::string s = "one of";
+        for (std::size_t k = 0; k < choices.size(); ++k) s += (k ? ", '" : " '") + choices[k] + "'";
+        return s;
+    }
     if (type != ParamType::Real && type != ParamType::Integer && type != ParamType::Vector2) return "any";
     bool loOpen = std::isinf(min), hiOpen = std::isinf(max);
     if (loOpen && hiOpen) return "any";
@@ -105,6 +111,9 @@ void ParamInfo::validate(const std::string& owner, const Value& v) const {
             break;
         case ParamType::String:
             if (!std::holds_alternative<std::string>(v)) throw ParameterError(where + " must be a str");
+            if (!choices.empty() &&
+                std::find(choices.begin(), choices.end(), std::get<std::string>(v)) == choices.end())
+                fail("'" + std::get<std::string>(v) + "'");
             break;
         case ParamType::Ids:
             if (!std::holds_alternative<IdList>(v)) throw ParameterError(where + " must be a list of body ids");

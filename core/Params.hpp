@@ -39,6 +39,8 @@ struct ParamInfo {
     double max = std::numeric_limits<double>::infinity();
     bool minInclusive = true;
     bool maxInclusive = true;
+    // Allowed values of a String parameter (empty: any string).
+    std::vector<std::string> choices;
     // A parameter a script may leave unset (value = default) even when it has no meaningful
     // default, such as a body list that defaults to empty.
     std::function<Value(const Engine&)> get;
@@ -62,6 +64,11 @@ class ParamBuilder {
     }
     ParamBuilder& positive() { return range(0.0, std::numeric_limits<double>::infinity(), false, true); }
     ParamBuilder& nonNegative() { return range(0.0, std::numeric_limits<double>::infinity(), true, true); }
+    // A String parameter that takes one of these values.
+    ParamBuilder& oneOf(std::vector<std::string> values) {
+        p_.choices = std::move(values);
+        return *this;
+    }
 
   private:
     ParamInfo& p_;

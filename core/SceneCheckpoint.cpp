@@ -105,7 +105,8 @@ void checkMaterials(const Checkpoint& c, const InteractionStore& s) {
 // the friction history and the bond outputs force, geom (allocated only while something reads
 // them).
 bool lazyColumn(const std::string& n) {
-    return n == "theta0" || n == "arm_i" || n == "arm_j" || n == "force" || n == "geom" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid" || n == "slip_w";
+    return n == "theta0" || n == "arm_i" || n == "arm_j" || n == "force" || n == "geom" || n == "us0" || n == "vt" || n == "slip_s" || n == "slip_f" || n == "slip_valid" || n == "slip_w" ||
+           n == "slip_d" || n == "quiet";
 }
 
 }  // namespace
@@ -241,7 +242,8 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
             if (std::string(n) == "id") return readIds(name, col, nl);
         }
         if (lazyColumn(n)) {
-            if (std::string(n) == "slip_w" && !c.has(name)) return;  // files before issue 5: filled below
+            if ((std::string(n) == "slip_w" || std::string(n) == "slip_d" || std::string(n) == "quiet") && !c.has(name))
+                return;  // files before issue 5 (slip_w) or before the slip-weakening options: filled below
             c.read(name, col, Checkpoint::kAny, cols);
             if (col.size() != 0 && col.size() != std::size_t(nl) * cols)
                 c.fail("member '" + name + "' has " + std::to_string(col.size() / cols) + " rows, expected 0 or " +
@@ -252,10 +254,14 @@ void Scene::restore(const Checkpoint& c, std::vector<std::shared_ptr<Engine>> gi
     });
     // Files written before the slip episodes (issue 5) have no slip_w: no episode work so far.
     if (!L.us0.empty() && L.slipW.empty() && !c.has("links/slip_w")) L.slipW.assign(L.us0.size(), 0.0);
+    // Files written before friction.Coulomb d_c and friction.States relock_steps have no slip_d
+    // and no quiet: no slip distance, no quiet checks (the values the defaults never read).
+    if (!L.us0.empty() && L.slipD.empty() && !c.has("links/slip_d")) L.slipD.assign(L.us0.size(), 0.0);
+    if (!L.us0.empty() && L.quiet.empty() && !c.has("links/quiet")) L.quiet.assign(L.us0.size(), 0);
     if (L.us0.empty() != L.vt.empty() || L.us0.empty() != L.slipS.empty() || L.us0.empty() != L.slipF.empty() ||
-        L.us0.empty() != L.slipW.empty() ||
+        L.us0.empty() != L.slipW.empty() || L.us0.empty() != L.slipD.empty() || L.us0.empty() != L.quiet.empty() ||
         L.us0.empty() != L.slipValid.empty())
-        c.fail("the friction history columns (us0, vt, slip_s, slip_f, slip_w, slip_valid) are not all present or all empty");
+        c.fail("the friction history columns (us0, vt, slip_s, slip_f, slip_w, slip_d, slip_valid, quiet) are not all present or all empty");
     if (L.armI_.empty() != L.armJ_.empty()) c.fail("the arm columns (arm_i, arm_j) are not both present or both empty");
     // Files of older versions have every arm: none are kept where they are all 0.5 * L0.
     L.dropHalfArms();

@@ -287,6 +287,8 @@ np::ndarray linkColumn(bp::object self, const std::string& name) {
     // gets it (zeros) as a writable view.
     if (name == "us0") return L.ensureHistory(), view(self, L.us0, n, 1);
     if (name == "vt") return L.ensureHistory(), view(self, L.vt, n, 1);
+    if (name == "slip_d") return L.ensureHistory(), view(self, L.slipD, n, 1);
+    if (name == "quiet") return L.ensureHistory(), view(self, L.quiet, n, 1);
     throw ParameterError("unknown interaction column '" + name + "'");
 }
 

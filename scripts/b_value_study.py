@@ -176,6 +176,11 @@ def one(c, g, seed):
         booked = r.get("slip_energy", "onset")  # runs from before issue 5 booked the onset only
         if booked != args.slip_energy and not (args.no_slip_work and args.slip_energy == "episode"):
             raise RuntimeError("%s: the run booked slip energy %r, asked %r" % (name, booked, args.slip_energy))
+        made, asked = ex.friction_record(r), ex.seismic_options(args)["friction"]
+        asked = ex.friction_options(asked)
+        if made != asked:
+            raise RuntimeError("%s: the run was made with the friction options %r, asked %r (no --reuse, or "
+                               "another --out)" % (name, made, asked))
     else:
         res = ex.seismicity_run(rdir, name, density=c, gamma=g, lmin_r0=args.lmin, lmax_r0=args.lmax, seed=seed,
                                 csv_every=50, **ex.seismic_options(args))

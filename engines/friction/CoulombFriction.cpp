@@ -22,7 +22,17 @@ void CoulombFriction::declare(Declaration<CoulombFriction>& d) {
              "tangential velocity of the contact point, Vt. The work of the sliding force is booked as dissipated['friction'] by the trapezoidal rule between force evaluations; the part done in slip episodes (from a slip onset, C -> B, until the contact re-locks or departs; friction.States) is also booked per link (the episode's work, which record.Catalog adds to the slip micro-event) and in the ledger's slip_work, a part of dissipated['friction'] (not added again in the balance). The shear force acts on the bodies as in "
              "bond.Linear (f_j = -Fr n - Fs (a_i + a_j)/r t, moments a_i Fs and a_j Fs). Departed links (D) "
              "carry nothing. Strain energies go to the ledger as strain['contact'] (radial compression) and "
-             "strain['friction_spring'].");
+             "strain['friction_spring']. "
+             "Slip weakening (d_c > 0): in a slip episode the sliding friction coefficient falls linearly "
+             "from mu_s to mu_d over the slip distance d_c, mu = mu_s - (mu_s - mu_d) min(D / d_c, 1), with D "
+             "the slip of the episode so far (the sum of |increments| of the shear coordinate a_i psi_i + "
+             "a_j psi_j between force evaluations, including the present one; per link, column slip_d, "
+             "reset at every slip onset); sliding outside an episode (after a touch or a break) uses mu_d. "
+             "d_c = 0 (the default): the instant switch of the paper, mu_d from the onset.");
+    d.param("d_c", &CoulombFriction::d_c, 0.0, "length",
+            "slip-weakening distance: mu goes from mu_s to mu_d linearly over this slip of an episode "
+            "(0: instant switch to mu_d at the slip onset, the paper's rule)")
+        .range(0.0, 1e300);
 }
 
 void CoulombFriction::action(Scene& s) {
@@ -49,6 +59,7 @@ void CoulombFriction::action(Scene& s) {
         if (st != uint8_t(LinkState::Sliding) && L.hasHistory()) {
             L.slipValid[k] = 0;
             L.slipW[k] = 0.0;
+            L.slipD[k] = 0.0;
         }
         if (st != uint8_t(LinkState::Sliding) && st != uint8_t(LinkState::Locked)) {
             if (st == uint8_t(LinkState::Departing)) L.force[3 * k] = L.force[3 * k + 1] = L.force[3 * k + 2] = 0.0;
@@ -58,6 +69,15 @@ void CoulombFriction::action(Scene& s) {
         const LinkFrame f = linkFrame(b, L, k);
         const double dr = f.r - L.L0[k];
         double Fr = 0.0, Fs = 0.0, ds = 0.0;
+        // Sliding: the shear coordinate now, and the slip of the episode including this evaluation.
+        const bool sliding = st == uint8_t(LinkState::Sliding);
+        const double sNow = sliding ? L.armI(k) * f.psiI + L.armJ(k) * f.psiJ : 0.0;
+        const bool inEpisode = sliding && (L.slipValid[k] & InteractionStore::kSlipEpisode);
+        double slipD = 0.0;
+        if (inEpisode) {
+            slipD = L.slipD[k];
+            if (L.slipValid[k] & InteractionStore::kSlipPoint) slipD += std::fabs(sNow - L.slipS[k]);
+        }
         if (dr < 0.0) {
             Fr = L.mat(k).Kr * dr;  // negative: compression
             const double N = -Fr;
@@ -68,13 +88,18 @@ void CoulombFriction::action(Scene& s) {
                 eSpring += 0.5 * Kt * ds * ds;
             } else {
                 const double Vt = tangentialVelocity(b, L, k, f);
-                Fs = L.mat(k).mu_d * N * double((Vt > 0) - (Vt < 0));
+                double mu = L.mat(k).mu_d;
+                if (d_c > 0.0 && inEpisode) {
+                    const double mus = L.mat(k).mu_s;
+                    mu = slipD >= d_c ? mu : mus - (mus - mu) * (slipD / d_c);
+                }
+                Fs = mu * N * double((Vt > 0) - (Vt < 0));
             }
         }
-        if (st == uint8_t(LinkState::Sliding)) {
+        if (sliding) {
             // Friction work, trapezoidal between evaluations: Fs is conjugate to the shear
             // coordinate s = a_i psi_i + a_j psi_j (a re-evaluation at the same positions adds 0).
-            const double sNow = L.armI(k) * f.psiI + L.armJ(k) * f.psiJ;
+            if (inEpisode) L.slipD[k] = slipD;
             if (L.slipValid[k] & InteractionStore::kSlipPoint) {
                 const double w = 0.5 * (L.slipF[k] + Fs) * (sNow - L.slipS[k]);
                 work += w;

@@ -13,6 +13,8 @@ class CoulombFriction : public EngineT<CoulombFriction> {
     static void declare(Declaration<CoulombFriction>& d);
     void action(Scene& s) override;
 
+    double d_c = 0.0;  // slip-weakening distance (0: the instant switch mu_s -> mu_d)
+
   private:
     uint64_t sweptEpoch_ = 0;  // the epoch of the last sweep over every link (see action)
     Scene::SlotCache work_, contact_, spring_;

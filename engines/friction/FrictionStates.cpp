@@ -1,5 +1,7 @@
 #include "FrictionStates.hpp"
 
+#include "CoulombFriction.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -30,8 +32,34 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "of an angle at pi never makes ds jump. "
              "Publishes counts 'friction.slips', 'friction.locks', 'friction.departs', 'friction.touches', "
              "'friction.reanchors', and 'friction.episodes' (links now in a slip episode) and "
-             "'friction.episode_work' (the friction work of those open episodes so far). "
-             "A change triggers the force re-evaluation of the step.");
+             "'friction.episode_work' (the friction work of those open episodes so far), 'friction.episodes_ended' and "
+             "'friction.ended_slip' (the slip episodes ended so far and the sum of their slip distances, column slip_d), "
+             "'friction.lock_energy' (the spring energy of anchors at the sliding force so far). "
+             "A change triggers the force re-evaluation of the step. "
+             "Options (their defaults are the paper's rules): relock_steps = n > 1 and/or relock_vt > 0 replace "
+             "(c) by a re-lock after n consecutive quiet checks, a check being quiet when Vt vanished as in (c) "
+             "or |Vt| <= relock_vt; a check that is not quiet starts the count again (per link, column quiet), "
+             "so a sliding contact keeps sliding through a single reversal of Vt. "
+             "anchor_on_lock = 'sliding_force': on (c) the static spring is anchored at the sliding force instead of "
+             "zero (Cundall-Strack: us0 = mu N dir / Kt, with mu that of friction.Coulomb's law at the episode's slip "
+             "(its d_c) and dir the sign of Vt at the check before the first quiet one, the direction the contact "
+             "slid in; so Fs = mu N dir right after locking and a re-locked contact keeps its shear stress); the spring then holds 0.5 Fs^2 / Kt at "
+             "the lock, booked as friction work not dissipated: dissipated['friction'] decreases by it, and where "
+             "the lock ends a slip episode the episode's work (slip_w, the ledger's slip_work) by as much of it "
+             "as that work holds (an episode's work stays >= 0), so the energy books close. "
+             "(h) still anchors at zero (a touch has no sliding force).");
+    d.param("relock_steps", &FrictionStates::relock_steps, 1L, "",
+            "consecutive quiet checks (Vt vanished, or |Vt| <= relock_vt) after which a sliding contact "
+            "re-locks (1: rule (c), at the first vanishing of Vt)")
+        .range(1.0, 1e9);
+    d.param("relock_vt", &FrictionStates::relock_vt, 0.0, "length/time",
+            "|Vt| at or below which a check of a sliding contact counts as quiet for relock_steps "
+            "(besides the vanishing of (c); 0: only that)")
+        .range(0.0, 1e300);
+    d.param("anchor_on_lock", &FrictionStates::anchor_on_lock, std::string("zero"), "",
+            "where rule (c) anchors the static spring: 'zero' (zero force at the stick point, the paper) or "
+            "'sliding_force' (at the last sliding force, us0 = Fs / Kt)")
+        .oneOf({"zero", "sliding_force"});
     d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
             "|Vt| at or below which the tangential velocity counts as vanished")
         .nonNegative();
@@ -39,7 +67,20 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
             "log every transition in scene.events() (default: slip onsets only; breaks come from fracture)");
 }
 
+void FrictionStates::prepare(Scene&) {
+    if (anchor_on_lock != "zero" && anchor_on_lock != "sliding_force")
+        throw ParameterError(std::string(kName) + ".anchor_on_lock = '" + anchor_on_lock +
+                             "' is out of range: allowed one of 'zero', 'sliding_force'");
+    anchorSliding_ = anchor_on_lock == "sliding_force";
+}
+
 void FrictionStates::action(Scene& s) {
+    anchorSliding_ = anchor_on_lock == "sliding_force";  // (a set between runs is seen at once)
+    // The slip-weakening distance of friction.Coulomb (the sliding force of anchor_on_lock).
+    double dc = 0.0;
+    if (anchorSliding_)
+        for (const auto& e : s.engines)
+            if (const auto* c = dynamic_cast<const CoulombFriction*>(e.get())) dc = c->d_c;
     s.returnParkedLinks();  // parked departed bonds about to touch come back (Scene::compactLinks)
     InteractionStore& L = s.interactions;
     const BodyStore& b = s.bodies;
@@ -70,10 +111,45 @@ void FrictionStates::action(Scene& s) {
                 to = uint8_t(LinkState::Departing);
                 ev = EventKind::Depart;
             } else {
-                if (vanished) {  // (c): lock; the static spring starts from zero at the stick point
+                // (c): lock at the first vanishing of Vt (relock_steps = 1, relock_vt = 0), or after
+                // relock_steps consecutive quiet checks.
+                // quiet: the count of consecutive quiet checks, its sign the direction the contact
+                // slid in before the first of them (the sign of Vt at the check before).
+                const bool quietNow = vanished || std::fabs(Vt) <= relock_vt;
+                int32_t q = 0;
+                if (quietNow) {
+                    const int32_t dir = L.quiet[k] != 0 ? (L.quiet[k] > 0 ? 1 : -1)
+                                        : (vPrev != 0.0 ? (vPrev > 0.0 ? 1 : -1) : (Vt < 0.0 ? -1 : 1));
+                    q = L.quiet[k] + dir;
+                }
+                L.quiet[k] = q;
+                if (std::abs(long(q)) >= relock_steps) {
                     to = uint8_t(LinkState::Locked);
                     ev = EventKind::Lock;
-                    L.anchor(b, k, 0.0);
+                    // The static spring starts from zero at the stick point, or (sliding_force)
+                    // from the sliding force of friction.Coulomb's law now (the same positions as
+                    // its last evaluation; the slip D of the episode), mu N in the direction the
+                    // contact slid in: us0 = mu N dir / Kt.
+                    double us = 0.0;
+                    if (anchorSliding_ && Kt > 0.0) {
+                        const Material& m = L.mat(k);
+                        double mu = m.mu_d;
+                        if (dc > 0.0 && episode)
+                            mu = L.slipD[k] >= dc ? mu : m.mu_s - (m.mu_s - mu) * (L.slipD[k] / dc);
+                        us = mu * N * double(q > 0 ? 1 : -1) / Kt;
+                    }
+                    L.anchor(b, k, us);
+                    if (us != 0.0) {
+                        // The energy the spring starts with is friction work not dissipated.
+                        const double e0 = 0.5 * Kt * us * us;
+                        s.slot(s.energy.dissipated, "friction", dissipated_) -= e0;
+                        if (episode) {
+                            const double take = std::min(e0, std::max(L.slipW[k], 0.0));
+                            L.slipW[k] -= take;
+                            s.energy.slipWork -= take;
+                        }
+                        lockEnergy += e0;
+                    }
                 }
             }
         } else if (st == uint8_t(LinkState::Locked)) {
@@ -127,6 +203,7 @@ void FrictionStates::action(Scene& s) {
             continue;
         }
         L.state[k] = to;
+        L.quiet[k] = 0;
         changed = true;
         switch (ev) {
             case EventKind::SlipOnset: ++slips; break;
@@ -145,11 +222,15 @@ void FrictionStates::action(Scene& s) {
         if (ev == EventKind::SlipOnset) {  // a slip episode starts: its work from the next evaluation on
             L.slipValid[k] = InteractionStore::kSlipEpisode;
             L.slipW[k] = 0.0;
+            L.slipD[k] = 0.0;
             ++episodes;
         } else if (episode) {  // re-locked or departed: the episode ends with the work it did
             s.addEvent(k, EventKind::SlipEnd, st, to, L.slipW[k]);
+            ++episodesEnded;
+            endedSlip += L.slipD[k];
             L.slipValid[k] = 0;
             L.slipW[k] = 0.0;
+            L.slipD[k] = 0.0;
         }
     }
     s.slot(s.published, "friction.slips", pub_[0]) = double(slips);
@@ -159,6 +240,9 @@ void FrictionStates::action(Scene& s) {
     s.slot(s.published, "friction.reanchors", pub_[4]) = double(reanchors);
     s.slot(s.published, "friction.episodes", pub_[5]) = double(episodes);
     s.slot(s.published, "friction.episode_work", pub_[6]) = openWork;
+    s.slot(s.published, "friction.episodes_ended", pub_[7]) = double(episodesEnded);
+    s.slot(s.published, "friction.ended_slip", pub_[8]) = endedSlip;
+    s.slot(s.published, "friction.lock_energy", pub_[9]) = lockEnergy;
     if (changed) s.markLinksChanged();
 }
 
@@ -169,6 +253,9 @@ void FrictionStates::saveState(Scene&, CheckpointWriter& w, const std::string& p
     w.integer(pre + "departs", departs);
     w.integer(pre + "touches", touches);
     w.integer(pre + "reanchors", reanchors);
+    w.integer(pre + "episodes_ended", episodesEnded);
+    w.real(pre + "ended_slip", endedSlip);
+    w.real(pre + "lock_energy", lockEnergy);
 }
 
 void FrictionStates::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
@@ -177,6 +264,10 @@ void FrictionStates::loadState(Scene&, const Checkpoint& c, const std::string& p
     departs = long(c.integer(pre + "departs"));
     touches = long(c.integer(pre + "touches"));
     reanchors = long(c.integer(pre + "reanchors"));
+    // Files before the slip-weakening options have none of these.
+    episodesEnded = c.has(pre + "episodes_ended") ? long(c.integer(pre + "episodes_ended")) : 0;
+    endedSlip = c.has(pre + "ended_slip") ? c.real(pre + "ended_slip") : 0.0;
+    lockEnergy = c.has(pre + "lock_energy") ? c.real(pre + "lock_energy") : 0.0;
 }
 
 MESOLITH_REGISTER_ENGINE(FrictionStates);

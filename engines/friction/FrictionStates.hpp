@@ -9,17 +9,25 @@ class FrictionStates : public EngineT<FrictionStates> {
   public:
     static constexpr const char* kName = "friction.States";
     static void declare(Declaration<FrictionStates>& d);
+    void prepare(Scene& s) override;
     void action(Scene& s) override;
     void saveState(Scene& s, CheckpointWriter& w, const std::string& prefix) override;
     void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
 
     double vt_tol = 1e-9;
     bool log_all = false;
+    long relock_steps = 1;
+    double relock_vt = 0.0;
+    std::string anchor_on_lock = "zero";
+    long episodesEnded = 0;  // slip episodes ended so far, and the sum of their slip distances
+    double endedSlip = 0.0;
+    double lockEnergy = 0.0;  // spring energy of anchors at the sliding force so far
     long slips = 0, locks = 0, departs = 0, touches = 0;
     long reanchors = 0;  // rolling contacts re-anchored (see action)
 
   private:
-    Scene::SlotCache pub_[7], dissipated_;
+    Scene::SlotCache pub_[10], dissipated_;
+    bool anchorSliding_ = false;
 };
 
 }  // namespace mesolith

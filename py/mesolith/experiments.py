@@ -67,9 +67,29 @@ def paper_sample(scene, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], rows=DEFAULTS[
                                  D=PAPER["D"], mu_s=mu_s, mu_d=mu_d, rows=rows)
 
 
+# The friction options of issue 5 (slip weakening, re-lock rule, anchor at re-lock) at the
+# paper's rules: friction.Coulomb d_c = 0 (instant mu_s -> mu_d), friction.States relock_steps = 1
+# and relock_vt = 0 (rule (c): re-lock at the first vanishing of Vt), anchor_on_lock = "zero".
+FRICTION_DEFAULTS = dict(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero")
+
+
+def friction_options(friction=None):
+    """FRICTION_DEFAULTS updated with `friction` (a dict, None: the defaults); ParameterError
+    naming an unknown key."""
+    fo = dict(FRICTION_DEFAULTS)
+    for k, v in (friction or {}).items():
+        if k not in fo:
+            raise _mesolith.ParameterError("friction option %r is unknown: allowed %s" % (k, ", ".join(fo)))
+        if v is not None:
+            fo[k] = v
+    fo["d_c"], fo["relock_vt"] = float(fo["d_c"]), float(fo["relock_vt"])
+    fo["relock_steps"], fo["anchor_on_lock"] = int(fo["relock_steps"]), str(fo["anchor_on_lock"])
+    return fo
+
+
 def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_after=10.0, eta=0.6, fracture=True,
                         csv_every=10, vtk_every=0, platens=DEFAULTS["platens"], vtk_name=None, amplitude=0.0,
-                        period=1.0, stress_every=None, platen_speed=None):
+                        period=1.0, stress_every=None, platen_speed=None, friction=None):
     """Engines of the paper's compression test: sigma1 = rate t on top and bottom; with lam > 0
     a confining pressure sigma2 = lam sigma1 on the sides for t < hold_after, then constant
     (Figs. 7-8); pairwise viscosity eta (eq. 11); with fracture, criterion (7), the friction
@@ -85,7 +105,11 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     move towards each other, each at this speed (load.Velocity on y, and on x too with rough
     platens; a strain rate eps' is platen_speed = eps' h0 / 2, h0 the distance between the
     rows); rate then applies only to the confining pressure (sigma2 = lam rate t until
-    hold_after) and the perturbation is not used."""
+    hold_after) and the perturbation is not used.
+    friction: options of the friction engines (FRICTION_DEFAULTS' keys; None or missing: the
+    paper's rules): d_c (friction.Coulomb slip-weakening distance, a length), relock_steps,
+    relock_vt, anchor_on_lock (friction.States)."""
+    fo = friction_options(friction)
     if platens not in ("rough", "free"):
         raise _mesolith.ParameterError("platens = %r is out of range: allowed 'rough' or 'free'" % (platens,))
     ml = _ml()
@@ -100,7 +124,7 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
         e.append(ml.load.Velocity(bodies=ends, velocity=(0.0, 0.0), dofs="x", label="platens"))
     e.append(ml.bond.Linear())
     if fracture:
-        e.append(ml.friction.Coulomb())
+        e.append(ml.friction.Coulomb(d_c=fo["d_c"]))
     wave = dict(amplitude=amplitude, period=period) if amplitude else {}
     if platen_speed is None:
         e += [ml.load.Stress(bodies=sample.top, direction=(0.0, -1.0), rate=rate, label="axial", **wave),
@@ -116,7 +140,9 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     if eta > 0:
         e.append(ml.damping.Pairwise(eta=eta))
     if fracture:
-        e += [ml.fracture.Combined(), ml.contact.Grid(), ml.friction.States()]
+        e += [ml.fracture.Combined(), ml.contact.Grid(),
+              ml.friction.States(relock_steps=fo["relock_steps"], relock_vt=fo["relock_vt"],
+                                 anchor_on_lock=fo["anchor_on_lock"])]
     e += [ml.record.SampleStrain(top=sample.top, bottom=sample.bottom, left=sample.left, right=sample.right),
           ml.record.VirialStress(every=int(stress_every or math.gcd(int(csv_every), 10)))]
     if out is not None:
@@ -617,6 +643,17 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
     parser.add_argument("--slip-energy", choices=("episode", "onset"), default=SEISMIC["slip_energy"],
                         help="a slip's seismic energy: 'episode' (onset spring energy + friction work until it re-locks "
                              "or departs, record.Catalog slip_work) or 'onset' (the spring energy only, before issue 5)")
+    parser.add_argument("--d-c", type=float, default=0.0,
+                        help="slip-weakening distance of friction.Coulomb, in r0 (0: the paper's instant switch "
+                             "mu_s -> mu_d)")
+    parser.add_argument("--relock-steps", type=int, default=1,
+                        help="friction.States: re-lock a sliding contact after this many consecutive quiet checks "
+                             "(1: the paper's rule (c), at the first vanishing of Vt)")
+    parser.add_argument("--relock-vt", type=float, default=0.0,
+                        help="friction.States relock_vt: |Vt| at or below which a check counts as quiet")
+    parser.add_argument("--anchor-on-lock", choices=("zero", "sliding_force"), default="zero",
+                        help="friction.States: anchor the static spring at zero force (the paper) or at the sliding "
+                             "force when a contact re-locks")
     return parser
 
 
@@ -625,7 +662,15 @@ def seismic_options(args):
     return dict(nx=args.nx, ny=args.ny, weibull=args.weibull or None, gap=args.gap,
                 distance=args.distance * PAPER["r0"], t_max=args.t_end, strain_rate=args.strain_rate, eta=args.eta,
                 fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d, fault_angles=args.fault_angles,
-                fault_spread=args.fault_spread, lam=args.lam, slip_energy=args.slip_energy)
+                fault_spread=args.fault_spread, lam=args.lam, slip_energy=args.slip_energy,
+                friction=dict(d_c=args.d_c * PAPER["r0"], relock_steps=args.relock_steps, relock_vt=args.relock_vt,
+                              anchor_on_lock=args.anchor_on_lock))
+
+
+def friction_record(run):
+    """The friction options a run record (seismicity_run's "run") was made with: FRICTION_DEFAULTS
+    for records from before these options."""
+    return friction_options({k: run[k] for k in FRICTION_DEFAULTS if k in run})
 
 
 def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], density=SEISMIC["density"],
@@ -634,7 +679,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05,
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
                    rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None,
-                   fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"]):
+                   fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"], friction=None):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
@@ -665,7 +710,10 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     eta: the pairwise viscosity (the paper's 0.6); fault_mu_s, fault_mu_d: the static and
     sliding friction of the fault contacts (None: the lattice's 0.6, 0.5); fault_angles,
     fault_spread: fault sets at these angles from the x axis +- spread degrees
-    (defects.random_faults; None: uniform orientations)."""
+    (defects.random_faults; None: uniform orientations); friction: the friction options of
+    compression_engines (slip weakening d_c, a length; relock_steps, relock_vt, anchor_on_lock;
+    None: the paper's rules), recorded in "run"."""
+    fo = friction_options(friction)
     if slip_energy not in ("episode", "onset"):
         raise _ml().ParameterError("slip_energy = %r is out of range: allowed 'episode', 'onset'" % (slip_energy,))
     import mesolith.plot as mplot
@@ -691,7 +739,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
         speed = 0.5 * float(strain_rate) * float(p0[sample.top, 1].mean() - p0[sample.bottom, 1].mean())
     eng = compression_engines(sample, out=out, name=name, rate=rate, lam=lam, hold_after=hold_after, eta=eta,
                               csv_every=csv_every, vtk_every=vtk_every, amplitude=amplitude, period=period,
-                              platen_speed=speed)
+                              platen_speed=speed, friction=fo)
     cpath = os.path.join(out, name + "_catalog.csv")
     eng.append(ml.record.Catalog(path=cpath, micro_path=os.path.join(out, name + "_micro.csv"), gap=gap,
                                  distance=distance, slip_work=slip_energy == "episode"))
@@ -708,6 +756,10 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
                density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull, strain_rate=strain_rate, eta=eta,
                fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d, fault_angles=fault_angles, fault_spread=fault_spread,
-               slip_energy=slip_energy)
+               slip_energy=slip_energy, **fo)
+    pub = scene.published()
+    ended = pub.get("friction.episodes_ended", 0.0)
+    run.update(slip_episodes_ended=int(ended), mean_episode_slip=float(pub.get("friction.ended_slip", 0.0) / ended)
+               if ended else None, lock_energy=float(pub.get("friction.lock_energy", 0.0)))
     return {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,
             "sample": sample, "faults": faults, "snapshots": snaps}

@@ -142,6 +142,10 @@ class Interactions:
     values; change them with `interactions.set("Kr", values, ids=None)` (values: one, or one
     per id) or `interactions.Kr = values` (all links); bad values raise ml.ParameterError.
 
+    slip_d, quiet: (M,) read-only views of the friction history: the slip distance of the link's
+    slip episode so far (friction.Coulomb d_c) and its consecutive quiet checks (friction.States
+    relock_steps).
+
     id: (M,) int64, read-only: the stable id of the link in each row (its creation index; kept
     when links are re-sorted by scene.reorder() or others removed by contact.Grid or
     scene.compact_links()). Events name links and bodies by id.
@@ -150,6 +154,7 @@ class Interactions:
     _columns = ("i", "j", "state", "force", "geom", "L0", "arm_i", "arm_j", "kind", "us0", "vt", "material")
     _params = ("Kr", "Ks", "Km", "Fr0", "Fs0", "M0", "mu_s", "mu_d", "Kt")
     _arms = ("arm_i", "arm_j")
+    _history = ("slip_d", "quiet")  # read-only views
 
     def __init__(self, scene):
         self._scene = scene
@@ -158,7 +163,7 @@ class Interactions:
         return self._scene._s.link_count()
 
     def __getattr__(self, name):
-        if name in Interactions._arms:
+        if name in Interactions._arms or name in Interactions._history:
             out = self._scene._s.link_column(name)
             out.flags.writeable = False
             return out
@@ -171,11 +176,14 @@ class Interactions:
         if name in Interactions._params:
             return self.get(name)
         raise AttributeError("interactions have no column '%s'; columns: %s"
-                             % (name, ", ".join(Interactions._columns + Interactions._params + ("ids", "id"))))
+                             % (name, ", ".join(Interactions._columns + Interactions._history + Interactions._params +
+                                          ("ids", "id"))))
 
     def __setattr__(self, name, value):
         if name in Interactions._params or name in Interactions._arms:
             self.set(name, value)
+        elif name in Interactions._history:
+            raise AttributeError("interactions.%s is read-only" % name)
         elif name in Interactions._columns:
             raise AttributeError("interactions.%s is a view: assign into it (interactions.%s[...] = v)" % (name, name))
         else:

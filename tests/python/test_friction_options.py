@@ -1,0 +1,361 @@
+"""The friction options of issue 5 (doc/seismicity.md, "Slip weakening, re-lock rule and
+anchor at the sliding force"): friction.Coulomb d_c (slip weakening), friction.States
+relock_steps / relock_vt (re-lock after n quiet checks) and anchor_on_lock (the static spring
+anchored at the sliding force on re-lock), on one contact with a known normal force, and a
+bitwise checkpoint restart of a fracture run with all of them on.
+
+The contact: body 0 fixed at the origin, body 1 (radius 1, contact distance L0 = 2, arms
+a_i = a_j = 1) held at x = x0 = 1.99 (overlap 0.01: N = Kr (L0 - x0) = 10 exactly to round-off,
+Kr = 1000, Kt = Ks = Kr / 3, mu_s = 0.6, mu_d = 0.4), first pushed in radially at rest so it
+locks (rule h), then spun at a prescribed omega: the bond direction does not turn, so the shear
+coordinate is s = a_j psi_j = -a_j (theta_j - theta_j0), a slip of a_j |omega| dt = 1e-4 per step
+(omega = 0.01, dt = 0.01) under a constant normal force, and Vt = 0 exactly when omega = 0.
+"""
+import math
+import os
+
+import numpy as np
+import pytest
+
+import mesolith as ml
+import mesolith.experiments as ex
+from conftest import omp_threads
+from test_checkpoint import assert_same_bits, small_scene
+
+KR, KS, MU_S, MU_D = 1000.0, 1000.0 / 3.0, 0.6, 0.4
+X0, DT, W = 1.99, 0.01, 0.01
+N = KR * (2.0 - X0)          # 10
+STEP = 1.0 * W * DT          # slip per step, a_j omega dt = 1e-4
+B, C = 1, 2
+
+
+@pytest.fixture(autouse=True)
+def _one_thread():
+    with omp_threads(1):
+        yield
+
+
+def spun_contact(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero"):
+    """The contact above, locked at rest (rule h); returns the scene with body 1 not yet spinning."""
+    s = ml.Scene(dt=DT)
+    s.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((2.0, 0.0), mass=1.0, radius=1.0)
+    s.interactions.contact(0, 1, Kr=KR, Ks=KS, mu_s=MU_S, mu_d=MU_D)
+    s.bodies.pos[1] = (X0 + 0.001, 0.0)
+    s.bodies.fix([0])
+    s.bodies.block([1], "xyt", velocity=(-0.1, 0.0), omega=0.0)
+    s.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(d_c=d_c),
+                 ml.friction.States(relock_steps=relock_steps, relock_vt=relock_vt, anchor_on_lock=anchor_on_lock)]
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C
+    s.bodies.vel[1] = (0.0, 0.0)
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C and s.bodies.pos[1, 0] == pytest.approx(X0, abs=1e-15)
+    return s
+
+
+def spin_to_onset(s, omega=W, max_steps=2000):
+    """Spins body 1 at omega until the slip onset; returns the step count to it."""
+    s.bodies.omega[1] = omega
+    for n in range(1, max_steps + 1):
+        s.run(steps=1)
+        if int(s.interactions.state[0]) == B:
+            return n
+    raise AssertionError("no slip onset")
+
+
+def forces(s):
+    Fr, Fs, _ = s.interactions.force[0]
+    return float(Fr), float(Fs)
+
+
+def event_kinds(s):
+    return [ml.Scene.EVENT_KINDS[k] for k in s.events()["kind"]]
+
+
+# ---- slip weakening (friction.Coulomb d_c) ----------------------------------------------------
+
+@pytest.mark.parametrize("d_c", [0.0, 0.005])
+def test_slip_weakening_force_and_work(d_c):
+    """Sliding at constant speed under a constant normal force N: with d_c > 0 the friction force
+    falls linearly from mu_s N at the onset to mu_d N at a slip of d_c and stays there; with
+    d_c = 0 it is mu_d N from the onset (the paper's instant switch). The episode's friction
+    work (the slip_end event, the ledger's slip_work and dissipated_friction) is the integral
+    (mu_s + mu_d)/2 N d_c + mu_d N (d - d_c) over a total slip d = 2.5 d_c.
+
+    Tolerances: slip_d is the sum of |increments| of s = -a_j (theta - theta0), theta advanced
+    by omega dt per step in floating point: each increment is 1e-4 to ~1e-16 absolute, so
+    slip_d = n 1e-4 to 1e-12 relative after 125 steps (asserted 1e-9). The force equals
+    mu(slip_d) N to round-off (1e-12 relative). The trapezoidal rule of the work is exact on
+    the linear pieces; the kink at d_c falls on a step point up to the round-off of slip_d, so
+    the work equals the closed form to 1e-9 relative. The ledger balance closes to 1e-9 of the
+    work, compared at rest (after the re-lock): while body 1 spins, the support's work lags the
+    friction work by a constant part of a step (measured 2.5e-5 while sliding, 2e-16 at rest)."""
+    s = spun_contact(d_c=d_c)
+    b0 = s.energy()["balance"]
+    n_on = spin_to_onset(s)
+    assert n_on > 100
+    th_on = float(s.bodies.theta[1])
+    Fr, Fs = forces(s)
+    assert Fr == pytest.approx(-N, rel=1e-12)
+    mu0 = MU_S if d_c > 0 else MU_D
+    assert abs(Fs) == pytest.approx(mu0 * N, rel=1e-12)  # the first sliding evaluation: no slip yet
+    d_total = 2.5 * 0.005
+    n_slide = int(round(d_total / STEP))
+    Fs_seen, D_seen = [], []
+    for n in range(1, n_slide + 1):
+        s.run(steps=1)
+        assert int(s.interactions.state[0]) == B
+        Fs_seen.append(abs(forces(s)[1]))
+        D_seen.append(float(s.interactions.slip_d[0]))
+    D_seen, Fs_seen = np.array(D_seen), np.array(Fs_seen)
+    np.testing.assert_allclose(D_seen, STEP * np.arange(1, n_slide + 1), rtol=1e-9)
+    if d_c > 0:
+        mu = MU_S - (MU_S - MU_D) * np.minimum(D_seen / d_c, 1.0)
+    else:
+        mu = np.full_like(D_seen, MU_D)
+    np.testing.assert_allclose(Fs_seen, mu * N, rtol=1e-12)
+    if d_c > 0:  # a real fall: halfway through d_c the force is between the two levels
+        k = int(round(0.5 * d_c / STEP)) - 1
+        assert Fs_seen[k] == pytest.approx(0.5 * (MU_S + MU_D) * N, rel=1e-9)
+    d = abs(float(s.bodies.theta[1]) - th_on) * 1.0
+    assert d == pytest.approx(d_total, rel=1e-9)
+    s.bodies.omega[1] = 0.0
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C  # Vt = 0: rule (c)
+    W_expect = 0.5 * (MU_S + MU_D) * N * d_c + MU_D * N * (d - d_c)
+    ev = s.events()
+    assert event_kinds(s) == ["slip_onset", "slip_end"]
+    work = float(ev["energy"][1])
+    assert work == pytest.approx(W_expect, rel=1e-9)
+    e = s.energy()
+    assert e["slip_work"] == pytest.approx(work, rel=1e-12)
+    assert e["dissipated_friction"] == pytest.approx(work, rel=1e-12)
+    assert abs(e["balance"] - b0) <= 1e-9 * work
+    p = s.published()
+    assert p["friction.episodes_ended"] == 1 and p["friction.ended_slip"] == pytest.approx(d, rel=1e-9)
+    assert float(s.interactions.slip_d[0]) == 0.0  # reset at the end of the episode
+
+
+def test_slip_weakening_restarts_at_each_onset_and_not_outside_episodes():
+    """The slip coordinate of d_c restarts at every slip onset: a second episode starts again
+    at mu_s N. Sliding that starts from a touch (rule g, not an episode) uses mu_d (asserted
+    exactly, rel 1e-12)."""
+    d_c = 0.005
+    s = spun_contact(d_c=d_c)
+    spin_to_onset(s)
+    s.run(steps=80)  # past d_c: mu_d
+    assert abs(forces(s)[1]) == pytest.approx(MU_D * N, rel=1e-12)
+    s.bodies.omega[1] = 0.0
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C
+    spin_to_onset(s)
+    assert abs(forces(s)[1]) == pytest.approx(MU_S * N, rel=1e-12)
+    # a touch while sliding (rule g): D -> B, no episode, mu_d from the first evaluation
+    t = ml.Scene(dt=DT)
+    t.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
+    t.bodies.add((X0, 0.0), mass=1.0, radius=1.0)
+    t.interactions.contact(0, 1, Kr=KR, Ks=KS, mu_s=MU_S, mu_d=MU_D)
+    t.bodies.fix([0])
+    t.bodies.block([1], "xyt", velocity=(0.0, 0.0), omega=W)
+    t.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(d_c=d_c), ml.friction.States()]
+    t.run(steps=2)
+    assert int(t.interactions.state[0]) == B and t.published()["friction.episodes"] == 0
+    assert abs(forces(t)[1]) == pytest.approx(MU_D * N, rel=1e-12)
+
+
+# ---- the re-lock rule (friction.States relock_steps, relock_vt) -------------------------------
+
+def test_relock_after_n_quiet_checks():
+    """relock_steps = 3: a sliding contact keeps sliding through a single reversal of Vt (one
+    step at -omega, then +omega again: two checks with a sign change, then a check that is not
+    quiet restarts the count), while with the default (rule (c)) the same reversal locks it at
+    once. Stopped (Vt = 0 at every check), it re-locks at exactly the third check; relock_vt: a
+    slow slide (|Vt| = 5e-5 <= relock_vt = 1e-4) counts as quiet too, a faster one (2e-4) does
+    not. States asserted exactly, step by step."""
+    for n_req, want in ((1, [C]), (3, [B, B, B, B])):
+        s = spun_contact(relock_steps=n_req)
+        spin_to_onset(s)
+        s.run(steps=5)
+        seq = []
+        for om in (-W, W, W, W)[:len(want)]:
+            s.bodies.omega[1] = om
+            s.run(steps=1)
+            seq.append(int(s.interactions.state[0]))
+        assert seq == want, (n_req, seq)
+        if n_req == 3:
+            assert int(s.interactions.quiet[0]) == 0  # the slide after the reversal restarted the count
+            s.bodies.omega[1] = 0.0
+            seq = []
+            for _ in range(3):
+                s.run(steps=1)
+                seq.append(int(s.interactions.state[0]))
+            assert seq == [B, B, C]
+            assert int(s.interactions.quiet[0]) == 0  # reset at the transition
+            assert event_kinds(s) == ["slip_onset", "slip_end"]
+    s = spun_contact(relock_steps=2, relock_vt=1e-4)
+    spin_to_onset(s)
+    s.bodies.omega[1] = 2e-4
+    s.run(steps=3)
+    assert int(s.interactions.state[0]) == B
+    s.bodies.omega[1] = 5e-5
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == B and abs(int(s.interactions.quiet[0])) == 1
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C
+
+
+# ---- the anchor at the sliding force (friction.States anchor_on_lock) -------------------------
+
+@pytest.mark.parametrize("d_c", [0.0, 0.02])
+def test_anchor_at_the_sliding_force_keeps_the_shear_force_and_closes_the_books(d_c):
+    """anchor_on_lock = 'sliding_force': right after the re-lock the static force is the last
+    sliding force, Fs = mu N sign (mu = mu_d, or mu(D) while still weakening with d_c = 0.02 >
+    the slip 0.01), rel 1e-12 (us0 = Fs / Kt, the positions do not move at the lock); the spring
+    holds E0 = Fs^2 / (2 Kt), taken from the friction work: dissipated_friction, the episode's
+    work (slip_end) and slip_work are W - E0 (W the episode's sliding work, as with the zero
+    anchor on the same motion), published lock_energy = E0, and the ledger balance at rest is
+    unchanged (1e-9 of W; see test_slip_weakening_force_and_work for why at rest). Spun on in the same sense, the pre-loaded contact slips again after the slip
+    (mu_s - mu) N / Kt (to one step) instead of mu_s N / Kt from zero; the second onset releases
+    the whole spring energy (mu_s N)^2 / (2 Kt) (rel 2 %: the overshoot of the step crossing the
+    threshold) and the books still close (stopped again: it re-locks, and the balance at rest
+    is unchanged, 1e-9 of W)."""
+    res = {}
+    for anchor in ("zero", "sliding_force"):
+        s = spun_contact(d_c=d_c, anchor_on_lock=anchor)
+        b0 = s.energy()["balance"]
+        n1 = spin_to_onset(s)
+        s.run(steps=100)
+        D = float(s.interactions.slip_d[0])
+        Fs_slide = forces(s)[1]
+        s.bodies.omega[1] = 0.0
+        s.run(steps=1)
+        assert int(s.interactions.state[0]) == C
+        e = s.energy()
+        res[anchor] = dict(n1=n1, D=D, Fs_slide=Fs_slide, Fs_lock=forces(s)[1], e=e, b0=b0,
+                           work=float(s.events()["energy"][-1]), lock=s.published()["friction.lock_energy"],
+                           us0=float(s.interactions.us0[0]), s=s)
+    z, a = res["zero"], res["sliding_force"]
+    assert z["Fs_slide"] == a["Fs_slide"] and z["D"] == a["D"]  # the same motion up to the lock
+    mu = MU_D if d_c == 0 else MU_S - (MU_S - MU_D) * z["D"] / d_c
+    assert abs(z["Fs_slide"]) == pytest.approx(mu * N, rel=1e-12)
+    assert z["Fs_lock"] == 0.0 and z["us0"] == 0.0 and z["lock"] == 0.0
+    assert a["Fs_lock"] == pytest.approx(a["Fs_slide"], rel=1e-12)
+    E0 = a["Fs_slide"] ** 2 / (2 * KS)
+    assert a["lock"] == pytest.approx(E0, rel=1e-12)
+    W_zero = z["work"]
+    assert W_zero > 1.4 * E0  # the episode holds all of E0 (it is taken from its work in full)
+    assert a["work"] == pytest.approx(W_zero - E0, rel=1e-12)
+    assert a["e"]["slip_work"] == pytest.approx(W_zero - E0, rel=1e-12)
+    assert a["e"]["dissipated_friction"] == pytest.approx(W_zero - E0, rel=1e-12)
+    assert a["e"]["strain_friction_spring"] == pytest.approx(E0, rel=1e-12)
+    for r in (z, a):
+        assert abs(r["e"]["balance"] - r["b0"]) <= 1e-9 * W_zero
+    # spun on in the same sense: the second onset
+    for anchor, r in res.items():
+        s = r["s"]
+        released0 = s.energy()["released"]
+        n2 = spin_to_onset(s)
+        r["n2"] = n2
+        r["released2"] = s.energy()["released"] - released0
+        s.bodies.omega[1] = 0.0  # at rest again (it re-locks): the balance is compared at rest
+        s.run(steps=1)
+        assert int(s.interactions.state[0]) == C
+        assert abs(s.energy()["balance"] - r["b0"]) <= 1e-9 * W_zero
+    assert abs(z["n2"] - z["n1"]) <= 1  # from a zero anchor both times (to the step the threshold falls in)
+    n_pred = (MU_S * N - abs(a["Fs_slide"])) / KS / STEP
+    assert abs(a["n2"] - n_pred) <= 1.0, (a["n2"], n_pred)
+    for r in (z, a):
+        assert r["released2"] == pytest.approx((MU_S * N) ** 2 / (2 * KS), rel=0.02)
+
+
+def test_bad_values_raise_naming_the_parameter():
+    with pytest.raises(ml.ParameterError, match=r"friction\.Coulomb\.d_c = -0\.1 is out of range: allowed 0 <= d_c"):
+        ml.friction.Coulomb(d_c=-0.1)
+    with pytest.raises(ml.ParameterError, match=r"d_c.*out of range"):
+        ml.friction.Coulomb(d_c=float("nan"))
+    with pytest.raises(ml.ParameterError, match=r"friction\.States\.relock_steps = 0 is out of range: allowed 1 <="):
+        ml.friction.States(relock_steps=0)
+    with pytest.raises(ml.ParameterError, match=r"friction\.States\.relock_vt = -1 is out of range"):
+        ml.friction.States(relock_vt=-1.0)
+    with pytest.raises(ml.ParameterError, match=r"anchor_on_lock = 'force' is out of range: allowed one of 'zero', "
+                                                r"'sliding_force'"):
+        ml.friction.States(anchor_on_lock="force")
+    f = ml.friction.States()
+    with pytest.raises(ml.ParameterError, match="anchor_on_lock"):
+        f.anchor_on_lock = "Zero"
+    assert f.anchor_on_lock == "zero"
+    with pytest.raises(ml.ParameterError, match="friction option 'dc' is unknown"):
+        ex.friction_options({"dc": 1.0})
+
+
+# ---- checkpoint restart with the options on ---------------------------------------------------
+
+OPTIONS = dict(d_c=0.2, relock_steps=3, relock_vt=1e-3, anchor_on_lock="sliding_force")
+
+
+def _with_options(scene):
+    for e in scene.engines:
+        if e._type == "friction.Coulomb":
+            e.d_c = OPTIONS["d_c"]
+        if e._type == "friction.States":
+            e.relock_steps, e.relock_vt = OPTIONS["relock_steps"], OPTIONS["relock_vt"]
+            e.anchor_on_lock = OPTIONS["anchor_on_lock"]
+    return scene
+
+
+def test_restart_is_bitwise_with_the_friction_options(tmp_path):
+    """The fracture run of test_checkpoint with d_c = 0.2 (r0 = 4), relock_steps = 3,
+    relock_vt = 1e-3 and anchor_on_lock = 'sliding_force': a checkpoint taken while slip
+    episodes are open (some links with slip_d > 0 and quiet > 0, asserted, so the new columns
+    are exercised) restarts to the same bits (every column incl. slip_d and quiet, the ledger,
+    published counts, events, catalog files) as the run never stopped; and the options change
+    the run (negative control: it differs from the default run)."""
+    with omp_threads(1):
+        a = _with_options(small_scene(str(tmp_path / "a")))
+        steps = 0
+        for _ in range(40):  # to a step where episodes are open and some link is counting quiet checks
+            a.run(steps=25)
+            steps += 25
+            if steps >= 400 and (a.interactions.slip_d > 0).any() and (a.interactions.quiet > 0).any():
+                break
+        assert (a.interactions.slip_d > 0).any() and (a.interactions.quiet > 0).any()
+        a.save(str(tmp_path / "a.npz"))
+        a.run(steps=300)
+        assert a.published()["friction.lock_energy"] > 0
+        b = ml.Scene.load(str(tmp_path / "a.npz"))
+        assert [repr(e) for e in b.engines] == [repr(e) for e in a.engines]
+        for e in b.engines:
+            if e._type in ("record.CSV", "record.Catalog"):
+                e.path = e.path.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
+                if e._type == "record.Catalog":
+                    e.micro_path = e.micro_path.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
+            if e._type == "record.VTK":
+                e.directory = e.directory.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
+        os.makedirs(str(tmp_path / "b"), exist_ok=True)
+        b.run(steps=300)
+        assert_same_bits(a, b)
+        for col in ("slip_d", "quiet"):
+            assert getattr(a.interactions, col).tobytes() == getattr(b.interactions, col).tobytes(), col
+        assert (tmp_path / "a" / "cat.csv").read_bytes() == (tmp_path / "b" / "cat.csv").read_bytes()
+        c = small_scene(str(tmp_path / "c"))
+        c.run(steps=a.step)
+        assert c.interactions.state.tobytes() != a.interactions.state.tobytes()
+
+
+def test_experiments_record_the_friction_options(tmp_path):
+    """seismicity_run passes the options to the engines and records them in its run record
+    (which b_value_study --reuse compares); friction_record reads records from before the
+    options as the defaults."""
+    eng = ex.compression_engines(_tiny_sample(), friction=dict(d_c=0.5, relock_steps=4, anchor_on_lock="sliding_force"))
+    co = [e for e in eng if e._type == "friction.Coulomb"][0]
+    st = [e for e in eng if e._type == "friction.States"][0]
+    assert co.d_c == 0.5 and st.relock_steps == 4 and st.anchor_on_lock == "sliding_force" and st.relock_vt == 0.0
+    assert ex.friction_record({"slip_energy": "episode"}) == ex.FRICTION_DEFAULTS
+    rec = dict(ex.FRICTION_DEFAULTS, d_c=0.5)
+    assert ex.friction_record(rec) != ex.FRICTION_DEFAULTS
+
+
+def _tiny_sample():
+    s = ml.Scene(dt=0.01)
+    return ml.lattice.triangular(s, nx=4, ny=5, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075)
