@@ -5,8 +5,8 @@ where present): b with the primary estimator (one maxc + 0.2 mc for the series, 
 bootstrap error), the slope with its paired-bootstrap 95 % interval and the seeds rising; per
 gamma value: the shares of fault-slip and break earthquakes and of the fault-slip energy, and
 the median fault links per fault-slip earthquake (the mechanism columns, above each run's own
-maxc + 0.2); the energy share of the largest earthquake of a run (mean over the runs); the
-median duration of the slip episodes (steps, from the micro-event logs) and their mean slip
+maxc + 0.2); the mean peak stress per gamma (all the folder's runs at that gamma); the energy
+share of the largest earthquake of a run (mean over the runs); the median duration of the slip episodes (steps, from the micro-event logs) and their mean slip
 (in r0, friction.States' published ended_slip / episodes_ended).
 
 usage: friction_variants_table.py OUT [OUT ...]   (prints markdown rows)
@@ -45,7 +45,7 @@ def row(out):
                 cells.append(" / ".join("%.0f" % (100 * x["fault_slip_energy"]) for x in m))
                 cells.append(" / ".join("%.2g" % x["fault_links_per_fault_slip_quake_median"] for x in m) + " (p90 " +
                              " / ".join("%.2g" % x["fault_links_per_fault_slip_quake_p90"] for x in m) + ")")
-    share, dur, slip = [], [], []
+    share, dur, slip, peak = [], [], [], {}
     for j in sorted(glob.glob(os.path.join(out, "runs", "*_run.json"))):
         r = json.load(open(j))
         base = j[:-len("_run.json")]
@@ -53,6 +53,7 @@ def row(out):
         E = np.asarray(cat["energy"], float)
         E = E[E > 0]
         share.append(E.max() / E.sum())
+        peak.setdefault(r["gamma"], []).append(r["peak_axial_stress"])
         if r.get("mean_episode_slip") is not None:
             slip.append(r["mean_episode_slip"] / R0)
         mpath = base + "_micro.csv"
@@ -60,6 +61,7 @@ def row(out):
             mi = seismic.read_catalog(mpath)
             sl = np.asarray(mi["mechanism"]) == "slip"
             dur.append(np.median(np.asarray(mi["end_step"])[sl] - np.asarray(mi["step"])[sl]))
+    cells.append(" / ".join("%.1f" % np.mean(peak[g]) for g in sorted(peak)))
     cells.append("%.0f %%" % (100 * np.mean(share)))
     cells.append("%.0f" % np.median(dur) if dur else "-")
     cells.append("%.4f" % np.mean(slip) if slip else "-")
@@ -69,8 +71,9 @@ def row(out):
 
 if __name__ == "__main__":
     print("| variant | b and slope (primary: common maxc + 0.2, pooled) | fault-slip / break quakes (%), gamma 1.5 / 3 "
-          "| fault-slip energy (%) | fault links per fault-slip quake, median | largest quake's energy share "
+          "| fault-slip energy (%) | fault links per fault-slip quake, median | peak stress per gamma "
+          "| largest quake's energy share "
           "| slip episode, median steps | mean episode slip (r0) | wall |")
-    print("|" + "---|" * 9)
+    print("|" + "---|" * 10)
     for o in sys.argv[1:]:
         print(row(o))

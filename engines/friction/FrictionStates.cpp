@@ -1,10 +1,9 @@
 #include "FrictionStates.hpp"
 
-#include "CoulombFriction.hpp"
-
 #include <algorithm>
 #include <cmath>
 
+#include "CoulombFriction.hpp"
 #include "core/Checkpoint.hpp"
 #include "core/LinkGeometry.hpp"
 #include "core/Scene.hpp"
@@ -43,8 +42,8 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "anchor_on_lock = 'sliding_force': on (c) the static spring is anchored at the sliding force instead of "
              "zero (Cundall-Strack: us0 = mu N dir / Kt, with mu that of friction.Coulomb's law at the episode's slip "
              "(its d_c) and dir the sign of Vt at the check before the first quiet one, the direction the contact "
-             "slid in; so Fs = mu N dir right after locking and a re-locked contact keeps its shear stress); the spring then holds 0.5 Fs^2 / Kt at "
-             "the lock, booked as friction work not dissipated: dissipated['friction'] decreases by it, and where "
+             "slid in; so Fs = mu N dir right after locking and a re-locked contact keeps its shear stress); the "
+             "spring then holds 0.5 Fs^2 / Kt at the lock, booked as friction work not dissipated: dissipated['friction'] decreases by it, and where "
              "the lock ends a slip episode the episode's work (slip_w, the ledger's slip_work) by as much of it "
              "as that work holds (an episode's work stays >= 0), so the energy books close. "
              "(h) still anchors at zero (a touch has no sliding force).");
@@ -58,7 +57,7 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
         .range(0.0, 1e300);
     d.param("anchor_on_lock", &FrictionStates::anchor_on_lock, std::string("zero"), "",
             "where rule (c) anchors the static spring: 'zero' (zero force at the stick point, the paper) or "
-            "'sliding_force' (at the last sliding force, us0 = Fs / Kt)")
+            "'sliding_force' (at the sliding force mu N in the direction of the slide, us0 = mu N dir / Kt)")
         .oneOf({"zero", "sliding_force"});
     d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
             "|Vt| at or below which the tangential velocity counts as vanished")
