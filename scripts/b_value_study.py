@@ -176,6 +176,9 @@ def one(c, g, seed):
         booked = r.get("slip_energy", "onset")  # runs from before issue 5 booked the onset only
         if booked != args.slip_energy and not (args.no_slip_work and args.slip_energy == "episode"):
             raise RuntimeError("%s: the run booked slip energy %r, asked %r" % (name, booked, args.slip_energy))
+        if float(r.get("hold_vt", 0.0)) != args.hold_vt:
+            raise RuntimeError("%s: the run's catalog was made with hold_vt %r, asked %r" % (name, r.get("hold_vt", 0.0),
+                                                                                            args.hold_vt))
         made, asked = ex.friction_record(r), ex.seismic_options(args)["friction"]
         asked = ex.friction_options(asked)
         if made != asked:

@@ -28,6 +28,8 @@ void EventCatalog::declare(Declaration<EventCatalog>& d) {
              "particle with the event, or within `distance` of one of its micro-events) and in successive steps (at "
              "most `gap` steps after its last micro-event, or while one of its slip episodes goes on) are joined "
              "into one earthquake (the paper's rule); a micro-event that joins several earthquakes merges them. "
+             "With hold_vt > 0 a slip episode holds its earthquake only while its contact slides faster than "
+             "hold_vt. "
              "Magnitude M = c1 + c2 log10 E (eq. 12; c2 = 2/3 as log E = 11.8 + 1.5 M; c1 = inf: chosen so that "
              "the smallest earthquake so far has M = 0). At every flush (the end of every run() call) the catalog "
              "`path` (id, start and end time and step, energy-weighted centroid x, y, energy, magnitude, number of "
@@ -45,6 +47,12 @@ void EventCatalog::declare(Declaration<EventCatalog>& d) {
         .range(-1e300, HUGE_VAL);
     d.param("c2", &EventCatalog::c2, 2.0 / 3.0, "1", "magnitude slope of eq. 12").positive();
     d.param("slips", &EventCatalog::slips, true, "", "count slip onsets as micro-events (besides breaks)");
+    d.param("hold_vt", &EventCatalog::hold_vt, 0.0, "length/time",
+            "with slip_work: a slip episode keeps its earthquake open only while its contact slides faster than "
+            "this (|Vt| at the last state check, interactions.vt, > hold_vt); a slower episode still adds its "
+            "friction work to its micro-event but no longer extends its earthquake, which closes `gap` steps "
+            "after its last activity (0: the episode holds it while the contact slides, whatever its speed)")
+        .range(0.0, 1e300);
     d.param("slip_work", &EventCatalog::slip_work, true, "",
             "a slip's energy is the energy its episode dissipates (onset spring energy + friction work until it "
             "re-locks or departs; the slip keeps its earthquake open while it slides); false: the onset spring "
@@ -82,8 +90,10 @@ void EventCatalog::action(Scene& s) {
             m.endTime = std::max(m.endTime, e.time);
             Quake& q = quakes_[std::size_t(m.quake)];
             q.active = std::max(0L, q.active - 1);
-            q.lastStep = std::max(q.lastStep, e.step);
-            q.t1 = std::max(q.t1, e.time);
+            if (hold_vt == 0.0) {  // (with hold_vt, its last fast check extended it)
+                q.lastStep = std::max(q.lastStep, e.step);
+                q.t1 = std::max(q.t1, e.time);
+            }
             episodes_.erase(it);
             dirty_ = true;
             continue;
@@ -97,7 +107,9 @@ void EventCatalog::action(Scene& s) {
         // Close the earthquakes this step can no longer extend (none with a slip still going on).
         std::vector<std::size_t> stillOpen;
         for (std::size_t q : open_) {
-            if (m.step - quakes_[q].lastStep > gap && quakes_[q].active == 0) quakes_[q].open = false;
+            // (hold_vt > 0: the episodes hold it through lastStep, extended while they slide fast)
+            if (m.step - quakes_[q].lastStep > gap && (quakes_[q].active == 0 || hold_vt > 0.0))
+                quakes_[q].open = false;
             else stillOpen.push_back(q);
         }
         open_.swap(stillOpen);
@@ -170,8 +182,10 @@ void EventCatalog::action(Scene& s) {
             m.endStep = s.step;
             m.endTime = s.time;
             Quake& q = quakes_[std::size_t(m.quake)];
-            q.lastStep = std::max(q.lastStep, s.step);
-            q.t1 = std::max(q.t1, s.time);
+            if (hold_vt == 0.0 || (q.open && std::fabs(L.vt[k]) > hold_vt)) {
+                q.lastStep = std::max(q.lastStep, s.step);
+                q.t1 = std::max(q.t1, s.time);
+            }
             dirty_ = true;
         }
     }

@@ -27,6 +27,7 @@ class EventCatalog : public EngineT<EventCatalog> {
     double c1 = HUGE_VAL, c2 = 2.0 / 3.0;
     bool slips = true;
     bool slip_work = true;
+    double hold_vt = 0.0;  // a slip episode holds its earthquake only while |Vt| > hold_vt (0: always)
 
     struct Micro {
         long step;

@@ -651,6 +651,9 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
                              "(1: the paper's rule (c), at the first vanishing of Vt)")
     parser.add_argument("--relock-vt", type=float, default=0.0,
                         help="friction.States relock_vt: |Vt| at or below which a check counts as quiet")
+    parser.add_argument("--hold-vt", type=float, default=0.0,
+                        help="record.Catalog hold_vt: a slip episode holds its earthquake open only while its contact "
+                             "slides faster than this (0: while it slides)")
     parser.add_argument("--anchor-on-lock", choices=("zero", "sliding_force"), default="zero",
                         help="friction.States: anchor the static spring at zero force (the paper) or at the sliding "
                              "force when a contact re-locks")
@@ -662,7 +665,7 @@ def seismic_options(args):
     return dict(nx=args.nx, ny=args.ny, weibull=args.weibull or None, gap=args.gap,
                 distance=args.distance * PAPER["r0"], t_max=args.t_end, strain_rate=args.strain_rate, eta=args.eta,
                 fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d, fault_angles=args.fault_angles,
-                fault_spread=args.fault_spread, lam=args.lam, slip_energy=args.slip_energy,
+                fault_spread=args.fault_spread, lam=args.lam, slip_energy=args.slip_energy, hold_vt=args.hold_vt,
                 friction=dict(d_c=args.d_c * PAPER["r0"], relock_steps=args.relock_steps, relock_vt=args.relock_vt,
                               anchor_on_lock=args.anchor_on_lock))
 
@@ -679,7 +682,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05,
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
                    rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None,
-                   fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"], friction=None):
+                   fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"], friction=None,
+                   hold_vt=0.0):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
@@ -712,7 +716,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     fault_spread: fault sets at these angles from the x axis +- spread degrees
     (defects.random_faults; None: uniform orientations); friction: the friction options of
     compression_engines (slip weakening d_c, a length; relock_steps, relock_vt, anchor_on_lock;
-    None: the paper's rules), recorded in "run"."""
+    None: the paper's rules), recorded in "run"; hold_vt: record.Catalog's hold_vt (a slip episode
+    holds its earthquake only while its contact slides faster; 0: while it slides)."""
     fo = friction_options(friction)
     if slip_energy not in ("episode", "onset"):
         raise _ml().ParameterError("slip_energy = %r is out of range: allowed 'episode', 'onset'" % (slip_energy,))
@@ -742,7 +747,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                               platen_speed=speed, friction=fo)
     cpath = os.path.join(out, name + "_catalog.csv")
     eng.append(ml.record.Catalog(path=cpath, micro_path=os.path.join(out, name + "_micro.csv"), gap=gap,
-                                 distance=distance, slip_work=slip_energy == "episode"))
+                                 distance=distance, slip_work=slip_energy == "episode", hold_vt=float(hold_vt)))
     scene.engines = eng
     run = run_to_failure(scene, t_max=t_max, max_strain=max_strain, min_peak=10.0 * abs(amplitude))
     snaps = run.pop("snapshots")
@@ -756,7 +761,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
                density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull, strain_rate=strain_rate, eta=eta,
                fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d, fault_angles=fault_angles, fault_spread=fault_spread,
-               slip_energy=slip_energy, **fo)
+               slip_energy=slip_energy, hold_vt=float(hold_vt), **fo)
     pub = scene.published()
     ended = pub.get("friction.episodes_ended", 0.0)
     run.update(slip_episodes_ended=int(ended), mean_episode_slip=float(pub.get("friction.ended_slip", 0.0) / ended)

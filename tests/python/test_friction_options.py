@@ -359,3 +359,71 @@ def test_experiments_record_the_friction_options(tmp_path):
 def _tiny_sample():
     s = ml.Scene(dt=0.01)
     return ml.lattice.triangular(s, nx=4, ny=5, r0=4.0, Kr=1000.0, nu=0.2, eps_m=0.0075)
+
+
+# ---- the catalog's hold (record.Catalog hold_vt) ----------------------------------------------
+
+@pytest.mark.parametrize("hold_vt", [0.0, 0.005])
+def test_catalog_hold_ends_when_the_slip_slows(tmp_path, hold_vt):
+    """record.Catalog(hold_vt): a slip episode holds its earthquake open only while its contact
+    slides faster than hold_vt. The contact of spun_contact (link 0, bodies 0-1) slips, slides
+    20 steps at |Vt| = a_j omega = 0.01, then 20 steps at 0.001 (still sliding: Vt keeps its sign),
+    and a hand-made break of link 1 (bodies 1-2, sharing body 1) is logged at the end of the slow
+    part; then the contact stops and re-locks. gap = 3.
+
+    Asserted: hold_vt = 0 (the default): the break joins the slip's earthquake (one earthquake,
+    ending at the re-lock); hold_vt = 0.005: the earthquake closed 3 steps after the last fast
+    check, so the break is an earthquake of its own, and the slip's earthquake ends at the last
+    fast step; in both, the slip's micro-event ends at the re-lock and carries the whole
+    episode's work, and the catalog's energies add up to released + slip_work (rel 1e-12) plus
+    the break's 1.0."""
+    from test_seismic import _Events
+    s = ml.Scene(dt=DT)
+    s.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((2.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((X0 + 2.0, 0.0), mass=1.0, radius=1.0)
+    s.interactions.contact(0, 1, Kr=KR, Ks=KS, mu_s=MU_S, mu_d=MU_D)
+    s.interactions.bond(1, 2, KR, KS, 100.0, 10.0, 5.0, 3.0, L0=X0 + 0.001)
+    s.bodies.pos[1] = (X0 + 0.001, 0.0)
+    s.bodies.fix([0, 2])
+    s.bodies.block([1], "xyt", velocity=(-0.1, 0.0), omega=0.0)
+    ev = _Events({})
+    cpath, mpath = str(tmp_path / "c.csv"), str(tmp_path / "m.csv")
+    s.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(), ml.friction.States(), ev,
+                 ml.record.Catalog(path=cpath, micro_path=mpath, gap=3, hold_vt=hold_vt)]
+    s.run(steps=1)
+    s.bodies.vel[1] = (0.0, 0.0)
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C
+    spin_to_onset(s)
+    on = s.step
+    s.run(steps=20)
+    fast_end = s.step
+    s.bodies.omega[1] = W / 10
+    s.run(steps=19)
+    ev.plan = {s.step + 1: [(1, "tensile_break", 1.0)]}
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == B and abs(float(s.interactions.vt[0])) == pytest.approx(1e-3, rel=1e-6)
+    s.bodies.omega[1] = 0.0
+    s.run(steps=1)
+    lock = s.step
+    assert int(s.interactions.state[0]) == C
+    s.run(steps=5)
+    cat, micro = ml.seismic.read_catalog(cpath), ml.seismic.read_catalog(mpath)
+    e = s.energy()
+    assert cat["energy"].sum() == pytest.approx(e["released"] + e["slip_work"] + 1.0, rel=1e-12)
+    assert list(micro["mechanism"]) == ["slip", "tensile"]
+    assert micro["step"][0] == on and micro["end_step"][0] == lock
+    assert micro["slip_work"][0] == pytest.approx(e["slip_work"], rel=1e-12) and e["slip_work"] > 0
+    if hold_vt == 0.0:
+        assert len(cat["energy"]) == 1 and cat["links"][0] == 2
+        assert cat["start_step"][0] == on and cat["end_step"][0] == lock
+    else:
+        assert len(cat["energy"]) == 2 and list(cat["links"]) == [1, 1]
+        assert cat["start_step"][0] == on and cat["end_step"][0] == fast_end
+        assert cat["energy"][1] == 1.0
+
+
+def test_catalog_hold_vt_is_validated():
+    with pytest.raises(ml.ParameterError, match=r"record\.Catalog\.hold_vt = -1 is out of range"):
+        ml.record.Catalog(path="x.csv", hold_vt=-1.0)
