@@ -37,6 +37,20 @@ def small_scene(out, checkpoint_every=0, extra=()):
     return scene
 
 
+def redirect_recorders(scene, tmp_path, old, new):
+    """Points the file recorders of a restored scene from folder tmp_path/old to tmp_path/new
+    (created), so that a restarted run writes beside the original one."""
+    a, b = os.sep + old + os.sep, os.sep + new + os.sep
+    for e in scene.engines:
+        if e._type in ("record.CSV", "record.Catalog"):
+            e.path = e.path.replace(a, b)
+            if e._type == "record.Catalog":
+                e.micro_path = e.micro_path.replace(a, b)
+        if e._type == "record.VTK":
+            e.directory = e.directory.replace(a, b)
+    os.makedirs(str(tmp_path / new), exist_ok=True)
+
+
 def columns(scene):
     b, i = scene.bodies, scene.interactions
     cols = {"b." + n: getattr(b, n).copy() for n in ml.Scene().bodies._columns}
@@ -74,14 +88,7 @@ def test_restart_is_bitwise_with_fracture_friction_and_recorders(tmp_path, singl
     b = ml.Scene.load(str(tmp_path / "a.npz"))
     assert b.step == 400 and [e._type for e in b.engines] == [e._type for e in a.engines]
     assert [repr(e) for e in b.engines] == [repr(e) for e in a.engines]
-    for e in b.engines:  # the restarted recorders write beside the original ones
-        if e._type in ("record.CSV", "record.Catalog"):
-            e.path = e.path.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
-            if e._type == "record.Catalog":
-                e.micro_path = e.micro_path.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
-        if e._type == "record.VTK":
-            e.directory = e.directory.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
-    os.makedirs(str(tmp_path / "b"), exist_ok=True)
+    redirect_recorders(b, tmp_path, "a", "b")  # the restarted recorders write beside the original ones
     b.run(steps=STEPS - 400)
     assert_same_bits(a, b)
     # The catalog holds the whole run (its state was in the checkpoint), so the files agree.

@@ -12,7 +12,6 @@ coordinate is s = a_j psi_j = -a_j (theta_j - theta_j0), a slip of a_j |omega| d
 (omega = 0.01, dt = 0.01) under a constant normal force, and Vt = 0 exactly when omega = 0.
 """
 import math
-import os
 
 import numpy as np
 import pytest
@@ -20,7 +19,7 @@ import pytest
 import mesolith as ml
 import mesolith.experiments as ex
 from conftest import omp_threads
-from test_checkpoint import assert_same_bits, small_scene
+from test_checkpoint import assert_same_bits, redirect_recorders, small_scene
 
 KR, KS, MU_S, MU_D = 1000.0, 1000.0 / 3.0, 0.6, 0.4
 X0, DT, W = 1.99, 0.01, 0.01
@@ -325,14 +324,7 @@ def test_restart_is_bitwise_with_the_friction_options(tmp_path):
         assert a.published()["friction.lock_energy"] > 0
         b = ml.Scene.load(str(tmp_path / "a.npz"))
         assert [repr(e) for e in b.engines] == [repr(e) for e in a.engines]
-        for e in b.engines:
-            if e._type in ("record.CSV", "record.Catalog"):
-                e.path = e.path.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
-                if e._type == "record.Catalog":
-                    e.micro_path = e.micro_path.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
-            if e._type == "record.VTK":
-                e.directory = e.directory.replace(os.sep + "a" + os.sep, os.sep + "b" + os.sep)
-        os.makedirs(str(tmp_path / "b"), exist_ok=True)
+        redirect_recorders(b, tmp_path, "a", "b")
         b.run(steps=300)
         assert_same_bits(a, b)
         for col in ("slip_d", "quiet"):
