@@ -311,7 +311,7 @@ def poisson_times(n, t_end, seed=0):
     return np.sort(rng.random(n) * t_end)
 
 
-def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False, hold=True):
+def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False, hold=True, hold_vt=0.0):
     """The earthquakes of a micro-event log (read_catalog of record.Catalog's micro_path) under
     another joining rule, by record.Catalog's own rule: a micro-event joins the open earthquakes
     that hold one of its particles (or a micro-event within `distance`) and whose last
@@ -328,10 +328,29 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
     left out by slips=False), the log's 'earthquake' column for this rule (fault_involvement).
     hold=False (with slip_work): a slip keeps its episode's energy but joins as an instantaneous
     micro-event at its onset (it does not hold its earthquake open while it slides): separates
-    the effect of the friction work on the energies from its effect on the joining."""
+    the effect of the friction work on the energies from its effect on the joining.
+    hold_vt: record.Catalog's hold_vt (0: the hold of issue 5, the present rule). A catalog with
+    hold_vt > 0 cannot be rebuilt from a micro-event log: its hold depends on |Vt| of each
+    sliding contact at every call of record.Catalog during its episode, which the log does not
+    carry (it has each episode's onset and end only; see doc/seismicity.md, "Post hoc: the hold
+    cut at a slip rate"). So hold_vt > 0 is accepted only where it changes nothing (no slip of
+    the rule holds an earthquake past its onset step: slips=False, slip_work=False, hold=False,
+    a log before issue 5 or one whose episodes all end at their onset step) and raises a
+    ParameterError otherwise."""
     if gap < 0 or distance < 0:
         raise _mesolith.ParameterError("gap = %r, distance = %r are out of range: allowed >= 0" % (gap, distance))
+    if not (hold_vt >= 0 and math.isfinite(hold_vt)):
+        raise _mesolith.ParameterError("hold_vt = %r is out of range: allowed a finite hold_vt >= 0" % (hold_vt,))
     mech = np.asarray(micro["mechanism"])
+    if hold_vt > 0 and slips and slip_work and hold and "end_step" in micro:
+        sl = mech == "slip"
+        if np.any(np.asarray(micro["end_step"])[sl] > np.asarray(micro["step"])[sl]):
+            raise _mesolith.ParameterError(
+                "rejoin: hold_vt = %r cannot be rebuilt from a micro-event log: record.Catalog's hold_vt cut "
+                "depends on |Vt| of each sliding contact at every catalog call of its episode (and on when the "
+                "next micro-event closes an earthquake), and the log carries each episode's onset and end "
+                "only; run the simulation with record.Catalog(hold_vt=...) (--hold-vt), or rejoin with "
+                "hold_vt=0 or hold=False" % (hold_vt,))
     use = np.ones(mech.size, bool) if slips else (mech != "slip")
     step = np.asarray(micro["step"])[use]
     tm = np.asarray(micro["time"], float)[use]

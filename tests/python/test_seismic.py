@@ -698,3 +698,37 @@ def test_a_slip_episode_keeps_its_earthquake_open(tmp_path, slip_work):
     c = ml.seismic.rejoin(micro, gap=3, hold=False)
     assert list(c["energy"]) == ([6.0, 2.0, 4.0, 8.0] if slip_work else [1.0, 2.0, 4.0, 8.0])
     assert list(c["end_step"]) == [10, 30, 43, 50]
+
+
+def test_rejoin_hold_vt_is_refused_where_the_log_cannot_determine_it(tmp_path):
+    """record.Catalog's hold_vt cut depends on |Vt| of each sliding contact at every catalog
+    call of its episode, which the micro-event log does not carry: on a 15 x 25 run (relock 3,
+    so that episodes last) the engine's micro-event logs with hold_vt 0 and 0.03 are the same
+    (apart from the earthquake column) while their catalogs differ, so no function of the log
+    can give both. rejoin(hold_vt > 0) refuses such a log; where no slip holds an earthquake
+    (hold=False, slip_work=False, slips=False) hold_vt changes nothing and is accepted."""
+    import mesolith.experiments as ex
+    gap, dist = ex.SEISMIC["gap"], ex.SEISMIC["distance_r0"] * ex.PAPER["r0"]
+    logs, cats = {}, {}
+    for h in (0.0, 0.03):
+        res = ex.seismicity_run(str(tmp_path), "h%g" % h, nx=15, ny=25, density=0.004, seed=3, hold_vt=h,
+                                friction=dict(relock_steps=3))
+        cats[h] = res["catalog"]
+        logs[h] = ml.seismic.read_catalog(str(tmp_path / ("h%g_micro.csv" % h)))
+    for k in logs[0.0]:
+        if k != "earthquake":
+            assert np.array_equal(logs[0.0][k], logs[0.03][k]), k
+    assert (len(cats[0.0]["energy"]) != len(cats[0.03]["energy"]) or
+            not np.array_equal(cats[0.0]["end_step"], cats[0.03]["end_step"]))
+    m = logs[0.03]
+    c0 = ml.seismic.rejoin(m, gap=gap, distance=dist)  # hold_vt = 0: the engine's hold 0 catalog
+    assert np.allclose(np.sort(c0["energy"]), np.sort(cats[0.0]["energy"]), rtol=1e-12)
+    with pytest.raises(ml.ParameterError, match="cannot be rebuilt"):
+        ml.seismic.rejoin(m, gap=gap, distance=dist, hold_vt=0.03)
+    for kw in (dict(hold=False), dict(slip_work=False), dict(slips=False)):
+        a = ml.seismic.rejoin(m, gap=gap, distance=dist, hold_vt=0.03, **kw)
+        b = ml.seismic.rejoin(m, gap=gap, distance=dist, **kw)
+        assert all(np.array_equal(a[k], b[k]) for k in a)
+    for bad in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(ml.ParameterError, match="hold_vt"):
+            ml.seismic.rejoin(m, hold_vt=bad)
