@@ -46,7 +46,18 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "spring then holds 0.5 Fs^2 / Kt at the lock, booked as friction work not dissipated: dissipated['friction'] decreases by it, and where "
              "the lock ends a slip episode the episode's work (slip_w, the ledger's slip_work) by as much of it "
              "as that work holds (an episode's work stays >= 0), so the energy books close. "
-             "(h) still anchors at zero (a touch has no sliding force).");
+             "(h) still anchors at zero (a touch has no sliding force). "
+             "relock = 'cone' (the static-cone re-lock) replaces the quiet test of a sliding contact: a check is "
+             "quiet when the tangential force needed to make the contact stick this step lies inside the static "
+             "cone, |F0 + Kt Vt dt| <= mu_s N, with F0 the force the static spring would be anchored with "
+             "(anchor_on_lock: 0 for 'zero', mu N dir for 'sliding_force', mu and dir as there) and Kt Vt dt the "
+             "force the spring would add while the contact point moves on at its present Vt for one step dt: "
+             "the elastic predictor of Cundall-Strack, the force a stuck contact would have to carry at the end "
+             "of the step. Outside the cone the spring could not hold the contact (it would slip again at once); "
+             "inside it the contact sticks (after relock_steps such checks in a row). With 'sliding_force' and Vt "
+             "in the direction of the slide: |Vt| <= (mu_s - mu) N / (Kt dt); with 'zero': |Vt| <= mu_s N / "
+             "(Kt dt); a reversal of Vt is inside the cone unless Kt |Vt| dt > (mu_s + mu) N. The vanishing of "
+             "Vt of (c) is not needed (relock_vt must be 0).");
     d.param("relock_steps", &FrictionStates::relock_steps, 1L, "",
             "consecutive quiet checks (Vt vanished, or |Vt| <= relock_vt) after which a sliding contact "
             "re-locks (1: rule (c), at the first vanishing of Vt)")
@@ -59,6 +70,11 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
             "where rule (c) anchors the static spring: 'zero' (zero force at the stick point, the paper) or "
             "'sliding_force' (at the sliding force mu N in the direction of the slide, us0 = mu N dir / Kt)")
         .oneOf({"zero", "sliding_force"});
+    d.param("relock", &FrictionStates::relock, std::string("vt"), "",
+            "what makes a check of a sliding contact quiet (counted by relock_steps): 'vt' (Vt vanished, or |Vt| "
+            "<= relock_vt: rule (c)) or 'cone' (the force needed to stick this step, F0 + Kt Vt dt, inside the "
+            "static cone mu_s N; F0 the anchor force of anchor_on_lock)")
+        .oneOf({"vt", "cone"});
     d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
             "|Vt| at or below which the tangential velocity counts as vanished")
         .nonNegative();
@@ -71,10 +87,19 @@ void FrictionStates::prepare(Scene&) {
         throw ParameterError(std::string(kName) + ".anchor_on_lock = '" + anchor_on_lock +
                              "' is out of range: allowed one of 'zero', 'sliding_force'");
     anchorSliding_ = anchor_on_lock == "sliding_force";
+    if (relock != "vt" && relock != "cone")
+        throw ParameterError(std::string(kName) + ".relock = '" + relock +
+                             "' is out of range: allowed one of 'vt', 'cone'");
+    if (relock == "cone" && relock_vt != 0.0)
+        throw ParameterError(std::string(kName) + ".relock_vt = " + std::to_string(relock_vt) +
+                             " is out of range with relock = 'cone': allowed 0 (the cone replaces the quiet test)");
+    cone_ = relock == "cone";
 }
 
 void FrictionStates::action(Scene& s) {
     anchorSliding_ = anchor_on_lock == "sliding_force";  // (a set between runs is seen at once)
+    cone_ = relock == "cone";
+    const double dt = s.dt();
     // The slip-weakening distance of friction.Coulomb (the sliding force of anchor_on_lock).
     double dc = 0.0;
     if (anchorSliding_)
@@ -114,13 +139,28 @@ void FrictionStates::action(Scene& s) {
                 // relock_steps consecutive quiet checks.
                 // quiet: the count of consecutive quiet checks, its sign the direction the contact
                 // slid in before the first of them (the sign of Vt at the check before).
-                const bool quietNow = vanished || std::fabs(Vt) <= relock_vt;
-                int32_t q = 0;
-                if (quietNow) {
-                    const int32_t dir = L.quiet[k] != 0 ? (L.quiet[k] > 0 ? 1 : -1)
-                                        : (vPrev != 0.0 ? (vPrev > 0.0 ? 1 : -1) : (Vt < 0.0 ? -1 : 1));
-                    q = L.quiet[k] + dir;
+                // The sliding friction of friction.Coulomb's law at the episode's slip (d_c).
+                auto slidingMu = [&]() {
+                    const Material& m = L.mat(k);
+                    double mu = m.mu_d;
+                    if (dc > 0.0 && episode)
+                        mu = L.slipD[k] >= dc ? mu : m.mu_s - (m.mu_s - mu) * (L.slipD[k] / dc);
+                    return mu;
+                };
+                const int32_t slid = L.quiet[k] != 0 ? (L.quiet[k] > 0 ? 1 : -1)
+                                     : (vPrev != 0.0 ? (vPrev > 0.0 ? 1 : -1) : (Vt < 0.0 ? -1 : 1));
+                bool quietNow;
+                if (cone_) {
+                    // relock = 'cone': the force the contact needs to stick this step, the anchor
+                    // force plus the spring's answer to one step of the present motion, inside
+                    // the static cone.
+                    const double F0 = anchorSliding_ ? slidingMu() * N * double(slid) : 0.0;
+                    quietNow = std::fabs(F0 + Kt * Vt * dt) <= L.mat(k).mu_s * N;
+                } else {
+                    quietNow = vanished || std::fabs(Vt) <= relock_vt;
                 }
+                int32_t q = 0;
+                if (quietNow) q = L.quiet[k] + slid;
                 L.quiet[k] = q;
                 if (std::abs(long(q)) >= relock_steps) {
                     to = uint8_t(LinkState::Locked);
@@ -130,13 +170,7 @@ void FrictionStates::action(Scene& s) {
                     // its last evaluation; the slip D of the episode), mu N in the direction the
                     // contact slid in: us0 = mu N dir / Kt.
                     double us = 0.0;
-                    if (anchorSliding_ && Kt > 0.0) {
-                        const Material& m = L.mat(k);
-                        double mu = m.mu_d;
-                        if (dc > 0.0 && episode)
-                            mu = L.slipD[k] >= dc ? mu : m.mu_s - (m.mu_s - mu) * (L.slipD[k] / dc);
-                        us = mu * N * double(q > 0 ? 1 : -1) / Kt;
-                    }
+                    if (anchorSliding_ && Kt > 0.0) us = slidingMu() * N * double(q > 0 ? 1 : -1) / Kt;
                     L.anchor(b, k, us);
                     if (us != 0.0) {
                         // The energy the spring starts with is friction work not dissipated.

@@ -19,6 +19,7 @@ class FrictionStates : public EngineT<FrictionStates> {
     long relock_steps = 1;
     double relock_vt = 0.0;
     std::string anchor_on_lock = "zero";
+    std::string relock = "vt";  // what makes a check of a sliding contact quiet: "vt" or "cone"
     long episodesEnded = 0;  // slip episodes ended so far, and the sum of their slip distances
     double endedSlip = 0.0;
     double lockEnergy = 0.0;  // spring energy of anchors at the sliding force so far
@@ -28,6 +29,7 @@ class FrictionStates : public EngineT<FrictionStates> {
   private:
     Scene::SlotCache pub_[10], dissipated_;
     bool anchorSliding_ = false;
+    bool cone_ = false;
 };
 
 }  // namespace mesolith

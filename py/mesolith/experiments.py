@@ -69,8 +69,9 @@ def paper_sample(scene, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], rows=DEFAULTS[
 
 # The friction options of issue 5 (slip weakening, re-lock rule, anchor at re-lock) at the
 # paper's rules: friction.Coulomb d_c = 0 (instant mu_s -> mu_d), friction.States relock_steps = 1
-# and relock_vt = 0 (rule (c): re-lock at the first vanishing of Vt), anchor_on_lock = "zero".
-FRICTION_DEFAULTS = dict(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero")
+# and relock_vt = 0 (rule (c): re-lock at the first vanishing of Vt), anchor_on_lock = "zero",
+# relock = "vt" (the quiet test of rule (c); "cone": the static-cone re-lock).
+FRICTION_DEFAULTS = dict(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero", relock="vt")
 
 
 def friction_options(friction=None):
@@ -84,6 +85,7 @@ def friction_options(friction=None):
             fo[k] = v
     fo["d_c"], fo["relock_vt"] = float(fo["d_c"]), float(fo["relock_vt"])
     fo["relock_steps"], fo["anchor_on_lock"] = int(fo["relock_steps"]), str(fo["anchor_on_lock"])
+    fo["relock"] = str(fo["relock"])
     return fo
 
 
@@ -108,7 +110,7 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     hold_after) and the perturbation is not used.
     friction: options of the friction engines (FRICTION_DEFAULTS' keys; None or missing: the
     paper's rules): d_c (friction.Coulomb slip-weakening distance, a length), relock_steps,
-    relock_vt, anchor_on_lock (friction.States)."""
+    relock_vt, anchor_on_lock, relock (friction.States)."""
     fo = friction_options(friction)
     if platens not in ("rough", "free"):
         raise _mesolith.ParameterError("platens = %r is out of range: allowed 'rough' or 'free'" % (platens,))
@@ -142,7 +144,7 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     if fracture:
         e += [ml.fracture.Combined(), ml.contact.Grid(),
               ml.friction.States(relock_steps=fo["relock_steps"], relock_vt=fo["relock_vt"],
-                                 anchor_on_lock=fo["anchor_on_lock"])]
+                                 anchor_on_lock=fo["anchor_on_lock"], relock=fo["relock"])]
     e += [ml.record.SampleStrain(top=sample.top, bottom=sample.bottom, left=sample.left, right=sample.right),
           ml.record.VirialStress(every=int(stress_every or math.gcd(int(csv_every), 10)))]
     if out is not None:
@@ -651,6 +653,10 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
                              "(1: the paper's rule (c), at the first vanishing of Vt)")
     parser.add_argument("--relock-vt", type=float, default=0.0,
                         help="friction.States relock_vt: |Vt| at or below which a check counts as quiet")
+    parser.add_argument("--relock", choices=("vt", "cone"), default="vt",
+                        help="friction.States relock: a check of a sliding contact is quiet when Vt vanished or "
+                             "|Vt| <= relock_vt ('vt', the paper's rule (c)) or when the force needed to stick this "
+                             "step lies inside the static cone ('cone')")
     parser.add_argument("--hold-vt", type=float, default=0.0,
                         help="record.Catalog hold_vt: a slip episode holds its earthquake open only while its contact "
                              "slides faster than this (0: while it slides)")
@@ -667,7 +673,7 @@ def seismic_options(args):
                 fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d, fault_angles=args.fault_angles,
                 fault_spread=args.fault_spread, lam=args.lam, slip_energy=args.slip_energy, hold_vt=args.hold_vt,
                 friction=dict(d_c=args.d_c * PAPER["r0"], relock_steps=args.relock_steps, relock_vt=args.relock_vt,
-                              anchor_on_lock=args.anchor_on_lock))
+                              anchor_on_lock=args.anchor_on_lock, relock=args.relock))
 
 
 def friction_record(run):
@@ -715,7 +721,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     sliding friction of the fault contacts (None: the lattice's 0.6, 0.5); fault_angles,
     fault_spread: fault sets at these angles from the x axis +- spread degrees
     (defects.random_faults; None: uniform orientations); friction: the friction options of
-    compression_engines (slip weakening d_c, a length; relock_steps, relock_vt, anchor_on_lock;
+    compression_engines (slip weakening d_c, a length; relock_steps, relock_vt, anchor_on_lock, relock;
     None: the paper's rules), recorded in "run"; hold_vt: record.Catalog's hold_vt (a slip episode
     holds its earthquake only while its contact slides faster; 0: while it slides)."""
     fo = friction_options(friction)

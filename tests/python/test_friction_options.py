@@ -35,7 +35,7 @@ def _one_thread():
         yield
 
 
-def spun_contact(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero"):
+def spun_contact(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero", relock="vt"):
     """The contact above, locked at rest (rule h); returns the scene with body 1 not yet spinning."""
     s = ml.Scene(dt=DT)
     s.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
@@ -45,7 +45,8 @@ def spun_contact(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero"):
     s.bodies.fix([0])
     s.bodies.block([1], "xyt", velocity=(-0.1, 0.0), omega=0.0)
     s.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(d_c=d_c),
-                 ml.friction.States(relock_steps=relock_steps, relock_vt=relock_vt, anchor_on_lock=anchor_on_lock)]
+                 ml.friction.States(relock_steps=relock_steps, relock_vt=relock_vt, anchor_on_lock=anchor_on_lock,
+                                    relock=relock)]
     s.run(steps=1)
     assert int(s.interactions.state[0]) == C
     s.bodies.vel[1] = (0.0, 0.0)
@@ -287,24 +288,114 @@ def test_bad_values_raise_naming_the_parameter():
     assert f.anchor_on_lock == "zero"
     with pytest.raises(ml.ParameterError, match="friction option 'dc' is unknown"):
         ex.friction_options({"dc": 1.0})
+    with pytest.raises(ml.ParameterError, match=r"relock = 'static' is out of range: allowed one of 'vt', 'cone'"):
+        ml.friction.States(relock="static")
+    with pytest.raises(ml.ParameterError, match="relock"):
+        f.relock = "Cone"
+    assert f.relock == "vt"
+    s = spun_contact()
+    for e in s.engines:
+        if e._type == "friction.States":
+            e.relock, e.relock_vt = "cone", 1e-3
+    with pytest.raises(ml.ParameterError, match=r"relock_vt = 0\.001.* with relock = 'cone': allowed 0"):
+        s.run(steps=1)
+
+
+# ---- the static-cone re-lock (friction.States relock = 'cone') --------------------------------
+
+# The force needed to stick this step, |F0 + Kt Vt dt| <= mu_s N, on the spun contact: with
+# |Vt| = a_j |omega| = |omega|, Kt dt = 10/3, N = 10. anchor 'sliding_force' (F0 = mu_d N dir):
+# the contact re-locks while sliding on in the same sense iff |omega| <= (mu_s - mu_d) N / (Kt dt)
+# = 0.6, after a reversal iff |omega| <= (mu_s + mu_d) N / (Kt dt) = 3; anchor 'zero' (F0 = 0):
+# iff |omega| <= mu_s N / (Kt dt) = 1.8, either sense.
+KTDT = KS * DT
+
+
+@pytest.mark.parametrize("anchor, limit_same, limit_reversed", [
+    ("sliding_force", (MU_S - MU_D) * N / KTDT, (MU_S + MU_D) * N / KTDT),
+    ("zero", MU_S * N / KTDT, MU_S * N / KTDT)])
+def test_cone_relocks_where_the_sticking_force_is_inside_the_static_cone(anchor, limit_same, limit_reversed):
+    """relock = 'cone' on one contact: after the slip onset (spun at omega = 0.01), the next
+    check with body 1 spun at f times the limit of the formula above (1 +- 2 %, in the same
+    sense and reversed) re-locks it for f < 1 and leaves it sliding for f > 1 (states asserted
+    exactly; it goes on sliding at f > 1 for 20 checks). With the default relock = 'vt' none of
+    the same-sense cases re-locks (Vt never vanishes), the reversed ones all do."""
+    assert limit_same == pytest.approx(0.6 if anchor == "sliding_force" else 1.8, rel=1e-12)
+    for sense, limit in ((1.0, limit_same), (-1.0, limit_reversed)):
+        for f, want in ((0.98, C), (1.02, B)):
+            for relock in ("cone", "vt"):
+                s = spun_contact(anchor_on_lock=anchor, relock=relock)
+                spin_to_onset(s)
+                s.bodies.omega[1] = sense * f * limit
+                s.run(steps=1)
+                got = int(s.interactions.state[0])
+                if relock == "vt":
+                    assert got == (B if sense > 0 else C), (anchor, sense, f)
+                    continue
+                assert got == want, (anchor, sense, f, got)
+                if want == B and sense > 0:
+                    for _ in range(20):
+                        s.run(steps=1)
+                        assert int(s.interactions.state[0]) == B
+    # the slow drive of the onset itself (|omega| = 0.01, far inside the cone) re-locks at the first check
+    s = spun_contact(anchor_on_lock=anchor, relock="cone")
+    spin_to_onset(s)
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C and event_kinds(s) == ["slip_onset", "slip_end"]
+
+
+@pytest.mark.parametrize("anchor", ["zero", "sliding_force"])
+def test_cone_relock_closes_the_energy_books(anchor):
+    """relock = 'cone', relock_steps = 2: slid 30 steps outside the cone (omega = 1.05 x the
+    same-sense limit), then inside it (0.9 x): it re-locks at the second quiet check exactly;
+    stopped, the ledger balance at rest is the one before the spin (1e-9 of the episode's work,
+    as test_slip_weakening_force_and_work), and the episode's work is that of the sliding
+    (mu_d N times the slip) less the anchor energy E0 = (mu_d N)^2 / (2 Kt) with 'sliding_force'
+    (rel 1e-9; d the slip of body 1 from the onset to the lock)."""
+    limit = ((MU_S - MU_D) if anchor == "sliding_force" else MU_S) * N / KTDT
+    s = spun_contact(anchor_on_lock=anchor, relock="cone", relock_steps=2)
+    b0 = s.energy()["balance"]
+    spin_to_onset(s)
+    th0 = float(s.bodies.theta[1])
+    s.bodies.omega[1] = 1.05 * limit
+    s.run(steps=30)
+    assert int(s.interactions.state[0]) == B
+    s.bodies.omega[1] = 0.9 * limit
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == B and abs(int(s.interactions.quiet[0])) == 1
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C
+    d = abs(float(s.bodies.theta[1]) - th0)
+    s.bodies.omega[1] = 0.0
+    s.run(steps=3)
+    assert int(s.interactions.state[0]) == C
+    work = float(s.events()["energy"][-1])
+    E0 = (MU_D * N) ** 2 / (2 * KS) if anchor == "sliding_force" else 0.0
+    assert event_kinds(s) == ["slip_onset", "slip_end"]
+    assert work == pytest.approx(MU_D * N * d - E0, rel=1e-9)  # every step of the slip worked at mu_d N
+    e = s.energy()
+    assert e["slip_work"] == pytest.approx(work, rel=1e-12)
+    assert abs(e["balance"] - b0) <= 1e-9 * work
 
 
 # ---- checkpoint restart with the options on ---------------------------------------------------
 
-OPTIONS = dict(d_c=0.2, relock_steps=3, relock_vt=1e-3, anchor_on_lock="sliding_force")
+OPTIONS = dict(d_c=0.2, relock_steps=3, relock_vt=1e-3, anchor_on_lock="sliding_force", relock="vt")
+CONE = dict(d_c=0.2, relock_steps=3, relock_vt=0.0, anchor_on_lock="sliding_force", relock="cone")
 
 
-def _with_options(scene):
+def _with_options(scene, options=OPTIONS):
     for e in scene.engines:
         if e._type == "friction.Coulomb":
-            e.d_c = OPTIONS["d_c"]
+            e.d_c = options["d_c"]
         if e._type == "friction.States":
-            e.relock_steps, e.relock_vt = OPTIONS["relock_steps"], OPTIONS["relock_vt"]
-            e.anchor_on_lock = OPTIONS["anchor_on_lock"]
+            e.relock_steps, e.relock_vt = options["relock_steps"], options["relock_vt"]
+            e.anchor_on_lock, e.relock = options["anchor_on_lock"], options["relock"]
     return scene
 
 
-def test_restart_is_bitwise_with_the_friction_options(tmp_path):
+@pytest.mark.parametrize("options", [OPTIONS, CONE], ids=["vt", "cone"])
+def test_restart_is_bitwise_with_the_friction_options(tmp_path, options):
     """The fracture run of test_checkpoint with d_c = 0.2 (r0 = 4), relock_steps = 3,
     relock_vt = 1e-3 and anchor_on_lock = 'sliding_force': a checkpoint taken while slip
     episodes are open (some links with slip_d > 0 and quiet > 0, asserted, so the new columns
@@ -312,7 +403,7 @@ def test_restart_is_bitwise_with_the_friction_options(tmp_path):
     published counts, events, catalog files) as the run never stopped; and the options change
     the run (negative control: it differs from the default run)."""
     with omp_threads(1):
-        a = _with_options(small_scene(str(tmp_path / "a")))
+        a = _with_options(small_scene(str(tmp_path / "a")), options)
         steps = 0
         for _ in range(40):  # to a step where episodes are open and some link is counting quiet checks
             a.run(steps=25)
