@@ -1,0 +1,55 @@
+"""scripts/b_value_study.py --reuse takes the runs already in <out>/runs only when they were made
+with the options asked: it refuses runs made with other friction options, another hold_vt or
+another slip energy (the run records of seismicity_run carry them; experiments.friction_record)."""
+import os
+import subprocess
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCRIPT = os.path.join(ROOT, "scripts", "b_value_study.py")
+# two small runs (10 x 21, faults 2-4 r0): about a second each
+SMALL = ["--nx", "10", "--ny", "21", "--lmax", "4", "--seeds", "1", "--densities", "0.004", "0.008", "--series", "c",
+         "--boot", "5", "--t-end", "60"]
+
+
+def _run(out, *extra):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.path.join(ROOT, "py")
+    env["MESOLITH_OUT"] = str(out)
+    env.setdefault("MESOLITH_BUILD_DIR", os.path.join(ROOT, "build"))
+    env["MPLBACKEND"] = "Agg"
+    return subprocess.run(["/usr/bin/python3", SCRIPT] + SMALL + list(extra), capture_output=True, text=True, env=env,
+                          timeout=300, cwd=ROOT)
+
+
+@pytest.fixture(scope="module")
+def made(tmp_path_factory):
+    """The runs, made with the default options."""
+    out = tmp_path_factory.mktemp("bvs")
+    r = _run(out)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert len([f for f in os.listdir(out / "runs") if f.endswith("_run.json")]) == 2
+    return out
+
+
+def test_reuse_takes_runs_made_with_the_same_options(made):
+    before = {f: os.path.getmtime(made / "runs" / f) for f in os.listdir(made / "runs")}
+    r = _run(made, "--reuse")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert {f: os.path.getmtime(made / "runs" / f) for f in os.listdir(made / "runs")} == before  # not rerun
+
+
+@pytest.mark.parametrize("extra, says", [
+    (["--relock-steps", "3"], "friction options"),
+    (["--relock-vt", "0.01"], "friction options"),
+    (["--d-c", "0.005"], "friction options"),
+    (["--anchor-on-lock", "sliding_force"], "friction options"),
+    (["--relock", "cone"], "friction options"),
+    (["--hold-vt", "0.03"], "hold_vt"),
+    (["--slip-energy", "onset"], "slip energy"),
+])
+def test_reuse_refuses_runs_made_with_other_options(made, extra, says):
+    r = _run(made, "--reuse", *extra)
+    assert r.returncode != 0
+    assert "RuntimeError" in r.stderr and says in r.stderr, r.stderr[-2000:]
