@@ -83,13 +83,9 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
 }
 
 void FrictionStates::prepare(Scene&) {
-    if (anchor_on_lock != "zero" && anchor_on_lock != "sliding_force")
-        throw ParameterError(std::string(kName) + ".anchor_on_lock = '" + anchor_on_lock +
-                             "' is out of range: allowed one of 'zero', 'sliding_force'");
+    // (anchor_on_lock and relock take only their declared values: oneOf. prepare() runs again
+    // after any parameter is set, before the next step.)
     anchorSliding_ = anchor_on_lock == "sliding_force";
-    if (relock != "vt" && relock != "cone")
-        throw ParameterError(std::string(kName) + ".relock = '" + relock +
-                             "' is out of range: allowed one of 'vt', 'cone'");
     if (relock == "cone" && relock_vt != 0.0)
         throw ParameterError(std::string(kName) + ".relock_vt = " + std::to_string(relock_vt) +
                              " is out of range with relock = 'cone': allowed 0 (the cone replaces the quiet test)");
@@ -97,8 +93,6 @@ void FrictionStates::prepare(Scene&) {
 }
 
 void FrictionStates::action(Scene& s) {
-    anchorSliding_ = anchor_on_lock == "sliding_force";  // (a set between runs is seen at once)
-    cone_ = relock == "cone";
     const double dt = s.dt();
     // The slip-weakening distance of friction.Coulomb (the sliding force of anchor_on_lock).
     double dc = 0.0;
