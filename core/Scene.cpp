@@ -190,12 +190,12 @@ void Scene::computeForces(bool withViscous, bool forcesZeroed) {
     double* f = bodies.force.data();
     double* t = bodies.torque.data();
     const long nb = forcesZeroed ? 0 : long(bodies.torque.size());
-#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
-    for (long i = 0; i < nb; ++i) {
-        f[2 * i] = 0.0;
-        f[2 * i + 1] = 0.0;
-        t[i] = 0.0;
-    }
+    if (nb > 0)
+        parallelFor(nb, nb >= kParallelMin, [&](long i) {
+            f[2 * i] = 0.0;
+            f[2 * i + 1] = 0.0;
+            t[i] = 0.0;
+        });
     for (auto& kv : energy.strain) kv.second = 0.0;
     forcesZero_ = true;
     for (auto& e : engines)

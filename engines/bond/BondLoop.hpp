@@ -305,12 +305,11 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) 
             std::copy(m, m + 2 * nb, f);
             std::copy(m + 2 * nb, m + 3 * nb, t);
         } else {
-#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
-            for (long i = 0; i < nb; ++i) {
+            parallelFor(nb, nb >= kParallelMin, [&](long i) {
                 f[2 * i] += m[2 * i];
                 f[2 * i + 1] += m[2 * i + 1];
                 t[i] += m[2 * nb + i];
-            }
+            });
         }
         s.energy.strain["radial"] += memo.energy[0];
         s.energy.strain["shear"] += memo.energy[1];
@@ -368,12 +367,11 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) 
         double* f = b.force.data();
         double* t = b.torque.data();
         const double* a = w.acc.data();
-#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
-        for (long i = 0; i < nb; ++i) {
+        parallelFor(nb, nb >= kParallelMin, [&](long i) {
             f[2 * i] += a[2 * i];
             f[2 * i + 1] += a[2 * i + 1];
             t[i] += a[2 * nb + i];
-        }
+        });
     }
     double er = 0.0, es = 0.0, em = 0.0;
     for (long c = 0; c < nChunks; ++c) {
@@ -419,9 +417,9 @@ void bondOutputs(Scene& s, BondScratch& w, Kernel&& kernel, const SimdBlock* vec
     s.interactions.ensureOutputs();
     const long nl = long(s.interactions.size());
     const long nChunks = long((nl + kReduceChunk - 1) / kReduceChunk);
-#pragma omp parallel for schedule(static) if (nl >= kParallelMin)
-    for (long c = 0; c < nChunks; ++c)
+    parallelFor(nChunks, nl >= kParallelMin, [&](long c) {
         detail::bondRangeAny<2, false, false, true, true>(s, w, c, c + 1, 0, nullptr, nullptr, kernel, vec);
+    });
 }
 
 }  // namespace mesolith

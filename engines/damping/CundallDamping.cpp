@@ -30,8 +30,7 @@ void CundallDamping::action(Scene& s) {
     const double* om = b.omega.data();
     const uint32_t* fl = b.flags.data();
     std::vector<double> removed(n, 0.0);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (long i = 0; i < n; ++i) {
+    parallelFor(n, n >= kParallelMin, [&](long i) {
         double w = 0.0;
         if (!(fl[i] & BlockX)) {
             const double df = -alpha * std::fabs(f[2 * i]) * sgn(v[2 * i]);
@@ -49,7 +48,7 @@ void CundallDamping::action(Scene& s) {
             w -= dm * om[i] * dt;
         }
         removed[i] = w;
-    }
+    });
     s.energy.dissipated["damping"] += deterministicSum(n, [&](std::size_t i) { return removed[i]; });
 }
 

@@ -57,8 +57,7 @@ void PairwiseViscosity::collect(Scene& s) {
     on_.resize(nl);
     const double* pos = b.pos.data();
     const uint8_t* st = L.state.data();
-#pragma omp parallel for schedule(static) if (nl >= kParallelMin)
-    for (long k = 0; k < nl; ++k) {
+    parallelFor(nl, nl >= kParallelMin, [&](long k) {
         bool on = st[k] == uint8_t(LinkState::Intact);
         if (!on && (st[k] == uint8_t(LinkState::Sliding) || st[k] == uint8_t(LinkState::Locked))) {
             const long li = L.i[k], lj = L.j[k];
@@ -66,18 +65,17 @@ void PairwiseViscosity::collect(Scene& s) {
             on = dx * dx + dy * dy < L.L0[k] * L.L0[k];
         }
         on_[k] = on;
-    }
+    });
     listsChanged_ = !(sameBase && on_ == onPrev_ && long(count_.size()) == nb);
     if (!listsChanged_) return;
     count_.assign(nb, 0);
     other_.resize(adj.link.size());
-#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
-    for (long i = 0; i < nb; ++i) {
+    parallelFor(nb, nb >= kParallelMin, [&](long i) {
         int64_t q = adj.start[i];
         for (int64_t p = adj.start[i]; p < adj.start[i + 1]; ++p)
             if (on_[adj.link[p]]) other_[q++] = entryOther_[p];
         count_[i] = int32_t(q - adj.start[i]);
-    }
+    });
     onPrev_.swap(on_);
     listsKey_ = s.epoch();
     listsVersion_ = adj.version;
@@ -116,13 +114,12 @@ void PairwiseViscosity::apply(const Scene& s, const std::vector<double>& v, std:
     const long nb = long(s.bodies.size());
     out.resize(v.size());
     const double* x = v.data();
-#pragma omp parallel for schedule(static) if (nb >= kParallelMin)
-    for (long i = 0; i < nb; ++i) {
+    parallelFor(nb, nb >= kParallelMin, [&](long i) {
         MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)
         out[3 * i] = c0;
         out[3 * i + 1] = c1;
         out[3 * i + 2] = 0.0;
-    }
+    });
 }
 
 void PairwiseViscosity::sweep(const Scene& s, double h, const std::vector<double>& mass,
@@ -137,8 +134,9 @@ void PairwiseViscosity::sweep(const Scene& s, double h, const std::vector<double
     const double* x = xv.data();
     double dm = 0.0, am = 0.0;
     int nan = 0;
-#pragma omp parallel for schedule(static) if (nb >= kParallelMin) reduction(max : dm, am) reduction(| : nan)
-    for (long i = 0; i < nb; ++i) {
+    // One body's update (the reductions are max and |: the same result in any order). The loop
+    // is serial below kParallelMin without entering the OpenMP runtime (core/Reduce.hpp parallelFor).
+    auto update = [&](long i, double& dm, double& am, int& nan) {
         MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)
         for (int c = 0; c < 2; ++c) {
             const long k = 3 * i + c;
@@ -163,6 +161,12 @@ void PairwiseViscosity::sweep(const Scene& s, double h, const std::vector<double
             nan |= !(a == a);
             am = a > am ? a : am;
         }
+    };
+    if (nb >= kParallelMin) {
+#pragma omp parallel for schedule(static) reduction(max : dm, am) reduction(| : nan)
+        for (long i = 0; i < nb; ++i) update(i, dm, am, nan);
+    } else {
+        for (long i = 0; i < nb; ++i) update(i, dm, am, nan);
     }
     delta = nan ? NAN : dm;
     scale = nan ? NAN : am;
