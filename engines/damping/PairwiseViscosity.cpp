@@ -114,12 +114,13 @@ void PairwiseViscosity::apply(const Scene& s, const std::vector<double>& v, std:
     const long nb = long(s.bodies.size());
     out.resize(v.size());
     const double* x = v.data();
-    parallelFor(nb, nb >= kParallelMin, [&](long i) {
+    auto row = [&](long i) {
         MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)
         out[3 * i] = c0;
         out[3 * i + 1] = c1;
         out[3 * i + 2] = 0.0;
-    });
+    };
+    parallelFor(nb, nb >= kParallelMin, row);
 }
 
 void PairwiseViscosity::sweep(const Scene& s, double h, const std::vector<double>& mass,
@@ -134,40 +135,45 @@ void PairwiseViscosity::sweep(const Scene& s, double h, const std::vector<double
     const double* x = xv.data();
     double dm = 0.0, am = 0.0;
     int nan = 0;
-    // One body's update (the reductions are max and |: the same result in any order). The loop
-    // is serial below kParallelMin without entering the OpenMP runtime (core/Reduce.hpp parallelFor).
-    auto update = [&](long i, double& dm, double& am, int& nan) {
-        MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)
-        for (int c = 0; c < 2; ++c) {
-            const long k = 3 * i + c;
-            if (!freeDof[k]) {
-                xn[k] = x[k];
-                continue;
-            }
-            // y / m, written y where m = 1 (the unit masses of the lattice samples): the same number,
-            // without the division's latency.
-            const double y = h * (F[k] - (c ? c1 : c0)), m = mass[k];
-            const double v = vh[k] + (m == 1.0 ? y : y / m);
-            const double d = std::fabs(v - x[k]), a = std::fabs(v);
-            nan |= !(d == d) || !(a == a);
-            dm = d > dm ? d : dm;
-            am = a > am ? a : am;
-            xn[k] = v;
+    // One body's update, as a macro so that dm, am and nan stay the loop's locals (through a
+    // lambda's references they were stored at every body: 30 % slower). The reductions are max
+    // and |: the same result in any order. Serial below kParallelMin without entering the OpenMP
+    // runtime (core/Reduce.hpp parallelFor says why). y / m is written y where m = 1 (the unit
+    // masses of the lattice samples): the same number, without the division's latency.
+#define MESOLITH_PAIRWISE_SWEEP_BODY(i)                               \
+        MESOLITH_PAIRWISE_GATHER(x, i, c0, c1)                        \
+        for (int c = 0; c < 2; ++c) {                                 \
+            const long k = 3 * i + c;                                 \
+            if (!freeDof[k]) {                                        \
+                xn[k] = x[k];                                         \
+                continue;                                             \
+            }                                                         \
+            const double y = h * (F[k] - (c ? c1 : c0)), m = mass[k]; \
+            const double v = vh[k] + (m == 1.0 ? y : y / m);          \
+            const double d = std::fabs(v - x[k]), a = std::fabs(v);   \
+            nan |= !(d == d) || !(a == a);                            \
+            dm = d > dm ? d : dm;                                     \
+            am = a > am ? a : am;                                     \
+            xn[k] = v;                                                \
+        }                                                             \
+        const long k = 3 * i + 2;                                     \
+        xn[k] = x[k];                                                 \
+        if (freeDof[k]) {                                             \
+            const double a = std::fabs(x[k]);                         \
+            nan |= !(a == a);                                         \
+            am = a > am ? a : am;                                     \
         }
-        const long k = 3 * i + 2;
-        xn[k] = x[k];
-        if (freeDof[k]) {
-            const double a = std::fabs(x[k]);
-            nan |= !(a == a);
-            am = a > am ? a : am;
-        }
-    };
     if (nb >= kParallelMin) {
 #pragma omp parallel for schedule(static) reduction(max : dm, am) reduction(| : nan)
-        for (long i = 0; i < nb; ++i) update(i, dm, am, nan);
+        for (long i = 0; i < nb; ++i) {
+            MESOLITH_PAIRWISE_SWEEP_BODY(i)
+        }
     } else {
-        for (long i = 0; i < nb; ++i) update(i, dm, am, nan);
+        for (long i = 0; i < nb; ++i) {
+            MESOLITH_PAIRWISE_SWEEP_BODY(i)
+        }
     }
+#undef MESOLITH_PAIRWISE_SWEEP_BODY
     delta = nan ? NAN : dm;
     scale = nan ? NAN : am;
 }
