@@ -90,6 +90,10 @@ p.add_argument("--no-slip-hold", action="store_true",
                help="fit the catalog rebuilt from each run's micro-event log with the slips' episode energy but "
                     "joined as instantaneous micro-events at their onsets (seismic.rejoin hold=False): the energy "
                     "part of the new slip energy without its joining part")
+p.add_argument("--breaks-only", action="store_true",
+               help="fit the catalog of the bond breaks alone, rebuilt from each run's micro-event log by "
+                    "seismic.rejoin(slips=False): no slip is an event and none joins or holds an earthquake (for "
+                    "open, frictionless faults, whose slips release no energy)")
 p.add_argument("--mechanism-mc", type=float, default=None,
                help="with --mechanisms: count the earthquakes above this M instead of each run's maxc + 0.2")
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
@@ -192,7 +196,9 @@ def one(c, g, seed):
         with open(jpath, "w") as f:
             json.dump(r, f, indent=1)
     micro = None
-    if args.no_slip_work or args.no_slip_hold or args.mechanisms:
+    if sum([args.no_slip_work, args.no_slip_hold, args.breaks_only]) > 1:
+        raise RuntimeError("--no-slip-work, --no-slip-hold and --breaks-only are different catalogs: give one")
+    if args.no_slip_work or args.no_slip_hold or args.breaks_only or args.mechanisms:
         micro = ml.seismic.read_catalog(os.path.join(rdir, name + "_micro.csv"))
     if args.no_slip_work and r.get("slip_energy", "onset") == "episode":
         cat, ids = ml.seismic.rejoin(micro, gap=args.gap, distance=args.distance * R0, slip_work=False, labels=True)
@@ -206,6 +212,11 @@ def one(c, g, seed):
         cat["id"] = np.arange(cat["energy"].size)
         micro = dict(micro, earthquake=ids)
         r = dict(r, catalog="episode energy, slips joined at their onsets, rejoined from the micro-event log")
+    elif args.breaks_only:
+        cat, ids = ml.seismic.rejoin(micro, gap=args.gap, distance=args.distance * R0, slips=False, labels=True)
+        cat["id"] = np.arange(cat["energy"].size)
+        micro = dict(micro, earthquake=ids)
+        r = dict(r, catalog="bond breaks only, rejoined from the micro-event log")
     E = cat["energy"]
     keep = E > 0
     if args.window == "pre-peak":
@@ -217,9 +228,10 @@ def one(c, g, seed):
         r["mechanism"] = mechanism(name, c, g, seed, cat, micro, keep, r["fault_bonds"])
     runs.append(r)
     cache[name] = (M, r)
-    print("%s: %d faults (%d cut bonds), %d earthquakes, M %.2f to %.2f, b gof %s maxc %.2f lsq %.2f, %.1f s" % (
-        name, r["faults"], r["fault_bonds"], M.size, M.min(), M.max(),
-        "%.2f" % fits.gof.b if fits.gof else "-", fits.maxc.b, fits.lsq.b, r["wall_seconds"]), flush=True)
+    F2 = lambda fit: "%.2f" % fit.b if fit else "-"  # (no fit: too few earthquakes)
+    print("%s: %d faults (%d cut bonds), %d earthquakes, M %s, b gof %s maxc %s lsq %s, %.1f s" % (
+        name, r["faults"], r["fault_bonds"], M.size, "%.2f to %.2f" % (M.min(), M.max()) if M.size else "-",
+        F2(fits.gof), F2(fits.maxc), F2(fits.lsq), r["wall_seconds"]), flush=True)
     return cache[name]
 
 
@@ -398,7 +410,7 @@ for key in results:
             else:
                 print("  slope %s (%s): %s [%s, %s]%s" % (
                     m, kind, F(sl["value"]), F(sl["ci"][0]), F(sl["ci"][1]),
-                    " p>0 %.3f" % sl["p_positive"] if "p_positive" in sl else " (%d of %d seeds rise)" % (
+                    (" p>0 %.3f" % sl["p_positive"] if sl["p_positive"] is not None else " p>0 -") if "p_positive" in sl else " (%d of %d seeds rise)" % (
                         sl["positive"], sl["n"])))
     for m, sc in info["scan"].items():
         print("  mc scan %s:" % m, "; ".join("mc %.2f slope %s [%s, %s] per-seed %s [%s, %s] n>=%d" % (

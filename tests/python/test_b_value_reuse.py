@@ -53,3 +53,35 @@ def test_reuse_refuses_runs_made_with_other_options(made, extra, says):
     r = _run(made, "--reuse", *extra)
     assert r.returncode != 0
     assert "RuntimeError" in r.stderr and says in r.stderr, r.stderr[-2000:]
+
+
+def test_breaks_only_fits_the_catalog_of_the_bond_breaks(made):
+    """--breaks-only: each run's catalog rebuilt from its micro-event log without the slips
+    (seismic.rejoin slips=False), the same earthquakes as rejoin gives directly; fewer than with
+    the slips, which these runs have."""
+    import json
+
+    import numpy as np
+
+    import mesolith as ml
+
+    def events(extra):
+        r = _run(made, "--reuse", *extra)
+        assert r.returncode == 0, r.stdout + r.stderr
+        with open(made / "summary.json") as f:
+            return {run["name"]: run for run in json.load(f)["runs"]}
+
+    default, breaks = events([]), events(["--breaks-only"])
+    assert set(default) == set(breaks) and len(breaks) == 2
+    for name, run in breaks.items():
+        assert run["catalog"] == "bond breaks only, rejoined from the micro-event log"
+        micro = ml.seismic.read_catalog(str(made / "runs" / (name + "_micro.csv")))
+        assert np.any(np.asarray(micro["mechanism"]) == "slip")
+        cat = ml.seismic.rejoin(micro, gap=3, distance=1.5 * 4.0, slips=False)
+        assert run["n_events"] == int(np.count_nonzero(cat["energy"] > 0))
+        assert run["n_events"] < default[name]["n_events"]
+
+
+def test_breaks_only_and_another_rebuilt_catalog_is_refused(made):
+    r = _run(made, "--reuse", "--breaks-only", "--no-slip-hold")
+    assert r.returncode != 0 and "give one" in r.stderr, r.stderr[-2000:]
