@@ -85,8 +85,22 @@ inline V wrapV(V x, unsigned live) {
 template <int K, bool kOut>
 void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolith::bondsimd::BlockOut& o) {
     const V half = vset(0.5), zero = vset(0.0);
+    constexpr bool kAngles = K != mesolith::bondsimd::Central && K != mesolith::bondsimd::LinearNone;
+    // The gathers of the bodies' positions and angles, one vector ahead: they start while the
+    // previous vector's square root, divisions and polynomial run (the same values).
+    V nDx, nDy, nThI = zero, nThJ = zero;
+    auto gatherAt = [&](long k) {
+        const I ii = iload(a.li + k), jj = iload(a.lj + k);
+        const I i2 = iadd(ii, ii), j2 = iadd(jj, jj);
+        nDx = vsub(vgather(a.pos, j2), vgather(a.pos, i2));
+        nDy = vsub(vgather(a.pos + 1, j2), vgather(a.pos + 1, i2));
+        if constexpr (kAngles) nThI = vgather(a.theta, ii), nThJ = vgather(a.theta, jj);
+    };
+    if (n > 0) gatherAt(k0);
     for (long q = 0; q < n; q += W) {
         const long k = k0 + q;
+        const V dx = nDx, dy = nDy, gThI = nThI, gThJ = nThJ;
+        if (q + W < n) gatherAt(k + W);
         // The link columns a few blocks ahead: at L(700,1400) the bond loop reads a dozen
         // streams that the hardware prefetchers do not all follow. (Read-only hints: no bits.)
         for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
@@ -96,10 +110,6 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         __builtin_prefetch(a.material + k + kAhead);
         unsigned live = 0;
         for (int l = 0; l < W; ++l) live |= unsigned(a.state[k + l] == 0) << l;
-        const I ii = iload(a.li + k), jj = iload(a.lj + k);
-        const I i2 = iadd(ii, ii), j2 = iadd(jj, jj);
-        const V dx = vsub(vgather(a.pos, j2), vgather(a.pos, i2));
-        const V dy = vsub(vgather(a.pos + 1, j2), vgather(a.pos + 1, i2));
         const I mk = imuladd(iload(a.material + k), a.matStride, 0);
         const V len = vload(a.L0 + k);
         const bool one = a.oneMaterial != 0;
@@ -119,7 +129,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                 fjx = vmul(vneg(Fr), nx);
                 fjy = vmul(vneg(Fr), ny);
             } else {
-                V thI = vgather(a.theta, ii), thJ = vgather(a.theta, jj);
+                V thI = gThI, thJ = gThJ;
                 if (a.theta0) {
                     V t0i, t0j;
                     vdeint(a.theta0 + 2 * k, t0i, t0j);
