@@ -76,14 +76,22 @@ inline void vdeint(const double* p, V& x, V& y) {
     deint4(p + 8, x.b, y.b);
 }
 
+// x, y, z interleaved (x0 y0 z0 x1 ...) at p for the lanes whose bit is set in live.
+inline void vstore3(double* p, V x, V y, V z, unsigned live) {
+    alignas(32) double xx[W], yy[W], zz[W];
+    vstore(xx, x), vstore(yy, y), vstore(zz, z);
+    for (int l = 0; l < W; ++l)
+        if (live >> l & 1u) p[3 * l] = xx[l], p[3 * l + 1] = yy[l], p[3 * l + 2] = zz[l];
+}
+
 #include "engines/bond/BondKernelSimd.inl"
 
 }  // namespace
 
-void mesolith::bondsimd::blockAvx2(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out) {
-    blockAny(a, kernel, outputs, k0, n, out);
+void mesolith::bondsimd::blockAvx2(const LinkArgs& a, int kernel, int flags, long k0, long n, BlockOut& out) {
+    blockAny(a, kernel, flags, k0, n, out);
 }
 #else
 // A compiler without this flag: never called (core/Simd.cpp reports no AVX2 then).
-void mesolith::bondsimd::blockAvx2(const LinkArgs&, int, bool, long, long, BlockOut&) {}
+void mesolith::bondsimd::blockAvx2(const LinkArgs&, int, int, long, long, BlockOut&) {}
 #endif

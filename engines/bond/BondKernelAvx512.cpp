@@ -85,14 +85,38 @@ inline void vdeint(const double* p, V& x, V& y) {
     deint8(p + 16, x.b, y.b);
 }
 
+// 8 links' x, y, z interleaved (x0 y0 z0 x1 ...) into the 24 doubles at p, by permutes and three
+// stores; only the links whose bit is set in m are written (masked stores where some is not).
+inline void store3x8(double* p, __m512d x, __m512d y, __m512d z, unsigned m) {
+    const __m512d xy0 = _mm512_permutex2var_pd(x, _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10), y);
+    const __m512d o0 = _mm512_permutex2var_pd(xy0, _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7), z);
+    const __m512d xy1 = _mm512_permutex2var_pd(x, _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5), y);
+    const __m512d o1 = _mm512_permutex2var_pd(xy1, _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), z);
+    const __m512d xy2 = _mm512_permutex2var_pd(x, _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0), y);
+    const __m512d o2 = _mm512_permutex2var_pd(xy2, _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), z);
+    if ((m & 0xFFu) == 0xFFu) {
+        _mm512_storeu_pd(p, o0), _mm512_storeu_pd(p + 8, o1), _mm512_storeu_pd(p + 16, o2);
+        return;
+    }
+    unsigned k[3] = {0, 0, 0};  // double d of the 24 belongs to link d / 3
+    for (int d = 0; d < 24; ++d) k[d / 8] |= (m >> (d / 3) & 1u) << (d % 8);
+    _mm512_mask_storeu_pd(p, __mmask8(k[0]), o0);
+    _mm512_mask_storeu_pd(p + 8, __mmask8(k[1]), o1);
+    _mm512_mask_storeu_pd(p + 16, __mmask8(k[2]), o2);
+}
+inline void vstore3(double* p, V x, V y, V z, unsigned live) {
+    store3x8(p, x.a, y.a, z.a, live & 0xFFu);
+    store3x8(p + 24, x.b, y.b, z.b, live >> 8 & 0xFFu);
+}
+
 #include "engines/bond/BondKernelSimd.inl"
 
 }  // namespace
 
-void mesolith::bondsimd::blockAvx512(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out) {
-    blockAny(a, kernel, outputs, k0, n, out);
+void mesolith::bondsimd::blockAvx512(const LinkArgs& a, int kernel, int flags, long k0, long n, BlockOut& out) {
+    blockAny(a, kernel, flags, k0, n, out);
 }
 #else
 // A compiler without these flags: never called (core/Simd.cpp reports no AVX-512 then).
-void mesolith::bondsimd::blockAvx512(const LinkArgs&, int, bool, long, long, BlockOut&) {}
+void mesolith::bondsimd::blockAvx512(const LinkArgs&, int, int, long, long, BlockOut&) {}
 #endif

@@ -35,6 +35,7 @@ struct LinkArgs {
     const double* mats;       // the material table, matStride doubles per material
     int32_t matStride, offKr, offKs, offKm;
     int32_t oneMaterial;      // 1: the table has one material (every link's): no gathers
+    double* force;            // flag kForce: the links' force column (Fr, Fs, M per link), or null
 };
 
 // Per-link results of one block, structure of arrays (entry q is link k0 + q). Filled for the
@@ -55,10 +56,15 @@ struct alignas(64) BlockOut {
 constexpr int kLanesAvx512 = 16;
 constexpr int kLanesAvx2 = 8;
 
+// What a block call fills besides fjx, fjy, ti, tj and the energy sums (its `flags`, or-ed):
+// kOutputs the per-link Fr .. dth in BlockOut; kForce Fr, Fs, M of the intact links straight into
+// LinkArgs::force (interleaved, 3 per link, by vector stores; the other links' entries untouched).
+constexpr int kOutputs = 1, kForce = 2;
+
 // Links k0 .. k0 + n - 1 (n a multiple of the lanes: kLanesAvx2, kLanesAvx512; n <= kBlock).
-using BlockFn = void (*)(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
-void blockAvx2(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
-void blockAvx512(const LinkArgs& a, int kernel, bool outputs, long k0, long n, BlockOut& out);
+using BlockFn = void (*)(const LinkArgs& a, int kernel, int flags, long k0, long n, BlockOut& out);
+void blockAvx2(const LinkArgs& a, int kernel, int flags, long k0, long n, BlockOut& out);
+void blockAvx512(const LinkArgs& a, int kernel, int flags, long k0, long n, BlockOut& out);
 
 }  // namespace bondsimd
 }  // namespace mesolith

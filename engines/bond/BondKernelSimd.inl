@@ -3,8 +3,9 @@
 // includes this file, inside an anonymous namespace:
 //   W (lanes), V (doubles), I (int32 indices), Mask, and
 //   vset vload vstore vadd vsub vmul vdiv vsqrt vneg vabs vgt vle mand mor mbits
-//   iload iadd imuladd vgather vdeint, vseed (the float reciprocal of fastRecip, widened), and
-//   vkeep (the lanes whose bit is set, +0 in the others).
+//   iload iadd imuladd vgather vdeint, vseed (the float reciprocal of fastRecip, widened),
+//   vkeep (the lanes whose bit is set, +0 in the others), and vstore3 (three vectors interleaved,
+//   x0 y0 z0 x1 y1 z1 ..., stored for the lanes whose bit is set, the others' memory untouched).
 // Every operation is the scalar code's IEEE operation on the same operands in the same order
 // (no FMA: the sources are compiled with -ffp-contract=off), so every lane gives the bits of the
 // scalar kernel. The scalar code: linearBondVariant, linearBondFromAngles, linkForceOnJ
@@ -82,7 +83,7 @@ inline V wrapV(V x, unsigned live) {
     return x;
 }
 
-template <int K, bool kOut>
+template <int K, bool kOut, bool kForce>
 void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolith::bondsimd::BlockOut& o) {
     const V half = vset(0.5), zero = vset(0.0);
     constexpr bool kAngles = K != mesolith::bondsimd::Central && K != mesolith::bondsimd::LinearNone;
@@ -175,6 +176,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         vstore(o.ti + q, ti);
         vstore(o.tj + q, tj);
         vaccum(o.eacc[0] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Kr), dr), dr), live);
+        if constexpr (kForce) vstore3(a.force + 3 * k, Fr, Fs, M, live);
         if constexpr (kOut) {
             vstore(o.Fr + q, Fr);
             vstore(o.Fs + q, Fs);
@@ -186,20 +188,21 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
     }
 }
 
-template <bool kOut>
+template <bool kOut, bool kForce>
 void dispatchKernel(const mesolith::bondsimd::LinkArgs& a, int kernel, long k0, long n,
                     mesolith::bondsimd::BlockOut& o) {
     switch (kernel) {
-        case mesolith::bondsimd::LinearFull: blockKernel<mesolith::bondsimd::LinearFull, kOut>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearShear: blockKernel<mesolith::bondsimd::LinearShear, kOut>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearBend: blockKernel<mesolith::bondsimd::LinearBend, kOut>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearNone: blockKernel<mesolith::bondsimd::LinearNone, kOut>(a, k0, n, o); break;
-        default: blockKernel<mesolith::bondsimd::Central, kOut>(a, k0, n, o);
+        case mesolith::bondsimd::LinearFull: blockKernel<mesolith::bondsimd::LinearFull, kOut, kForce>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearShear: blockKernel<mesolith::bondsimd::LinearShear, kOut, kForce>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearBend: blockKernel<mesolith::bondsimd::LinearBend, kOut, kForce>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearNone: blockKernel<mesolith::bondsimd::LinearNone, kOut, kForce>(a, k0, n, o); break;
+        default: blockKernel<mesolith::bondsimd::Central, kOut, kForce>(a, k0, n, o);
     }
 }
 
-inline void blockAny(const mesolith::bondsimd::LinkArgs& a, int kernel, bool outputs, long k0, long n,
+inline void blockAny(const mesolith::bondsimd::LinkArgs& a, int kernel, int flags, long k0, long n,
                      mesolith::bondsimd::BlockOut& o) {
-    if (outputs) dispatchKernel<true>(a, kernel, k0, n, o);
-    else dispatchKernel<false>(a, kernel, k0, n, o);
+    if (flags & mesolith::bondsimd::kOutputs) dispatchKernel<true, false>(a, kernel, k0, n, o);
+    else if (flags & mesolith::bondsimd::kForce) dispatchKernel<false, true>(a, kernel, k0, n, o);
+    else dispatchKernel<false, false>(a, kernel, k0, n, o);
 }

@@ -148,9 +148,9 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
             to[held] = ht;
         }
     };
-    // Link k (intact) with result o: its contributions to its bodies, and its outputs (the
-    // energies go to blk.eacc: addEnergies, or the vector kernel).
-    auto consume = [&](long k, long i, long j, const BondResult& o) {
+    // Link k (intact) with result o: its contributions to its bodies (consumeForces), and its
+    // outputs (the energies go to blk.eacc: addEnergies, or the vector kernel).
+    auto consumeForces = [&](long i, long j, const BondResult& o) {
         if constexpr (kScatter) {
             if (kSplit && bnd[i]) {
                 sb[3 * slot] = -o.fjx;
@@ -177,6 +177,9 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                 to[j] += o.tj;
             }
         }
+    };
+    auto consume = [&](long k, long i, long j, const BondResult& o) {
+        consumeForces(i, j, o);
         if constexpr (kOutputs) {
             F[3 * k] = o.Fr;
             F[3 * k + 1] = o.Fs;
@@ -198,6 +201,12 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                 }
         }
     };
+    constexpr int kBlockFlags = kOutputs == 2 ? bondsimd::kOutputs : kOutputs == 1 ? bondsimd::kForce : 0;
+    bondsimd::LinkArgs args{};  // the vector kernel's columns, with the force column as it is now
+    if constexpr (kVec) {
+        args = vec->args;
+        args.force = F;
+    }
     for (long c = c0; c < c1; ++c) {
         for (auto& e : blk.eacc)
             for (double& x : e) x = 0.0;
@@ -208,7 +217,9 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                 const long nv = (b1 - b0) / vec->lanes * vec->lanes;
                 bool any = false;  // (usually the first link says it)
                 for (long k = b0; k < b0 + nv && !any; ++k) any = st[k] == uint8_t(LinkState::Intact);
-                if (any) vec->fn(vec->args, vec->kernel, kOutputs, b0, nv, blk);
+                // kOutputs 1: the vector links' force goes straight to F (flag kForce); 2: all
+                // outputs through the block, as the scalar links'.
+                if (any) vec->fn(args, vec->kernel, kBlockFlags, b0, nv, blk);
                 for (long k = b0 + nv; k < b1; ++k) {  // the scalar kernel for the rest
                     if (st[k] != uint8_t(LinkState::Intact)) continue;
                     const long i = li[k], j = lj[k], q = k - b0;
@@ -229,13 +240,21 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                     BondResult o;  // the block's result: only the fields consume() reads
                     o.fjx = blk.fjx[q], o.fjy = blk.fjy[q], o.ti = blk.ti[q], o.tj = blk.tj[q];
                     o.energy_r = o.energy_s = o.energy_m = 0.0;  // (summed in blk.eacc)
-                    if constexpr (kOutputs) {
+                    if constexpr (kOutputs == 2) {
                         o.Fr = blk.Fr[q], o.Fs = blk.Fs[q], o.M = blk.M[q];
-                        if constexpr (kOutputs == 2) o.dr = blk.dr[q], o.ds = blk.ds[q], o.dtheta = blk.dth[q];
+                        o.dr = blk.dr[q], o.ds = blk.ds[q], o.dtheta = blk.dth[q];
+                        consume(k, i, j, o);
+                    } else if constexpr (kOutputs == 1) {
+                        if (q < nv) {  // its force written by the vector kernel
+                            consumeForces(i, j, o);
+                        } else {
+                            o.Fr = blk.Fr[q], o.Fs = blk.Fs[q], o.M = blk.M[q];
+                            consume(k, i, j, o);
+                        }
                     } else {
                         o.Fr = o.Fs = o.M = o.dr = o.ds = o.dtheta = 0.0;
+                        consume(k, i, j, o);
                     }
-                    consume(k, i, j, o);
                 }
             }
         } else {  // the scalar kernel link by link

@@ -57,6 +57,7 @@ bondsimd::LinkArgs linkArgs(const Scene& s) {
     a.offKs = int32_t(offsetof(Material, Ks) / sizeof(double));
     a.offKm = int32_t(offsetof(Material, Km) / sizeof(double));
     a.oneMaterial = L.materials.size() == 1;
+    a.force = nullptr;  // set by the bond loop (engines/bond/BondLoop.hpp) where it writes the force
     return a;
 }
 

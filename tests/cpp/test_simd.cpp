@@ -107,13 +107,16 @@ void expectSame(const Snapshot& a, const Snapshot& b) {
     for (auto& [k, v] : a.energy) EXPECT_EQ(std::memcmp(&v, &b.energy.at(k), sizeof v), 0) << k;
 }
 
-// The scene's forces once (bond engine alone), then `steps` steps of the whole list.
-Snapshot runAt(simd::Level level, int threads, double Ks, double Km, const std::string& bond, bool outputs,
+// The scene's forces once (bond engine alone), then `steps` steps of the whole list. outputs: 0
+// none, 1 the links' force only (an engine that reads it in the list: the vector kernels write
+// it straight into the column, masked where links are broken), 2 force and geom (a request).
+Snapshot runAt(simd::Level level, int threads, double Ks, double Km, const std::string& bond, int outputs,
                int steps, int n) {
     simd::set(level);
     omp_set_num_threads(threads);
     auto s = deformed(Ks, Km, bond, 0.15, n);
-    s->linkOutputRequests = outputs ? 1 : 0;
+    s->linkOutputRequests = outputs == 2 ? 1 : 0;
+    if (outputs == 1) s->engines.push_back(mtest::make("record.VirialStress"));
     s->computeForces();
     Snapshot first = snap(*s);
     s->advance(steps);
@@ -192,13 +195,13 @@ TEST(Simd, EveryLevelGivesTheScalarBits) {
     struct Case { double Ks, Km; const char* bond; };
     for (const Case c : {Case{300, 40, "bond.Linear"}, Case{300, 0, "bond.Linear"}, Case{0, 40, "bond.Linear"},
                          Case{0, 0, "bond.Linear"}, Case{300, 40, "bond.Central"}})
-        for (const bool outputs : {false, true})
+        for (const int outputs : {0, 1, 2})
             for (const int threads : {1, 2}) {
                 SCOPED_TRACE(testing::Message() << c.bond << " Ks " << c.Ks << " Km " << c.Km << " outputs " << outputs
                                                 << " threads " << threads);
-                const int n = threads == 2 && outputs && c.Ks > 0 && c.Km > 0 && c.bond[5] == 'L' ? 100 : 60;
+                const int n = threads == 2 && outputs == 2 && c.Ks > 0 && c.Km > 0 && c.bond[5] == 'L' ? 100 : 60;
                 const Snapshot ref = runAt(simd::Level::Scalar, threads, c.Ks, c.Km, c.bond, outputs, 10, n);
-                EXPECT_EQ(ref.lforce.empty(), !outputs);
+                EXPECT_EQ(ref.lforce.empty(), outputs == 0);
                 double fmax = 0;
                 for (double f : ref.force) fmax = std::max(fmax, std::fabs(f));
                 EXPECT_GT(fmax, 1.0);  // a deformed scene with real forces
