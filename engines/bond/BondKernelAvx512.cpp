@@ -85,6 +85,23 @@ inline void vdeint(const double* p, V& x, V& y) {
     deint8(p + 16, x.b, y.b);
 }
 
+// kStore3Mask[t][bits]: the 8-bit store mask of register t (doubles 8t .. 8t + 7 of 24, double d
+// of link d / 3) for the links' bits from link 0, 2, 5 on (t = 0, 1, 2).
+struct Store3Masks {
+    unsigned char v[3][16];
+    constexpr Store3Masks() : v() {
+        const int first[3] = {0, 2, 5};
+        for (int t = 0; t < 3; ++t)
+            for (int bits = 0; bits < 16; ++bits)
+                for (int e = 0; e < 8; ++e) {
+                    const int l = (8 * t + e) / 3 - first[t];
+                    if (bits >> l & 1) v[t][bits] = static_cast<unsigned char>(v[t][bits] | 1 << e);
+                }
+    }
+    constexpr const unsigned char* operator[](int t) const { return v[t]; }
+};
+constexpr Store3Masks kStore3Mask{};
+
 // 8 links' x, y, z interleaved (x0 y0 z0 x1 ...) into the 24 doubles at p, by permutes and three
 // stores; only the links whose bit is set in m are written (masked stores where some is not).
 inline void store3x8(double* p, __m512d x, __m512d y, __m512d z, unsigned m) {
@@ -98,11 +115,11 @@ inline void store3x8(double* p, __m512d x, __m512d y, __m512d z, unsigned m) {
         _mm512_storeu_pd(p, o0), _mm512_storeu_pd(p + 8, o1), _mm512_storeu_pd(p + 16, o2);
         return;
     }
-    unsigned k[3] = {0, 0, 0};  // double d of the 24 belongs to link d / 3
-    for (int d = 0; d < 24; ++d) k[d / 8] |= (m >> (d / 3) & 1u) << (d % 8);
-    _mm512_mask_storeu_pd(p, __mmask8(k[0]), o0);
-    _mm512_mask_storeu_pd(p + 8, __mmask8(k[1]), o1);
-    _mm512_mask_storeu_pd(p + 16, __mmask8(k[2]), o2);
+    // Double d of the 24 belongs to link d / 3: the store masks of the three registers from links
+    // 0-2, 2-5 and 5-7 of m, by table.
+    _mm512_mask_storeu_pd(p, __mmask8(kStore3Mask[0][m & 7u]), o0);
+    _mm512_mask_storeu_pd(p + 8, __mmask8(kStore3Mask[1][m >> 2 & 15u]), o1);
+    _mm512_mask_storeu_pd(p + 16, __mmask8(kStore3Mask[2][m >> 5 & 7u]), o2);
 }
 inline void vstore3(double* p, V x, V y, V z, unsigned live) {
     store3x8(p, x.a, y.a, z.a, live & 0xFFu);
