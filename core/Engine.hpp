@@ -48,6 +48,9 @@ class Engine {
     // the same bits as action() writes when outputs are wanted, without touching the body
     // forces, torques or the energy ledger (Scene::refreshLinkOutputs).
     virtual void writeLinkOutputs(Scene&) {}
+    // The same for one intact link: its (dr, ds, dtheta) from the current state into geom[3], the
+    // bits writeLinkOutputs writes for it (Scene::linkGeometry); false: the engine writes none.
+    virtual bool linkGeometry(const Scene&, std::size_t /*k*/, double* /*geom*/) const { return false; }
 
     // Checkpoint and restart (doc/checkpoint.md). The scene saves the parameters from the
     // declaration; an engine saves here the internal state it carries from one step to the

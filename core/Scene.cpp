@@ -175,6 +175,18 @@ void Scene::refreshLinkOutputs() {
     linkOutputsCurrent_ = linkGeomCurrent_ = true;
 }
 
+void Scene::linkGeometry(std::size_t k, double* g) {
+    const InteractionStore& L = interactions;
+    if (!(linkOutputsCurrent_ && linkGeomCurrent_ && L.hasOutputs())) {
+        bool any = false;  // every force engine's in list order, as writeLinkOutputs: the last one's
+        for (auto& e : engines)
+            if (e->info().role == Role::Force && e->linkGeometry(*this, k, g)) any = true;
+        if (any) return;
+        refreshLinkOutputs();
+    }
+    for (int c = 0; c < 3; ++c) g[c] = L.geom[3 * k + c];
+}
+
 void Scene::refreshLinkForces() {
     if (linkOutputsCurrent_ && interactions.hasOutputs()) return;
     refreshLinkOutputs();

@@ -106,6 +106,11 @@ class Scene {
     // The same for interactions.force alone (a no-op after an evaluation that wrote the
     // outputs, whether or not it wrote the geom): for readers of the forces only.
     void refreshLinkForces();
+    // Intact link k's geom (dr, ds, dtheta) of the current state, the bits refreshLinkOutputs would
+    // put in interactions.geom: read from the column where it is current, else evaluated for this
+    // link alone by the force engines (Engine::linkGeometry; a break's stored energy needs one
+    // link's, not every link's).
+    void linkGeometry(std::size_t k, double* geom);
     // True while computeForces() runs its force engines and none has added anything yet:
     // every body force and torque is +0 (the bond loop then adds straight into them, see
     // engines/bond/BondLoop.hpp).

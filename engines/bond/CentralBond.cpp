@@ -39,6 +39,15 @@ void CentralBond::action(Scene& s) {
     bondLoop<false, false>(s, w_, centralKernel, &vec);
 }
 
+bool CentralBond::linkGeometry(const Scene& s, std::size_t k, double* g) const {
+    const InteractionStore& L = s.interactions;
+    const double* pos = s.bodies.pos.data();
+    const long i = L.i[k], j = L.j[k];
+    const BondResult o = centralKernel(L, long(k), pos[2 * j] - pos[2 * i], pos[2 * j + 1] - pos[2 * i + 1], 0.0, 0.0);
+    g[0] = o.dr, g[1] = o.ds, g[2] = o.dtheta;
+    return true;
+}
+
 void CentralBond::writeLinkOutputs(Scene& s) {
     const SimdBlock vec = centralVec(s);
     bondOutputs(s, w_, centralKernel, &vec);

@@ -27,6 +27,7 @@ class CentralBond : public EngineT<CentralBond> {
     static void declare(Declaration<CentralBond>& d);
     void action(Scene& s) override;
     void writeLinkOutputs(Scene& s) override;
+    bool linkGeometry(const Scene& s, std::size_t k, double* geom) const override;
 
   private:
     BondScratch w_;

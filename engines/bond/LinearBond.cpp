@@ -62,9 +62,9 @@ bondsimd::LinkArgs linkArgs(const Scene& s) {
 }
 
 namespace {
-// kOutputsOnly: only the links' force and geom (writeLinkOutputs).
-template <bool kShear, bool kBend, bool kOutputsOnly = false>
-void linearLoop(Scene& s, BondScratch& w) {
+// The per-link kernel of the variant: (L, k, dx, dy, theta_i, theta_j) -> BondResult.
+template <bool kShear, bool kBend>
+auto linearKernel(const Scene& s) {
     // theta0 empty: every link's is +0, and theta - (+0) = theta bit for bit.
     const double* t0 = s.interactions.theta0.empty() ? nullptr : s.interactions.theta0.data();
     const Material* mats = s.interactions.materials.data();
@@ -86,6 +86,13 @@ void linearLoop(Scene& s, BondScratch& w) {
         const double ai = aI ? aI[k] : 0.5 * len, aj = aJ ? aJ[k] : 0.5 * len;
         return linearBondVariant<kShear, kBend>(dx, dy, psiI, psiJ, len, ai, aj, m.Kr, m.Ks, m.Km);
     };
+    return kernel;
+}
+
+// kOutputsOnly: only the links' force and geom (writeLinkOutputs).
+template <bool kShear, bool kBend, bool kOutputsOnly = false>
+void linearLoop(Scene& s, BondScratch& w) {
+    auto kernel = linearKernel<kShear, kBend>(s);
     // Its vector version at the active SIMD level (none at level scalar): the same bits.
     SimdBlock vec;
     vec.fn = simdBlockFn(vec.lanes);
@@ -129,6 +136,31 @@ void LinearBond::action(Scene& s) {
         case 2: linearLoop<false, true>(s, w_); break;
         default: linearLoop<false, false>(s, w_);
     }
+}
+
+namespace {
+// Link k's geom by the scalar kernel of the variant writeLinkOutputs picks: the bits it writes
+// (the vector kernels give the scalar kernel's bits).
+template <bool kShear, bool kBend>
+void oneLinkGeometry(const Scene& s, std::size_t k, double* g) {
+    const InteractionStore& L = s.interactions;
+    const double* pos = s.bodies.pos.data();
+    const double* th = s.bodies.theta.data();
+    const long i = L.i[k], j = L.j[k];
+    const double dx = pos[2 * j] - pos[2 * i], dy = pos[2 * j + 1] - pos[2 * i + 1];
+    const BondResult o = linearKernel<kShear, kBend>(s)(L, long(k), dx, dy, th[i], th[j]);
+    g[0] = o.dr, g[1] = o.ds, g[2] = o.dtheta;
+}
+}  // namespace
+
+bool LinearBond::linkGeometry(const Scene& s, std::size_t k, double* g) const {
+    switch (variant(s)) {
+        case 3: oneLinkGeometry<true, true>(s, k, g); break;
+        case 1: oneLinkGeometry<true, false>(s, k, g); break;
+        case 2: oneLinkGeometry<false, true>(s, k, g); break;
+        default: oneLinkGeometry<false, false>(s, k, g);
+    }
+    return true;
 }
 
 // The same kernel variant as action() picks for this state, so the same output bits.

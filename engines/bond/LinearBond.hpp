@@ -116,6 +116,7 @@ class LinearBond : public EngineT<LinearBond> {
     static void declare(Declaration<LinearBond>& d);
     void action(Scene& s) override;
     void writeLinkOutputs(Scene& s) override;
+    bool linkGeometry(const Scene& s, std::size_t k, double* geom) const override;
 
     bool reduced = true;
     // Kernel variant of the last step: 1 shear, 2 bending (3 = the general kernel).

@@ -141,9 +141,10 @@ bool CombinedCriterion::breakBlock(Scene& s, std::size_t k0, std::size_t k1) {
         const double Fr = L.force[3 * k], Fs = L.force[3 * k + 1], M = L.force[3 * k + 2];
         if (criterion(Fr, Fs, M, L.mat(k).Fr0, L.mat(k).Fs0, L.mat(k).M0) < 1.0) continue;
         // The bond's (dr, ds, dtheta) of this evaluation (the bond engines write the geom only
-        // where it is read: a no-op after the first break of the step).
-        s.refreshLinkOutputs();
-        const double dr = L.geom[3 * k], ds = L.geom[3 * k + 1], dth = L.geom[3 * k + 2];
+        // where it is read: this link's alone).
+        double g[3];
+        s.linkGeometry(k, g);
+        const double dr = g[0], ds = g[1], dth = g[2];
         const double stored = 0.5 * (L.mat(k).Kr * dr * dr + L.mat(k).Ks * ds * ds + L.mat(k).Km * dth * dth);
         const LinkFrame f = linkFrame(b, L, k);
         L.ensureHistory();  // the link leaves state A
