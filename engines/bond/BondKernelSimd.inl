@@ -83,6 +83,22 @@ inline V wrapV(V x, unsigned live) {
     return x;
 }
 
+// The link columns a few blocks ahead of link k: at L(700,1400) the bond loop reads a dozen
+// streams that the hardware prefetchers do not all follow. (Read-only hints: no bits.)
+inline void prefetchAhead(const mesolith::bondsimd::LinkArgs& a, long k) {
+    for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
+    for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);
+    __builtin_prefetch(a.li + k + kAhead);
+    __builtin_prefetch(a.lj + k + kAhead);
+    __builtin_prefetch(a.material + k + kAhead);
+}
+
+inline unsigned liveLanes(const mesolith::bondsimd::LinkArgs& a, long k) {
+    unsigned live = 0;
+    for (int l = 0; l < W; ++l) live |= unsigned(a.state[k + l] == 0) << l;
+    return live;
+}
+
 template <int K, bool kOut, bool kForce>
 void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolith::bondsimd::BlockOut& o) {
     const V half = vset(0.5), zero = vset(0.0);
@@ -97,80 +113,10 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
         nDy = vsub(vgather(a.pos + 1, j2), vgather(a.pos + 1, i2));
         if constexpr (kAngles) nThI = vgather(a.theta, ii), nThJ = vgather(a.theta, jj);
     };
-    if (n > 0) gatherAt(k0);
-    for (long q = 0; q < n; q += W) {
-        const long k = k0 + q;
-        const V dx = nDx, dy = nDy, gThI = nThI, gThJ = nThJ;
-        if (q + W < n) gatherAt(k + W);
-        // The link columns a few blocks ahead: at L(700,1400) the bond loop reads a dozen
-        // streams that the hardware prefetchers do not all follow. (Read-only hints: no bits.)
-        for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
-        for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);
-        __builtin_prefetch(a.li + k + kAhead);
-        __builtin_prefetch(a.lj + k + kAhead);
-        __builtin_prefetch(a.material + k + kAhead);
-        unsigned live = 0;
-        for (int l = 0; l < W; ++l) live |= unsigned(a.state[k + l] == 0) << l;
-        const I mk = imuladd(iload(a.material + k), a.matStride, 0);
-        const V len = vload(a.L0 + k);
-        const bool one = a.oneMaterial != 0;
-        const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
-        const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
-        const V dr = vsub(r, len);
-        const V Fr = vmul(Kr, dr);
-        V fjx, fjy, ti = zero, tj = zero, ds = zero, dth = zero, Fs = zero, M = zero;
-        if constexpr (K == mesolith::bondsimd::Central) {
-            const V f = vmul(vneg(Fr), recipV(r, live));
-            fjx = vmul(f, dx);
-            fjy = vmul(f, dy);
-        } else {
-            const V inv = recipV(r, live);
-            const V nx = vmul(dx, inv), ny = vmul(dy, inv);
-            if constexpr (K == mesolith::bondsimd::LinearNone) {
-                fjx = vmul(vneg(Fr), nx);
-                fjy = vmul(vneg(Fr), ny);
-            } else {
-                V thI = gThI, thJ = gThJ;
-                if (a.theta0) {
-                    V t0i, t0j;
-                    vdeint(a.theta0 + 2 * k, t0i, t0j);
-                    thI = vsub(thI, t0i);
-                    thJ = vsub(thJ, t0j);
-                }
-                V n0x, n0y;
-                vdeint(a.n0 + 2 * k, n0x, n0y);
-                const V beta = atan2V(vsub(vmul(n0x, dy), vmul(n0y, dx)), vadd(vmul(n0x, dx), vmul(n0y, dy)), live);
-                const V psiI = wrapV(vsub(beta, thI), live), psiJ = wrapV(vsub(beta, thJ), live);
-                const V ai = a.armI ? vload(a.armI + k) : vmul(half, len);
-                const V aj = a.armJ ? vload(a.armJ + k) : vmul(half, len);
-                ds = vadd(vmul(ai, psiI), vmul(aj, psiJ));
-                dth = vsub(psiI, psiJ);
-                const V Ks = one ? vset(a.mats[a.offKs]) : vgather(a.mats + a.offKs, mk);
-                const V Km = one ? vset(a.mats[a.offKm]) : vgather(a.mats + a.offKm, mk);
-                Fs = vmul(Ks, ds);
-                M = vmul(Km, dth);
-                if constexpr (K == mesolith::bondsimd::LinearBend) {  // no shear
-                    fjx = vmul(vneg(Fr), nx);
-                    fjy = vmul(vneg(Fr), ny);
-                    ti = M;
-                    tj = vneg(M);
-                    vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
-                } else {  // linkForceOnJ(Fr, Fs, ai + aj, inv, nx, ny)
-                    const V ft = vmul(vmul(Fs, vadd(ai, aj)), inv);
-                    fjx = vadd(vmul(vneg(Fr), nx), vmul(ft, ny));
-                    fjy = vsub(vmul(vneg(Fr), ny), vmul(ft, nx));
-                    if constexpr (K == mesolith::bondsimd::LinearFull) {
-                        ti = vadd(vmul(Fs, ai), M);
-                        tj = vsub(vmul(Fs, aj), M);
-                        vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
-                    } else {
-                        ti = vmul(Fs, ai);
-                        tj = vmul(Fs, aj);
-                    }
-                    vaccum(o.eacc[1] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Ks), ds), ds), live);
-                }
-            }
-        }
+    const bool one = a.oneMaterial != 0;
+    // The per-link results of the block and its radial energy (every kernel).
+    auto finish = [&](long q, long k, unsigned live, V fjx, V fjy, V ti, V tj, V Fr, V Fs, V M, V dr, V ds, V dth,
+                      V Kr) {
         vstore(o.fjx + q, fjx);
         vstore(o.fjy + q, fjy);
         vstore(o.ti + q, ti);
@@ -184,6 +130,109 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             vstore(o.dr + q, dr);
             vstore(o.ds + q, ds);
             vstore(o.dth + q, dth);
+        }
+    };
+    if (n > 0) gatherAt(k0);
+    if constexpr (kAngles) {
+        // Two passes over the block. The first has the long chains (gathers, square root,
+        // reciprocal, the bond angle's division and polynomial) and keeps their ends, the second
+        // the short arithmetic of the forces: the out-of-order window then holds several vectors
+        // of each pass, where one pass of both held one and a half (the same operations).
+        struct alignas(64) Geometry {
+            double dx[mesolith::bondsimd::kBlock], dy[mesolith::bondsimd::kBlock], r[mesolith::bondsimd::kBlock];
+            double inv[mesolith::bondsimd::kBlock], psiI[mesolith::bondsimd::kBlock], psiJ[mesolith::bondsimd::kBlock];
+            unsigned live[mesolith::bondsimd::kBlock / W];
+        } g;
+        for (long q = 0; q < n; q += W) {
+            const long k = k0 + q;
+            const V dx = nDx, dy = nDy;
+            V thI = nThI, thJ = nThJ;
+            if (q + W < n) gatherAt(k + W);
+            prefetchAhead(a, k);
+            const unsigned live = liveLanes(a, k);
+            const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
+            const V inv = recipV(r, live);
+            if (a.theta0) {
+                V t0i, t0j;
+                vdeint(a.theta0 + 2 * k, t0i, t0j);
+                thI = vsub(thI, t0i);
+                thJ = vsub(thJ, t0j);
+            }
+            V n0x, n0y;
+            vdeint(a.n0 + 2 * k, n0x, n0y);
+            const V beta = atan2V(vsub(vmul(n0x, dy), vmul(n0y, dx)), vadd(vmul(n0x, dx), vmul(n0y, dy)), live);
+            vstore(g.psiI + q, wrapV(vsub(beta, thI), live));
+            vstore(g.psiJ + q, wrapV(vsub(beta, thJ), live));
+            vstore(g.dx + q, dx), vstore(g.dy + q, dy), vstore(g.r + q, r), vstore(g.inv + q, inv);
+            g.live[q / W] = live;
+        }
+        for (long q = 0; q < n; q += W) {
+            const long k = k0 + q;
+            const unsigned live = g.live[q / W];
+            const V dx = vload(g.dx + q), dy = vload(g.dy + q), r = vload(g.r + q), inv = vload(g.inv + q);
+            const V psiI = vload(g.psiI + q), psiJ = vload(g.psiJ + q);
+            const I mk = imuladd(iload(a.material + k), a.matStride, 0);
+            const V len = vload(a.L0 + k);
+            const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
+            const V dr = vsub(r, len);
+            const V Fr = vmul(Kr, dr);
+            const V nx = vmul(dx, inv), ny = vmul(dy, inv);
+            const V ai = a.armI ? vload(a.armI + k) : vmul(half, len);
+            const V aj = a.armJ ? vload(a.armJ + k) : vmul(half, len);
+            const V ds = vadd(vmul(ai, psiI), vmul(aj, psiJ));
+            const V dth = vsub(psiI, psiJ);
+            const V Ks = one ? vset(a.mats[a.offKs]) : vgather(a.mats + a.offKs, mk);
+            const V Km = one ? vset(a.mats[a.offKm]) : vgather(a.mats + a.offKm, mk);
+            const V Fs = vmul(Ks, ds);
+            const V M = vmul(Km, dth);
+            V fjx, fjy, ti, tj;
+            if constexpr (K == mesolith::bondsimd::LinearBend) {  // no shear
+                fjx = vmul(vneg(Fr), nx);
+                fjy = vmul(vneg(Fr), ny);
+                ti = M;
+                tj = vneg(M);
+                vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
+            } else {  // linkForceOnJ(Fr, Fs, ai + aj, inv, nx, ny)
+                const V ft = vmul(vmul(Fs, vadd(ai, aj)), inv);
+                fjx = vadd(vmul(vneg(Fr), nx), vmul(ft, ny));
+                fjy = vsub(vmul(vneg(Fr), ny), vmul(ft, nx));
+                if constexpr (K == mesolith::bondsimd::LinearFull) {
+                    ti = vadd(vmul(Fs, ai), M);
+                    tj = vsub(vmul(Fs, aj), M);
+                    vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
+                } else {
+                    ti = vmul(Fs, ai);
+                    tj = vmul(Fs, aj);
+                }
+                vaccum(o.eacc[1] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Ks), ds), ds), live);
+            }
+            finish(q, k, live, fjx, fjy, ti, tj, Fr, Fs, M, dr, ds, dth, Kr);
+        }
+    } else {  // central forces, or no shear and no bending: one pass
+        for (long q = 0; q < n; q += W) {
+            const long k = k0 + q;
+            const V dx = nDx, dy = nDy;
+            if (q + W < n) gatherAt(k + W);
+            prefetchAhead(a, k);
+            const unsigned live = liveLanes(a, k);
+            const I mk = imuladd(iload(a.material + k), a.matStride, 0);
+            const V len = vload(a.L0 + k);
+            const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
+            const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
+            const V dr = vsub(r, len);
+            const V Fr = vmul(Kr, dr);
+            V fjx, fjy;
+            if constexpr (K == mesolith::bondsimd::Central) {
+                const V f = vmul(vneg(Fr), recipV(r, live));
+                fjx = vmul(f, dx);
+                fjy = vmul(f, dy);
+            } else {
+                const V inv = recipV(r, live);
+                const V nx = vmul(dx, inv), ny = vmul(dy, inv);
+                fjx = vmul(vneg(Fr), nx);
+                fjy = vmul(vneg(Fr), ny);
+            }
+            finish(q, k, live, fjx, fjy, zero, zero, Fr, zero, zero, dr, zero, zero, Kr);
         }
     }
 }
