@@ -3,8 +3,9 @@
 // includes this file, inside an anonymous namespace:
 //   W (lanes), V (doubles), I (int32 indices), Mask, and
 //   vset vload vstore vadd vsub vmul vdiv vsqrt vneg vabs vgt vle mand mor mbits
-//   iload iadd imuladd vgather vdeint, vseed (the float reciprocal of fastRecip, widened), and
-//   vkeep (the lanes whose bit is set, +0 in the others).
+//   iload iadd imuladd vgather vdeint, vseed (the float reciprocal of fastRecip, widened),
+//   vkeep (the lanes whose bit is set, +0 in the others), and vstore3 (three vectors interleaved,
+//   x0 y0 z0 x1 y1 z1 ..., stored for the lanes whose bit is set, the others' memory untouched).
 // Every operation is the scalar code's IEEE operation on the same operands in the same order
 // (no FMA: the sources are compiled with -ffp-contract=off), so every lane gives the bits of the
 // scalar kernel. The scalar code: linearBondVariant, linearBondFromAngles, linkForceOnJ
@@ -82,89 +83,46 @@ inline V wrapV(V x, unsigned live) {
     return x;
 }
 
-template <int K, bool kOut>
+// The link columns a few blocks ahead of link k: at L(700,1400) the bond loop reads a dozen
+// streams that the hardware prefetchers do not all follow. (Read-only hints: no bits.)
+inline void prefetchAhead(const mesolith::bondsimd::LinkArgs& a, long k) {
+    for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
+    for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);
+    __builtin_prefetch(a.li + k + kAhead);
+    __builtin_prefetch(a.lj + k + kAhead);
+    __builtin_prefetch(a.material + k + kAhead);
+}
+
+inline unsigned liveLanes(const mesolith::bondsimd::LinkArgs& a, long k) {
+    unsigned live = 0;
+    for (int l = 0; l < W; ++l) live |= unsigned(a.state[k + l] == 0) << l;
+    return live;
+}
+
+template <int K, bool kOut, bool kForce>
 void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolith::bondsimd::BlockOut& o) {
     const V half = vset(0.5), zero = vset(0.0);
-    for (long q = 0; q < n; q += W) {
-        const long k = k0 + q;
-        // The link columns a few blocks ahead: at L(700,1400) the bond loop reads a dozen
-        // streams that the hardware prefetchers do not all follow. (Read-only hints: no bits.)
-        for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
-        for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);
-        __builtin_prefetch(a.li + k + kAhead);
-        __builtin_prefetch(a.lj + k + kAhead);
-        __builtin_prefetch(a.material + k + kAhead);
-        unsigned live = 0;
-        for (int l = 0; l < W; ++l) live |= unsigned(a.state[k + l] == 0) << l;
+    constexpr bool kAngles = K != mesolith::bondsimd::Central && K != mesolith::bondsimd::LinearNone;
+    // The gathers of the bodies' positions and angles, one vector ahead: they start while the
+    // previous vector's square root, divisions and polynomial run (the same values).
+    V nDx, nDy, nThI = zero, nThJ = zero;
+    auto gatherAt = [&](long k) {
         const I ii = iload(a.li + k), jj = iload(a.lj + k);
         const I i2 = iadd(ii, ii), j2 = iadd(jj, jj);
-        const V dx = vsub(vgather(a.pos, j2), vgather(a.pos, i2));
-        const V dy = vsub(vgather(a.pos + 1, j2), vgather(a.pos + 1, i2));
-        const I mk = imuladd(iload(a.material + k), a.matStride, 0);
-        const V len = vload(a.L0 + k);
-        const bool one = a.oneMaterial != 0;
-        const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
-        const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
-        const V dr = vsub(r, len);
-        const V Fr = vmul(Kr, dr);
-        V fjx, fjy, ti = zero, tj = zero, ds = zero, dth = zero, Fs = zero, M = zero;
-        if constexpr (K == mesolith::bondsimd::Central) {
-            const V f = vmul(vneg(Fr), recipV(r, live));
-            fjx = vmul(f, dx);
-            fjy = vmul(f, dy);
-        } else {
-            const V inv = recipV(r, live);
-            const V nx = vmul(dx, inv), ny = vmul(dy, inv);
-            if constexpr (K == mesolith::bondsimd::LinearNone) {
-                fjx = vmul(vneg(Fr), nx);
-                fjy = vmul(vneg(Fr), ny);
-            } else {
-                V thI = vgather(a.theta, ii), thJ = vgather(a.theta, jj);
-                if (a.theta0) {
-                    V t0i, t0j;
-                    vdeint(a.theta0 + 2 * k, t0i, t0j);
-                    thI = vsub(thI, t0i);
-                    thJ = vsub(thJ, t0j);
-                }
-                V n0x, n0y;
-                vdeint(a.n0 + 2 * k, n0x, n0y);
-                const V beta = atan2V(vsub(vmul(n0x, dy), vmul(n0y, dx)), vadd(vmul(n0x, dx), vmul(n0y, dy)), live);
-                const V psiI = wrapV(vsub(beta, thI), live), psiJ = wrapV(vsub(beta, thJ), live);
-                const V ai = a.armI ? vload(a.armI + k) : vmul(half, len);
-                const V aj = a.armJ ? vload(a.armJ + k) : vmul(half, len);
-                ds = vadd(vmul(ai, psiI), vmul(aj, psiJ));
-                dth = vsub(psiI, psiJ);
-                const V Ks = one ? vset(a.mats[a.offKs]) : vgather(a.mats + a.offKs, mk);
-                const V Km = one ? vset(a.mats[a.offKm]) : vgather(a.mats + a.offKm, mk);
-                Fs = vmul(Ks, ds);
-                M = vmul(Km, dth);
-                if constexpr (K == mesolith::bondsimd::LinearBend) {  // no shear
-                    fjx = vmul(vneg(Fr), nx);
-                    fjy = vmul(vneg(Fr), ny);
-                    ti = M;
-                    tj = vneg(M);
-                    vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
-                } else {  // linkForceOnJ(Fr, Fs, ai + aj, inv, nx, ny)
-                    const V ft = vmul(vmul(Fs, vadd(ai, aj)), inv);
-                    fjx = vadd(vmul(vneg(Fr), nx), vmul(ft, ny));
-                    fjy = vsub(vmul(vneg(Fr), ny), vmul(ft, nx));
-                    if constexpr (K == mesolith::bondsimd::LinearFull) {
-                        ti = vadd(vmul(Fs, ai), M);
-                        tj = vsub(vmul(Fs, aj), M);
-                        vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
-                    } else {
-                        ti = vmul(Fs, ai);
-                        tj = vmul(Fs, aj);
-                    }
-                    vaccum(o.eacc[1] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Ks), ds), ds), live);
-                }
-            }
-        }
+        nDx = vsub(vgather(a.pos, j2), vgather(a.pos, i2));
+        nDy = vsub(vgather(a.pos + 1, j2), vgather(a.pos + 1, i2));
+        if constexpr (kAngles) nThI = vgather(a.theta, ii), nThJ = vgather(a.theta, jj);
+    };
+    const bool one = a.oneMaterial != 0;
+    // The per-link results of the block and its radial energy (every kernel).
+    auto finish = [&](long q, long k, unsigned live, V fjx, V fjy, V ti, V tj, V Fr, V Fs, V M, V dr, V ds, V dth,
+                      V Kr) {
         vstore(o.fjx + q, fjx);
         vstore(o.fjy + q, fjy);
         vstore(o.ti + q, ti);
         vstore(o.tj + q, tj);
         vaccum(o.eacc[0] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Kr), dr), dr), live);
+        if constexpr (kForce) vstore3(a.force + 3 * k, Fr, Fs, M, live);
         if constexpr (kOut) {
             vstore(o.Fr + q, Fr);
             vstore(o.Fs + q, Fs);
@@ -173,23 +131,127 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             vstore(o.ds + q, ds);
             vstore(o.dth + q, dth);
         }
+    };
+    if (n > 0) gatherAt(k0);
+    if constexpr (kAngles) {
+        // Two passes over the block. The first has the long chains (gathers, square root,
+        // reciprocal, the bond angle's division and polynomial) and keeps their ends, the second
+        // the short arithmetic of the forces: the out-of-order window then holds several vectors
+        // of each pass, where one pass of both held one and a half (the same operations).
+        struct alignas(64) Geometry {
+            double dx[mesolith::bondsimd::kBlock], dy[mesolith::bondsimd::kBlock], r[mesolith::bondsimd::kBlock];
+            double inv[mesolith::bondsimd::kBlock], psiI[mesolith::bondsimd::kBlock], psiJ[mesolith::bondsimd::kBlock];
+            unsigned live[mesolith::bondsimd::kBlock / W];
+        } g;
+        for (long q = 0; q < n; q += W) {
+            const long k = k0 + q;
+            const V dx = nDx, dy = nDy;
+            V thI = nThI, thJ = nThJ;
+            if (q + W < n) gatherAt(k + W);
+            prefetchAhead(a, k);
+            const unsigned live = liveLanes(a, k);
+            const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
+            const V inv = recipV(r, live);
+            if (a.theta0) {
+                V t0i, t0j;
+                vdeint(a.theta0 + 2 * k, t0i, t0j);
+                thI = vsub(thI, t0i);
+                thJ = vsub(thJ, t0j);
+            }
+            V n0x, n0y;
+            vdeint(a.n0 + 2 * k, n0x, n0y);
+            const V beta = atan2V(vsub(vmul(n0x, dy), vmul(n0y, dx)), vadd(vmul(n0x, dx), vmul(n0y, dy)), live);
+            vstore(g.psiI + q, wrapV(vsub(beta, thI), live));
+            vstore(g.psiJ + q, wrapV(vsub(beta, thJ), live));
+            vstore(g.dx + q, dx), vstore(g.dy + q, dy), vstore(g.r + q, r), vstore(g.inv + q, inv);
+            g.live[q / W] = live;
+        }
+        for (long q = 0; q < n; q += W) {
+            const long k = k0 + q;
+            const unsigned live = g.live[q / W];
+            const V dx = vload(g.dx + q), dy = vload(g.dy + q), r = vload(g.r + q), inv = vload(g.inv + q);
+            const V psiI = vload(g.psiI + q), psiJ = vload(g.psiJ + q);
+            const I mk = imuladd(iload(a.material + k), a.matStride, 0);
+            const V len = vload(a.L0 + k);
+            const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
+            const V dr = vsub(r, len);
+            const V Fr = vmul(Kr, dr);
+            const V nx = vmul(dx, inv), ny = vmul(dy, inv);
+            const V ai = a.armI ? vload(a.armI + k) : vmul(half, len);
+            const V aj = a.armJ ? vload(a.armJ + k) : vmul(half, len);
+            const V ds = vadd(vmul(ai, psiI), vmul(aj, psiJ));
+            const V dth = vsub(psiI, psiJ);
+            const V Ks = one ? vset(a.mats[a.offKs]) : vgather(a.mats + a.offKs, mk);
+            const V Km = one ? vset(a.mats[a.offKm]) : vgather(a.mats + a.offKm, mk);
+            const V Fs = vmul(Ks, ds);
+            const V M = vmul(Km, dth);
+            V fjx, fjy, ti, tj;
+            if constexpr (K == mesolith::bondsimd::LinearBend) {  // no shear
+                fjx = vmul(vneg(Fr), nx);
+                fjy = vmul(vneg(Fr), ny);
+                ti = M;
+                tj = vneg(M);
+                vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
+            } else {  // linkForceOnJ(Fr, Fs, ai + aj, inv, nx, ny)
+                const V ft = vmul(vmul(Fs, vadd(ai, aj)), inv);
+                fjx = vadd(vmul(vneg(Fr), nx), vmul(ft, ny));
+                fjy = vsub(vmul(vneg(Fr), ny), vmul(ft, nx));
+                if constexpr (K == mesolith::bondsimd::LinearFull) {
+                    ti = vadd(vmul(Fs, ai), M);
+                    tj = vsub(vmul(Fs, aj), M);
+                    vaccum(o.eacc[2] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Km), dth), dth), live);
+                } else {
+                    ti = vmul(Fs, ai);
+                    tj = vmul(Fs, aj);
+                }
+                vaccum(o.eacc[1] + (k & (kAccLanes - 1)), vmul(vmul(vmul(half, Ks), ds), ds), live);
+            }
+            finish(q, k, live, fjx, fjy, ti, tj, Fr, Fs, M, dr, ds, dth, Kr);
+        }
+    } else {  // central forces, or no shear and no bending: one pass
+        for (long q = 0; q < n; q += W) {
+            const long k = k0 + q;
+            const V dx = nDx, dy = nDy;
+            if (q + W < n) gatherAt(k + W);
+            prefetchAhead(a, k);
+            const unsigned live = liveLanes(a, k);
+            const I mk = imuladd(iload(a.material + k), a.matStride, 0);
+            const V len = vload(a.L0 + k);
+            const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
+            const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
+            const V dr = vsub(r, len);
+            const V Fr = vmul(Kr, dr);
+            V fjx, fjy;
+            if constexpr (K == mesolith::bondsimd::Central) {
+                const V f = vmul(vneg(Fr), recipV(r, live));
+                fjx = vmul(f, dx);
+                fjy = vmul(f, dy);
+            } else {
+                const V inv = recipV(r, live);
+                const V nx = vmul(dx, inv), ny = vmul(dy, inv);
+                fjx = vmul(vneg(Fr), nx);
+                fjy = vmul(vneg(Fr), ny);
+            }
+            finish(q, k, live, fjx, fjy, zero, zero, Fr, zero, zero, dr, zero, zero, Kr);
+        }
     }
 }
 
-template <bool kOut>
+template <bool kOut, bool kForce>
 void dispatchKernel(const mesolith::bondsimd::LinkArgs& a, int kernel, long k0, long n,
                     mesolith::bondsimd::BlockOut& o) {
     switch (kernel) {
-        case mesolith::bondsimd::LinearFull: blockKernel<mesolith::bondsimd::LinearFull, kOut>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearShear: blockKernel<mesolith::bondsimd::LinearShear, kOut>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearBend: blockKernel<mesolith::bondsimd::LinearBend, kOut>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearNone: blockKernel<mesolith::bondsimd::LinearNone, kOut>(a, k0, n, o); break;
-        default: blockKernel<mesolith::bondsimd::Central, kOut>(a, k0, n, o);
+        case mesolith::bondsimd::LinearFull: blockKernel<mesolith::bondsimd::LinearFull, kOut, kForce>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearShear: blockKernel<mesolith::bondsimd::LinearShear, kOut, kForce>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearBend: blockKernel<mesolith::bondsimd::LinearBend, kOut, kForce>(a, k0, n, o); break;
+        case mesolith::bondsimd::LinearNone: blockKernel<mesolith::bondsimd::LinearNone, kOut, kForce>(a, k0, n, o); break;
+        default: blockKernel<mesolith::bondsimd::Central, kOut, kForce>(a, k0, n, o);
     }
 }
 
-inline void blockAny(const mesolith::bondsimd::LinkArgs& a, int kernel, bool outputs, long k0, long n,
+inline void blockAny(const mesolith::bondsimd::LinkArgs& a, int kernel, int flags, long k0, long n,
                      mesolith::bondsimd::BlockOut& o) {
-    if (outputs) dispatchKernel<true>(a, kernel, k0, n, o);
-    else dispatchKernel<false>(a, kernel, k0, n, o);
+    if (flags & mesolith::bondsimd::kOutputs) dispatchKernel<true, false>(a, kernel, k0, n, o);
+    else if (flags & mesolith::bondsimd::kForce) dispatchKernel<false, true>(a, kernel, k0, n, o);
+    else dispatchKernel<false, false>(a, kernel, k0, n, o);
 }
