@@ -364,9 +364,23 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) 
             tid = omp_get_thread_num();
             nt = omp_get_num_threads();
 #endif
-            for (int r = tid; r < T; r += nt)
-                bondRangeAny<kOutputs, true, true, kShearEnergy, kBendEnergy>(s, w, w.rangeChunk[r], w.rangeChunk[r + 1],
-                                                                              w.entryStart[r], fo, to, kernel, vec);
+            // Per range: the chunks that reach boundary bodies through the side buffer, the
+            // inner ones (no boundary body: BondScratch::innerChunk) without the per-link test.
+            // The same sums in the same order either way.
+            for (int r = tid; r < T; r += nt) {
+                const long c0 = w.rangeChunk[r], c1 = w.rangeChunk[r + 1];
+                const long in0 = w.innerChunk[2 * r], in1 = w.innerChunk[2 * r + 1];
+                if (in0 >= in1) {
+                    bondRangeAny<kOutputs, true, true, kShearEnergy, kBendEnergy>(s, w, c0, c1, w.entryStart[r], fo, to,
+                                                                                  kernel, vec);
+                    continue;
+                }
+                bondRangeAny<kOutputs, true, true, kShearEnergy, kBendEnergy>(s, w, c0, in0, w.entryStart[r], fo, to,
+                                                                              kernel, vec);
+                bondRangeAny<kOutputs, true, false, kShearEnergy, kBendEnergy>(s, w, in0, in1, 0, fo, to, kernel, vec);
+                bondRangeAny<kOutputs, true, true, kShearEnergy, kBendEnergy>(s, w, in1, c1, w.tailSlot[r], fo, to,
+                                                                              kernel, vec);
+            }
         }
         // Boundary bodies: their slots in link order, onto +0 (nobody else wrote them).
         const int64_t ne = int64_t(w.entryBody.size());

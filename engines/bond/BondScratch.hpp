@@ -21,6 +21,11 @@ struct BondScratch {
     std::size_t nb = 0, nl = 0;
     int threads = 0;
     std::vector<long> rangeChunk;      // T + 1 chunk boundaries of the ranges
+    // Per range r: the chunks [innerChunk[2r], innerChunk[2r + 1]) touch no boundary body, so
+    // they need no per-link test of w.boundary (the range's first and last chunks or so do);
+    // tailSlot[r]: the first side-buffer slot of the chunks after them.
+    std::vector<long> innerChunk;
+    std::vector<int64_t> tailSlot;
     std::vector<uint8_t> boundary;     // per body: touched by links of more than one range (T > 1)
     std::vector<int64_t> entryStart;   // T + 1: the first side-buffer slot of each range
     std::vector<int32_t> entryBody;    // the body of each slot
@@ -54,6 +59,8 @@ inline void BondScratch::plan(const InteractionStore& L, std::size_t nBodies, in
     threads = T;
     rangeChunk.assign(T + 1, 0);
     for (int r = 0; r <= T; ++r) rangeChunk[r] = long(r) * nChunks / T;
+    innerChunk.assign(2 * T, 0);
+    tailSlot.assign(T, 0);
     entryStart.assign(T + 1, 0);
     entryBody.clear();
     boundary.clear();
@@ -69,11 +76,34 @@ inline void BondScratch::plan(const InteractionStore& L, std::size_t nBodies, in
     boundary.assign(nBodies, 0);
     for (std::size_t b = 0; b < nBodies; ++b) boundary[b] = owner[b] == -2;
     for (int r = 0; r < T; ++r) {
-        const long k1 = std::min(nLinks, rangeChunk[r + 1] * long(kReduceChunk));
-        for (long k = rangeChunk[r] * long(kReduceChunk); k < k1; ++k) {
-            if (boundary[L.i[k]]) entryBody.push_back(L.i[k]);
-            if (boundary[L.j[k]]) entryBody.push_back(L.j[k]);
+        // The inner chunks: after the last chunk of the range's head that has a boundary link
+        // end, up to the first of its tail; a range with boundary ends throughout has none.
+        long c = rangeChunk[r], head = rangeChunk[r], tail = rangeChunk[r + 1];
+        std::vector<uint8_t> touches;  // per chunk of the range
+        for (; c < rangeChunk[r + 1]; ++c) {
+            const long k1 = std::min(nLinks, (c + 1) * long(kReduceChunk));
+            bool any = false;
+            for (long k = c * long(kReduceChunk); k < k1; ++k) {
+                if (boundary[L.i[k]]) entryBody.push_back(L.i[k]), any = true;
+                if (boundary[L.j[k]]) entryBody.push_back(L.j[k]), any = true;
+            }
+            touches.push_back(any);
         }
+        while (head < tail && touches[head - rangeChunk[r]]) ++head;
+        while (tail > head && touches[tail - 1 - rangeChunk[r]]) --tail;
+        long inner0 = head, inner1 = tail;
+        // Only a run of chunks free of boundary ends is inner; a boundary chunk amid it (not on
+        // a lattice) makes the whole range go through the tested path.
+        for (long q = inner0; q < inner1; ++q)
+            if (touches[q - rangeChunk[r]]) inner0 = inner1 = rangeChunk[r + 1];
+        innerChunk[2 * r] = inner0;
+        innerChunk[2 * r + 1] = inner1;
+        int64_t before = entryStart[r];
+        for (long q = rangeChunk[r]; q < inner1; ++q) {
+            const long k1 = std::min(nLinks, (q + 1) * long(kReduceChunk));
+            for (long k = q * long(kReduceChunk); k < k1; ++k) before += boundary[L.i[k]] + boundary[L.j[k]];
+        }
+        tailSlot[r] = before;
         entryStart[r + 1] = int64_t(entryBody.size());
     }
     side.assign(3 * entryBody.size(), 0.0);

@@ -669,7 +669,7 @@ TEST(Determinism, ThreadCountDoesNotChangeBits) {
 // out here), with broken links among them. With 2 threads the split has boundary bodies.
 TEST(Determinism, BondScatterEqualsOrderedGather) {
     mtest::ThreadGuard guard;
-    for (const int threads : {1, 2})
+    for (const int threads : {1, 2, 3})  // 3: a middle range, with boundary bodies at both ends
         for (const bool before : {false, true}) {
             SCOPED_TRACE(testing::Message() << threads << " threads, force engine before: " << before);
             omp_set_num_threads(threads);
@@ -680,9 +680,17 @@ TEST(Determinism, BondScatterEqualsOrderedGather) {
             const long nb = long(s->bodies.size());
             mesolith::BondScratch split;
             split.plan(L, std::size_t(nb), threads);
-            if (threads == 2) {
-                ASSERT_EQ(split.threads, 2);
+            if (threads > 1) {
+                ASSERT_EQ(split.threads, threads);
                 EXPECT_GT(split.entryBody.size(), 100u);
+                // Every range has inner chunks (no boundary body: no per-link test) beside
+                // chunks with boundary link ends: all three paths of the split are taken.
+                for (int r = 0; r < threads; ++r) {
+                    EXPECT_LT(split.innerChunk[2 * r], split.innerChunk[2 * r + 1]) << r;
+                    EXPECT_TRUE(split.innerChunk[2 * r] > split.rangeChunk[r] ||
+                                split.innerChunk[2 * r + 1] < split.rangeChunk[r + 1])
+                        << r;
+                }
             }
             // The body forces before the bond: zero, or a stress on the top rows.
             auto stress = mtest::make("load.Stress", "bodies", IdList{0, 5, 9000, 9999}, "sigma0", 3.0);
