@@ -90,7 +90,7 @@ inline void prefetchAhead(const mesolith::bondsimd::LinkArgs& a, long k) {
     for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);
     __builtin_prefetch(a.li + k + kAhead);
     __builtin_prefetch(a.lj + k + kAhead);
-    __builtin_prefetch(a.material + k + kAhead);
+    if (!a.oneMaterial) __builtin_prefetch(a.material + k + kAhead);  // (one material: not read)
 }
 
 inline unsigned liveLanes(const mesolith::bondsimd::LinkArgs& a, long k) {
