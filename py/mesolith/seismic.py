@@ -406,20 +406,33 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
         if distance > 0:
             cx, cy = math.floor(xl[k] / cell), math.floor(yl[k] / cell)
             for key in ((cx + a, cy + c) for a in (-1, 0, 1) for c in (-1, 0, 1)):
-                ms = grid.get(key)
-                if not ms:
+                groups = grid.get(key)
+                if not groups:
                     continue
-                keep = []
-                for m in ms:
-                    q = find(m)
+                # A cell's micro-events by earthquake (keyed by a root, found again here: merges
+                # rename them): one find per earthquake, and none of an earthquake already hit
+                # is measured (a fault contact slipping at every step would otherwise make the
+                # cell's list, and the scan, grow with the episode).
+                found = [(r, find(r), ms) for r, ms in groups.items()]
+                changed = False
+                for r, q, ms in found:
                     if s - last[q] > gap:
-                        continue  # closed for good
-                    keep.append(m)
-                    if q not in hit and (xl[m] - xl[k]) ** 2 + (yl[m] - yl[k]) ** 2 <= d2:
-                        hit.add(q)
-                if len(keep) < len(ms):
-                    grid[key] = keep
-            grid.setdefault((cx, cy), []).append(k)
+                        changed = True  # closed for good: dropped below
+                        continue
+                    changed |= q != r
+                    if q not in hit:
+                        xk, yk = xl[k], yl[k]
+                        for m in ms:
+                            if (xl[m] - xk) ** 2 + (yl[m] - yk) ** 2 <= d2:
+                                hit.add(q)
+                                break
+                if changed:
+                    renamed = {}
+                    for r, q, ms in found:
+                        if s - last[q] <= gap:
+                            renamed[q] = renamed[q] + ms if q in renamed else ms
+                    grid[key] = renamed
+            kcell = (cx, cy)
         if hit:
             q = min(hit)  # the oldest; the others merge into it
             for h in hit:
@@ -431,6 +444,8 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
             q = k
         last[q] = max(last[q], s, endl[k])
         body_eq[bil[k]] = body_eq[bjl[k]] = q
+        if distance > 0:
+            grid.setdefault(kcell, {}).setdefault(q, []).append(k)
     root = np.fromiter((find(k) for k in range(n)), np.int64, n)
     roots, label = np.unique(root, return_inverse=True)  # in the order of their first micro-events
     nq = roots.size

@@ -285,6 +285,33 @@ def test_rejoin_matches_the_rule_stated_directly():
         assert list(c["links"]) == [len(set(micro["link"][np.asarray(ref) == q])) for q in range(max(ref) + 1)]
 
 
+def test_rejoin_distance_rule_sees_every_micro_event_of_an_earthquake():
+    """rejoin keeps a cell's micro-events by earthquake and measures an earthquake's until one is
+    within the distance: the groups still match the rule written out pairwise where the joins go
+    by distance (micro-events on 400 particles, rarely shared, crowded in 6 x 6 so that a cell
+    holds several micro-events of one earthquake, the nearest not always the first); and a
+    hand-made case where only an earthquake's second micro-event in the cell is near."""
+    rng = np.random.default_rng(11)
+    for trial in range(12):
+        n = 120
+        step = np.sort(rng.integers(0, 60, n))
+        bi = rng.integers(0, 400, n)
+        bj = (bi + 1 + rng.integers(0, 399, n)) % 400
+        x, y = rng.random(n) * 6, rng.random(n) * 6
+        micro = {"step": step, "time": 0.01 * step, "link": np.arange(n), "i": bi, "j": bj,
+                 "mechanism": np.array(["tensile"] * n), "energy": rng.random(n), "x": x, "y": y}
+        gap, distance = int(rng.integers(1, 4)), float(rng.choice([0.6, 1.0]))
+        c, ids = ml.seismic.rejoin(micro, gap=gap, distance=distance, labels=True)
+        assert list(ids) == _rejoin_by_definition(step, step, bi, bj, x, y, gap, distance), (trial, gap, distance)
+    # Micro-events 0 and 1 (one earthquake: they share particle 1) lie in the same cell (side 2);
+    # 2 shares no particle, is 2.3 from 0 and 0.9 from 1: it joins them through 1.
+    micro = {"step": np.array([0, 0, 1]), "time": np.array([0.0, 0.0, 0.01]), "link": np.arange(3),
+             "i": np.array([0, 1, 5]), "j": np.array([1, 2, 6]), "mechanism": np.array(["tensile"] * 3),
+             "energy": np.ones(3), "x": np.array([0.1, 1.5, 2.4]), "y": np.array([0.1, 0.1, 0.1])}
+    c, ids = ml.seismic.rejoin(micro, gap=1, distance=2.0, labels=True)
+    assert list(ids) == [0, 0, 0]
+
+
 def test_rejoin_reproduces_the_engine_catalog_and_heterogeneity_loads_the_catalog(tmp_path):
     """On a 15 x 25 run (about 1 s each) rejoin with the engine's gap and distance gives the
     engine's catalog (same energies, link counts); and Weibull strength heterogeneity (modulus
