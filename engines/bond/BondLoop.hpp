@@ -109,6 +109,9 @@ inline Pair pairSub(Pair v, double a, double b) { return {v.x - a, v.y - b}; }
 // kSplit: bodies flagged in w.boundary go to the side buffer from slot `slot` on. kVec: the
 // per-link results come block by block from vec (its vector kernel, the scalar kernel for the
 // block's last links that do not fill a vector), otherwise from the scalar kernel link by link.
+constexpr long kBodyAhead = 64;            // bodies prefetched past the block's last j
+constexpr long kBodyPrefetchMin = 1L << 16;  // from this many bodies on (1.5 MB of pos and theta)
+
 template <int kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, bool kVec, class Kernel>
 void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double* fo, double* to, Kernel& kernel,
                const SimdBlock* vec) {
@@ -207,6 +210,16 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
         args = vec->args;
         args.force = F;
     }
+    // Body prefetch (read-only hints: no bits). The vector kernels gather the bodies' positions
+    // and angles; on a scene far larger than the caches the j bodies' lines at the leading edge
+    // (the next lattice row) then come from memory unannounced: a prefetch of them kBodyAhead
+    // bodies ahead of the block's last j saves 8 % of the step at L(700,1400) (none of the link
+    // columns' prefetch distances changed anything there; doc/performance.md, "Serial loops
+    // outside the OpenMP runtime ..."). Scenes whose bodies fit the caches skip it (it costs the
+    // fracture case 1 %). pre: the next body to prefetch, advancing only (any body order).
+    const long nb = long(s.bodies.size());
+    const bool bodyAhead = kVec && nb >= kBodyPrefetchMin;
+    long pre = bodyAhead && c0 < c1 ? (long(lj[c0 * long(kReduceChunk)]) + kBodyAhead) & ~7L : 0;
     for (long c = c0; c < c1; ++c) {
         for (auto& e : blk.eacc)
             for (double& x : e) x = 0.0;
@@ -217,6 +230,14 @@ void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double*
                 const long nv = (b1 - b0) / vec->lanes * vec->lanes;
                 bool any = false;  // (usually the first link says it)
                 for (long k = b0; k < b0 + nv && !any; ++k) any = st[k] == uint8_t(LinkState::Intact);
+                if (bodyAhead) {  // the positions and angles up to kBodyAhead past the block's last j
+                    const long jm = std::min(nb - 1, long(lj[b1 - 1]) + kBodyAhead);
+                    for (; pre <= jm; pre += 8) {  // 8 bodies: two lines of pos, one of theta
+                        __builtin_prefetch(pos + 2 * pre);
+                        __builtin_prefetch(pos + 2 * pre + 8);
+                        __builtin_prefetch(th + pre);
+                    }
+                }
                 // kOutputs 1: the vector links' force goes straight to F (flag kForce); 2: all
                 // outputs through the block, as the scalar links'.
                 if (any) vec->fn(args, vec->kernel, kBlockFlags, b0, nv, blk);
