@@ -261,25 +261,35 @@ def _rejoin_by_definition(step, end, bi, bj, x, y, gap, distance):
     return [firsts.index(g) for g in group]
 
 
+def _random_micro_log(rng, n, steps, particles, size, slips):
+    """A random micro-event log for the rejoin tests: n micro-events in `steps` steps on
+    `particles` particles within size x size; with slips, a third of them slips holding up to 6
+    steps on 30 links, otherwise bond breaks on links of their own."""
+    step = np.sort(rng.integers(0, steps, n))
+    bi = rng.integers(0, particles, n)
+    bj = (bi + 1 + rng.integers(0, particles - 1, n)) % particles
+    if slips:
+        mech = rng.choice(["tensile", "shear", "slip"], n)
+        end = np.where(mech == "slip", step + rng.integers(0, 7, n), step)
+    else:
+        mech, end = np.array(["tensile"] * n), step
+    x, y = rng.random(n) * size, rng.random(n) * size
+    link = rng.integers(0, 30, n) if slips else np.arange(n)
+    return {"step": step, "time": 0.01 * step, "link": link, "i": bi, "j": bj, "mechanism": mech,
+            "energy": rng.random(n), "x": x, "y": y, "end_step": end, "end_time": 0.01 * end,
+            "slip_work": np.zeros(n)}
+
+
 def test_rejoin_matches_the_rule_stated_directly():
     """seismic.rejoin (particle map and a grid of cells for the distance rule) gives the groups of
     the rule written out pairwise, on random logs dense enough to merge, split and close
     earthquakes (micro-events on 12 particles within 10 x 10, slips holding up to 6 steps)."""
     rng = np.random.default_rng(5)
     for trial in range(30):
-        n = 60
-        step = np.sort(rng.integers(0, 40, n))
-        bi = rng.integers(0, 12, n)
-        bj = (bi + 1 + rng.integers(0, 11, n)) % 12
-        mech = rng.choice(["tensile", "shear", "slip"], n)
-        end = np.where(mech == "slip", step + rng.integers(0, 7, n), step)
-        x, y = rng.random(n) * 10, rng.random(n) * 10
-        micro = {"step": step, "time": 0.01 * step, "link": rng.integers(0, 30, n), "i": bi, "j": bj,
-                 "mechanism": mech, "energy": rng.random(n), "x": x, "y": y, "end_step": end,
-                 "end_time": 0.01 * end, "slip_work": np.zeros(n)}
+        micro = _random_micro_log(rng, n=60, steps=40, particles=12, size=10.0, slips=True)
         gap, distance = int(rng.integers(0, 4)), float(rng.choice([0.0, 0.5, 1.5]))
         c, ids = ml.seismic.rejoin(micro, gap=gap, distance=distance, labels=True)
-        ref = _rejoin_by_definition(step, end, bi, bj, x, y, gap, distance)
+        ref = _rejoin_by_definition(*(micro[k] for k in ("step", "end_step", "i", "j", "x", "y")), gap, distance)
         assert list(ids) == ref, (trial, gap, distance)
         assert c["energy"] == pytest.approx(np.bincount(ref, weights=micro["energy"]), rel=1e-12)
         assert list(c["links"]) == [len(set(micro["link"][np.asarray(ref) == q])) for q in range(max(ref) + 1)]
@@ -293,16 +303,11 @@ def test_rejoin_distance_rule_sees_every_micro_event_of_an_earthquake():
     hand-made case where only an earthquake's second micro-event in the cell is near."""
     rng = np.random.default_rng(11)
     for trial in range(12):
-        n = 120
-        step = np.sort(rng.integers(0, 60, n))
-        bi = rng.integers(0, 400, n)
-        bj = (bi + 1 + rng.integers(0, 399, n)) % 400
-        x, y = rng.random(n) * 6, rng.random(n) * 6
-        micro = {"step": step, "time": 0.01 * step, "link": np.arange(n), "i": bi, "j": bj,
-                 "mechanism": np.array(["tensile"] * n), "energy": rng.random(n), "x": x, "y": y}
+        micro = _random_micro_log(rng, n=120, steps=60, particles=400, size=6.0, slips=False)
         gap, distance = int(rng.integers(1, 4)), float(rng.choice([0.6, 1.0]))
         c, ids = ml.seismic.rejoin(micro, gap=gap, distance=distance, labels=True)
-        assert list(ids) == _rejoin_by_definition(step, step, bi, bj, x, y, gap, distance), (trial, gap, distance)
+        ref = _rejoin_by_definition(*(micro[k] for k in ("step", "end_step", "i", "j", "x", "y")), gap, distance)
+        assert list(ids) == ref, (trial, gap, distance)
     # Micro-events 0 and 1 (one earthquake: they share particle 1) lie in the same cell (side 2);
     # 2 shares no particle, is 2.3 from 0 and 0.9 from 1: it joins them through 1.
     micro = {"step": np.array([0, 0, 1]), "time": np.array([0.0, 0.0, 0.01]), "link": np.arange(3),
