@@ -234,6 +234,41 @@ TEST(Simd, OnDemandLinkOutputsAtEveryLevel) {
     }
 }
 
+// Scene::linkGeometry (one link's geom, by the bond engine's scalar kernel: what a break's stored
+// energy reads) gives, for every intact link, the bits refreshLinkOutputs writes into the geom
+// column (the vector kernel of the active level): every kernel variant, bond.Central, every level.
+TEST(Simd, OneLinkGeometryGivesTheColumnBits) {
+    LevelGuard lg;
+    struct Case { double Ks, Km; const char* bond; };
+    for (const Case c : {Case{300, 40, "bond.Linear"}, Case{300, 0, "bond.Linear"}, Case{0, 40, "bond.Linear"},
+                         Case{0, 0, "bond.Linear"}, Case{300, 40, "bond.Central"}})
+        for (const simd::Level l : levels()) {
+            SCOPED_TRACE(testing::Message() << c.bond << " Ks " << c.Ks << " Km " << c.Km << " " << simd::name(l));
+            simd::set(l);
+            auto s = deformed(c.Ks, c.Km, c.bond, 0.15);
+            s->advance(3);  // the kernel variant of a step (LinearBond::variant) and moved bodies
+            std::vector<double> one;
+            const auto& L = s->interactions;
+            for (std::size_t k = 0; k < L.size(); ++k) {
+                if (L.state[k] != uint8_t(LinkState::Intact)) continue;
+                double g[3];
+                s->linkGeometry(k, g);  // the columns are not current: evaluated for link k alone
+                one.insert(one.end(), g, g + 3);
+            }
+            ASSERT_TRUE(L.geom.empty());  // none of the calls refreshed every link
+            s->refreshLinkOutputs();
+            std::size_t q = 0, nonzero = 0;
+            for (std::size_t k = 0; k < L.size(); ++k) {
+                if (L.state[k] != uint8_t(LinkState::Intact)) continue;
+                for (int d = 0; d < 3; ++d, ++q) {
+                    EXPECT_EQ(std::memcmp(&one[q], &L.geom[3 * k + d], sizeof(double)), 0) << k << " " << d;
+                    nonzero += d == 0 && one[q] != 0.0;
+                }
+            }
+            EXPECT_GT(nonzero, q / 6);  // a deformed state: real radial displacements
+        }
+}
+
 // The vector integrator keeps the scalar one's checks: a non-finite velocity names the body,
 // and the state the error leaves (every body kicked) is the same at every level.
 TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
