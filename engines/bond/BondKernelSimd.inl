@@ -83,8 +83,11 @@ inline V wrapV(V x, unsigned live) {
     return x;
 }
 
-// The link columns a few blocks ahead of link k: at L(700,1400) the bond loop reads a dozen
-// streams that the hardware prefetchers do not all follow. (Read-only hints: no bits.)
+// The link columns a few blocks ahead of link k (read-only hints: no bits). Added 2026-12-18,
+// when it made bond.Linear 7 % faster at L(700,1400); on 2026-12-22 (the same VM kind, after the
+// kernel's other changes) any distance from 0 to 4096 links gave the same speed there: the
+// hardware prefetchers follow these streams, not the bodies' gathers (BondLoop.hpp's body
+// prefetch).
 inline void prefetchAhead(const mesolith::bondsimd::LinkArgs& a, long k) {
     for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
     for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);

@@ -103,15 +103,16 @@ inline Pair pairAdd(Pair v, double a, double b) { return {v.x + a, v.y + b}; }
 inline Pair pairSub(Pair v, double a, double b) { return {v.x - a, v.y - b}; }
 #endif
 
+// The body prefetch of bondRange (see there).
+constexpr long kBodyAhead = 64;            // bodies prefetched past the block's last j
+constexpr long kBodyPrefetchMin = 1L << 16;  // from this many bodies on (1.5 MB of pos and theta)
+
 // Links [k0, k1) of one range, in increasing order. kOutputs: 1 write interactions.force, 2 force
 // and geom
 // of the intact links; kScatter: add the forces to the bodies (fo: 2 per body, to: 1 per body);
 // kSplit: bodies flagged in w.boundary go to the side buffer from slot `slot` on. kVec: the
 // per-link results come block by block from vec (its vector kernel, the scalar kernel for the
 // block's last links that do not fill a vector), otherwise from the scalar kernel link by link.
-constexpr long kBodyAhead = 64;            // bodies prefetched past the block's last j
-constexpr long kBodyPrefetchMin = 1L << 16;  // from this many bodies on (1.5 MB of pos and theta)
-
 template <int kOutputs, bool kScatter, bool kSplit, bool kShearEnergy, bool kBendEnergy, bool kVec, class Kernel>
 void bondRange(Scene& s, BondScratch& w, long c0, long c1, int64_t slot, double* fo, double* to, Kernel& kernel,
                const SimdBlock* vec) {

@@ -78,32 +78,28 @@ inline void BondScratch::plan(const InteractionStore& L, std::size_t nBodies, in
     for (int r = 0; r < T; ++r) {
         // The inner chunks: after the last chunk of the range's head that has a boundary link
         // end, up to the first of its tail; a range with boundary ends throughout has none.
-        long c = rangeChunk[r], head = rangeChunk[r], tail = rangeChunk[r + 1];
-        std::vector<uint8_t> touches;  // per chunk of the range
-        for (; c < rangeChunk[r + 1]; ++c) {
+        const long c0 = rangeChunk[r], c1 = rangeChunk[r + 1];
+        std::vector<int64_t> ends;  // per chunk of the range: its link ends on boundary bodies
+        for (long c = c0; c < c1; ++c) {
+            const std::size_t before = entryBody.size();
             const long k1 = std::min(nLinks, (c + 1) * long(kReduceChunk));
-            bool any = false;
             for (long k = c * long(kReduceChunk); k < k1; ++k) {
-                if (boundary[L.i[k]]) entryBody.push_back(L.i[k]), any = true;
-                if (boundary[L.j[k]]) entryBody.push_back(L.j[k]), any = true;
+                if (boundary[L.i[k]]) entryBody.push_back(L.i[k]);
+                if (boundary[L.j[k]]) entryBody.push_back(L.j[k]);
             }
-            touches.push_back(any);
+            ends.push_back(int64_t(entryBody.size() - before));
         }
-        while (head < tail && touches[head - rangeChunk[r]]) ++head;
-        while (tail > head && touches[tail - 1 - rangeChunk[r]]) --tail;
-        long inner0 = head, inner1 = tail;
+        long head = c0, tail = c1;
+        while (head < tail && ends[head - c0]) ++head;
+        while (tail > head && ends[tail - 1 - c0]) --tail;
         // Only a run of chunks free of boundary ends is inner; a boundary chunk amid it (not on
         // a lattice) makes the whole range go through the tested path.
-        for (long q = inner0; q < inner1; ++q)
-            if (touches[q - rangeChunk[r]]) inner0 = inner1 = rangeChunk[r + 1];
-        innerChunk[2 * r] = inner0;
-        innerChunk[2 * r + 1] = inner1;
-        int64_t before = entryStart[r];
-        for (long q = rangeChunk[r]; q < inner1; ++q) {
-            const long k1 = std::min(nLinks, (q + 1) * long(kReduceChunk));
-            for (long k = q * long(kReduceChunk); k < k1; ++k) before += boundary[L.i[k]] + boundary[L.j[k]];
-        }
-        tailSlot[r] = before;
+        for (long q = head; q < tail; ++q)
+            if (ends[q - c0]) head = tail = c1;
+        innerChunk[2 * r] = head;
+        innerChunk[2 * r + 1] = tail;
+        tailSlot[r] = entryStart[r];
+        for (long q = c0; q < tail; ++q) tailSlot[r] += ends[q - c0];
         entryStart[r + 1] = int64_t(entryBody.size());
     }
     side.assign(3 * entryBody.size(), 0.0);
