@@ -296,6 +296,30 @@ TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
     }
 }
 
+// A position that is not finite is caught by the kick-drift (the second half kick tests only the
+// velocities and spins): a free body with no links, at rest, moved to +inf by hand, is named at
+// the next step at every level, also among bodies whose velocities are all finite.
+TEST(Simd, IntegratorNamesTheNonFinitePositionAtEveryLevel) {
+    LevelGuard lg;
+    for (const simd::Level l : levels()) {
+        SCOPED_TRACE(simd::name(l));
+        simd::set(l);
+        auto s = deformed(300, 40, "bond.Linear", 0.01);
+        const std::size_t far = s->bodies.size();
+        s->bodies.add(1e6, 1e6, 2.5, 1.0, 0.5);
+        s->bodies.pos[2 * far] = std::numeric_limits<double>::infinity();
+        try {
+            s->advance(1);
+            ADD_FAILURE() << "no InstabilityError";
+        } catch (const InstabilityError& e) {
+            EXPECT_TRUE(mtest::contains(e.what(), "body " + std::to_string(far) + " ")) << e.what();
+        }
+        for (std::size_t k = 0; k < far; ++k) {  // the others untouched by it: all finite
+            ASSERT_TRUE(std::isfinite(s->bodies.vel[2 * k]) && std::isfinite(s->bodies.pos[2 * k + 1])) << k;
+        }
+    }
+}
+
 // integrate.Verlet keeps one 1/m and one 1/I when every body has the same mass and inertia
 // (no columns): the bits of the per-body columns. Scene B is scene A plus a far, unlinked body of
 // another mass (so B takes the columns); the first n bodies must agree bit for bit at every
