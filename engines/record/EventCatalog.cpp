@@ -51,7 +51,8 @@ void EventCatalog::declare(Declaration<EventCatalog>& d) {
             "with slip_work: a slip episode keeps its earthquake open only while its contact slides faster than "
             "this (|Vt| at the last state check, interactions.vt, > hold_vt); a slower episode still adds its "
             "friction work to its micro-event but no longer extends its earthquake, which closes `gap` steps "
-            "after its last activity (0: the episode holds it while the contact slides, whatever its speed)")
+            "after its last activity and stays closed if the contact speeds up again (0: the episode holds it "
+            "while the contact slides, whatever its speed)")
         .range(0.0, 1e300);
     d.param("slip_work", &EventCatalog::slip_work, true, "",
             "a slip's energy is the energy its episode dissipates (onset spring energy + friction work until it "
@@ -188,7 +189,11 @@ void EventCatalog::action(Scene& s) {
             m.endStep = s.step;
             m.endTime = s.time;
             Quake& q = quakes_[std::size_t(m.quake)];
-            if (hold_vt == 0.0 || (q.open && std::fabs(L.vt[k]) > hold_vt)) {
+            // hold_vt > 0: a fast episode extends its earthquake only while the earthquake is
+            // open by the gap rule (at most gap steps since its last activity), whether or not a
+            // later micro-event has come to close it: the catalog of one fault does not depend on
+            // activity elsewhere.
+            if (hold_vt == 0.0 || (q.open && s.step - q.lastStep <= gap && std::fabs(L.vt[k]) > hold_vt)) {
                 q.lastStep = std::max(q.lastStep, s.step);
                 q.t1 = std::max(q.t1, s.time);
             }

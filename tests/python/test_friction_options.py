@@ -507,6 +507,61 @@ def test_catalog_hold_ends_when_the_slip_slows(tmp_path, hold_vt):
         assert cat["energy"][1] == 1.0
 
 
+@pytest.mark.parametrize("elsewhere", [False, True])
+def test_catalog_hold_vt_does_not_depend_on_activity_elsewhere(tmp_path, elsewhere):
+    """record.Catalog(hold_vt = 0.005, gap = 3): the contact of test_catalog_hold_ends_when_the_
+    slip_slows slides 20 steps fast (|Vt| 0.01), 10 slow (0.001), 10 fast again, then re-locks.
+    elsewhere: a hand-made break of a far bond (bodies 3-4, no particle shared, distance 0) is
+    logged in the middle of the slow part.
+
+    Asserted, in both: the slip's earthquake ends at the last fast step before the slow part (it
+    was more than gap steps quiet when the contact sped up again, so it stays closed), and the far
+    break, where logged, is an earthquake of its own. (Before, an earthquake was closed only when
+    a later micro-event arrived: without the far break the second fast part extended it to its
+    end, with it not.)"""
+    from test_seismic import _Events
+    s = ml.Scene(dt=DT)
+    s.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((2.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((X0 + 2.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((100.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((102.0, 0.0), mass=1.0, radius=1.0)
+    s.interactions.contact(0, 1, Kr=KR, Ks=KS, mu_s=MU_S, mu_d=MU_D)
+    s.interactions.bond(1, 2, KR, KS, 100.0, 10.0, 5.0, 3.0, L0=X0 + 0.001)
+    s.interactions.bond(3, 4, KR, KS, 100.0, 10.0, 5.0, 3.0, L0=2.0)
+    s.bodies.pos[1] = (X0 + 0.001, 0.0)
+    s.bodies.fix([0, 2, 3, 4])
+    s.bodies.block([1], "xyt", velocity=(-0.1, 0.0), omega=0.0)
+    ev = _Events({})
+    cpath = str(tmp_path / "c.csv")
+    s.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(), ml.friction.States(), ev,
+                 ml.record.Catalog(path=cpath, gap=3, hold_vt=0.005)]
+    s.run(steps=1)
+    s.bodies.vel[1] = (0.0, 0.0)
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C
+    spin_to_onset(s)
+    on = s.step
+    s.run(steps=20)
+    fast_end = s.step
+    s.bodies.omega[1] = W / 10
+    if elsewhere:
+        ev.plan = {s.step + 5: [(2, "tensile_break", 1.0)]}
+    s.run(steps=10)
+    assert int(s.interactions.state[0]) == B
+    s.bodies.omega[1] = W
+    s.run(steps=10)
+    assert int(s.interactions.state[0]) == B and abs(float(s.interactions.vt[0])) == pytest.approx(1e-2, rel=1e-6)
+    s.bodies.omega[1] = 0.0
+    s.run(steps=6)
+    assert int(s.interactions.state[0]) == C
+    cat = ml.seismic.read_catalog(cpath)
+    assert cat["start_step"][0] == on and cat["end_step"][0] == fast_end
+    assert len(cat["energy"]) == (2 if elsewhere else 1)
+    if elsewhere:
+        assert cat["energy"][1] == 1.0 and cat["links"][1] == 1
+
+
 def test_catalog_hold_vt_is_validated():
     with pytest.raises(ml.ParameterError, match=r"record\.Catalog\.hold_vt = -1 is out of range"):
         ml.record.Catalog(path="x.csv", hold_vt=-1.0)
