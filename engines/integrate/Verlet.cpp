@@ -135,28 +135,20 @@ void Verlet::action(Scene& s) {
     const bool par = n >= kParallelMin;
 
     // Half kick with a(t+), then drift (eq. 8). Each body's force and torque are set to +0 once
-    // read, which is what computeForces would do first (told below that it is done). badPos: the
-    // first body whose new position is not finite (n if none), tested here, while its position
-    // is in the cache; no engine of the library moves a body between the drift and the check below,
-    // which reads no position (one written by a Python engine is seen at the next drift).
-    long badPos = n;
+    // read, which is what computeForces would do first (told below that it is done).
     if (kickDrift && !par) {
-        badPos = kickDrift(va, 0, n);
+        kickDrift(va, 0, n);
     } else if (kickDrift) {
-#pragma omp parallel for schedule(static) reduction(min : badPos)
-        for (long p = 0; p < nPart; ++p) {
-            const long i1 = std::min(n, (p + 1) * kPart), b = kickDrift(va, p * kPart, i1);
-            if (b < i1 && b < badPos) badPos = b;
-        }
+#pragma omp parallel for schedule(static)
+        for (long p = 0; p < nPart; ++p) kickDrift(va, p * kPart, std::min(n, (p + 1) * kPart));
     } else {
-#pragma omp parallel for schedule(static) reduction(min : badPos) if (par)
+#pragma omp parallel for schedule(static) if (par)
         for (long i = 0; i < n; ++i) {
             halfKick(i);
             pos[2 * i] += dt * vel[2 * i];
             pos[2 * i + 1] += dt * vel[2 * i + 1];
             th[i] += dt * om[i];
             fz[2 * i] = fz[2 * i + 1] = tz[i] = 0.0;
-            if (!std::isfinite(pos[2 * i] + pos[2 * i + 1]) && i < badPos) badPos = i;
         }
     }
 
@@ -165,9 +157,9 @@ void Verlet::action(Scene& s) {
 
     // Second half kick (eq. 10): explicit, or with the implicit viscous force (eq. 11).
     if (visc) s.timed(*visc, [&] { visc->implicitKick(s, h); });
-    long bad = badPos;  // the first body with a non-finite position, velocity or spin
+    long bad = n;
     if (kickCheck && !par) {
-        bad = std::min(bad, kickCheck(va, 0, n, !visc));
+        bad = kickCheck(va, 0, n, !visc);
     } else if (kickCheck) {
 #pragma omp parallel for schedule(static) reduction(min : bad)
         for (long p = 0; p < nPart; ++p) {
@@ -178,7 +170,7 @@ void Verlet::action(Scene& s) {
 #pragma omp parallel for schedule(static) reduction(min : bad) if (par)
         for (long i = 0; i < n; ++i) {
             if (!visc) halfKick(i);
-            if (!std::isfinite(vel[2 * i] + vel[2 * i + 1] + om[i]) && i < bad) bad = i;
+            if (!std::isfinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1]) && i < bad) bad = i;
         }
     }
     if (bad < n) {

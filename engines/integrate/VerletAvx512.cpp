@@ -10,7 +10,7 @@ namespace {
 #include "engines/integrate/VerletKernel.inl"
 }  // namespace
 
-long mesolith::verletsimd::kickDriftAvx512(const Args& a, long i0, long i1) { return kickDriftAny(a, i0, i1); }
+void mesolith::verletsimd::kickDriftAvx512(const Args& a, long i0, long i1) { kickDriftAny(a, i0, i1); }
 long mesolith::verletsimd::kickCheckAvx512(const Args& a, long i0, long i1, bool kick) {
     return kickCheckAny(a, i0, i1, kick);
 }

@@ -81,38 +81,27 @@ void zeroAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
     }
 }
 
-// Not finite: not |x| <= DBL_MAX (NaN compares false), as !std::isfinite(x).
-inline bool nonFinite(double x) { return !(std::fabs(x) <= 1.7976931348623157e308); }
-
 // Half kick, then drift, in blocks that stay in the cache (the drift reads the kicked velocities),
-// then the block's forces to +0 while its lines are in the cache. Returns the first body whose
-// new position is not finite (i1 if none), tested while the block's positions are in the cache
-// (the second half kick then need not stream the positions again to test them).
-long kickDriftAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
-    const double* __restrict pos = a.pos;
+// then the block's forces to +0 while its lines are in the cache.
+void kickDriftAny(const mesolith::verletsimd::Args& a, long i0, long i1) {
     constexpr long kB = 256;
-    long first = i1;
     for (long b0 = i0; b0 < i1; b0 += kB) {
         const long b1 = b0 + kB < i1 ? b0 + kB : i1;
         kickAny(a, b0, b1);
         driftAny(a, b0, b1);
         zeroAny(a, b0, b1);
-        if (first < i1) continue;
-        int bad = 0;
-        for (long i = b0; i < b1; ++i) bad |= nonFinite(pos[2 * i] + pos[2 * i + 1]);
-        if (bad)
-            for (long i = b0; i < b1 && first == i1; ++i)
-                if (nonFinite(pos[2 * i] + pos[2 * i + 1])) first = i;
     }
-    return first;
 }
 
+// Not finite: not |x| <= DBL_MAX (NaN compares false), as !std::isfinite(x).
+inline bool nonFinite(double x) { return !(std::fabs(x) <= 1.7976931348623157e308); }
+
 // Every body of [i0, i1) is kicked (as the scalar loop does, also past a bad one: the state an
-// InstabilityError leaves is the same at every level); returns the first whose velocity or spin
-// is not finite (the positions were tested by the kick-drift).
+// InstabilityError leaves is the same at every level); returns the first non-finite one.
 long kickCheckAny(const mesolith::verletsimd::Args& a, long i0, long i1, bool kick) {
     const double* __restrict vel = a.vel;
     const double* __restrict om = a.om;
+    const double* __restrict pos = a.pos;
     constexpr long kB = 256;
     long first = i1;
     for (long b0 = i0; b0 < i1; b0 += kB) {
@@ -120,10 +109,10 @@ long kickCheckAny(const mesolith::verletsimd::Args& a, long i0, long i1, bool ki
         if (kick) kickAny(a, b0, b1);
         if (first < i1) continue;
         int bad = 0;
-        for (long i = b0; i < b1; ++i) bad |= nonFinite(vel[2 * i] + vel[2 * i + 1] + om[i]);
+        for (long i = b0; i < b1; ++i) bad |= nonFinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1]);
         if (bad)
             for (long i = b0; i < b1 && first == i1; ++i)
-                if (nonFinite(vel[2 * i] + vel[2 * i + 1] + om[i])) first = i;
+                if (nonFinite(vel[2 * i] + vel[2 * i + 1] + om[i] + pos[2 * i] + pos[2 * i + 1])) first = i;
     }
     return first;
 }

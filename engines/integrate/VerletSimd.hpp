@@ -25,16 +25,15 @@ struct Args {
 };
 
 // Bodies [i0, i1): half kick (v += h F (1/m), omega += h M (1/I) on the free dofs) and drift
-// (x += dt v, theta += dt omega); then their forces and torques are set to +0. Returns the first
-// body whose new pos.x + pos.y is not finite (i1 if none).
-using KickDriftFn = long (*)(const Args& a, long i0, long i1);
+// (x += dt v, theta += dt omega); then their forces and torques are set to +0.
+using KickDriftFn = void (*)(const Args& a, long i0, long i1);
 // Bodies [i0, i1): the half kick if `kick` (every body), and the first body whose
-// vel.x + vel.y + omega is not finite (i1 if none).
+// vel.x + vel.y + omega + pos.x + pos.y is not finite (i1 if none).
 using KickCheckFn = long (*)(const Args& a, long i0, long i1, bool kick);
 
-long kickDriftAvx2(const Args& a, long i0, long i1);
+void kickDriftAvx2(const Args& a, long i0, long i1);
 long kickCheckAvx2(const Args& a, long i0, long i1, bool kick);
-long kickDriftAvx512(const Args& a, long i0, long i1);
+void kickDriftAvx512(const Args& a, long i0, long i1);
 long kickCheckAvx512(const Args& a, long i0, long i1, bool kick);
 
 }  // namespace verletsimd

@@ -296,9 +296,9 @@ TEST(Simd, IntegratorNamesTheNonFiniteBodyAtEveryLevel) {
     }
 }
 
-// A position that is not finite is caught by the kick-drift (the second half kick tests only the
-// velocities and spins): a free body with no links, at rest, moved to +inf by hand, is named at
-// the next step at every level, also among bodies whose velocities are all finite.
+// A position that is not finite is caught even where no velocity is: a free body with no links,
+// at rest, moved to +inf by hand, is named at the next step at every level (the check after the
+// second half kick tests the positions too, not only the velocities and spins).
 TEST(Simd, IntegratorNamesTheNonFinitePositionAtEveryLevel) {
     LevelGuard lg;
     for (const simd::Level l : levels()) {
