@@ -446,6 +446,42 @@ def _tiny_sample():
 
 # ---- the catalog's hold (record.Catalog hold_vt) ----------------------------------------------
 
+def _fast_slip(tmp_path, hold_vt, far_bond=False):
+    """The catalog-hold scene: the contact of spun_contact (link 0, bodies 0-1) and a bond 1-2
+    (link 1, fixed body 2), with far_bond also a fixed bond 3-4 far away (link 2, no particle
+    shared); record.Catalog (gap 3, hold_vt) and an _Events engine for hand-made events. Locked,
+    spun to its slip onset and slid 20 steps at |Vt| = 0.01. Returns the scene, the _Events
+    engine, the catalog and micro-event paths, the onset step and the last fast step."""
+    from test_seismic import _Events
+    s = ml.Scene(dt=DT)
+    s.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((2.0, 0.0), mass=1.0, radius=1.0)
+    s.bodies.add((X0 + 2.0, 0.0), mass=1.0, radius=1.0)
+    s.interactions.contact(0, 1, Kr=KR, Ks=KS, mu_s=MU_S, mu_d=MU_D)
+    s.interactions.bond(1, 2, KR, KS, 100.0, 10.0, 5.0, 3.0, L0=X0 + 0.001)
+    fixed = [0, 2]
+    if far_bond:
+        s.bodies.add((100.0, 0.0), mass=1.0, radius=1.0)
+        s.bodies.add((102.0, 0.0), mass=1.0, radius=1.0)
+        s.interactions.bond(3, 4, KR, KS, 100.0, 10.0, 5.0, 3.0, L0=2.0)
+        fixed += [3, 4]
+    s.bodies.pos[1] = (X0 + 0.001, 0.0)
+    s.bodies.fix(fixed)
+    s.bodies.block([1], "xyt", velocity=(-0.1, 0.0), omega=0.0)
+    ev = _Events({})
+    cpath, mpath = str(tmp_path / "c.csv"), str(tmp_path / "m.csv")
+    s.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(), ml.friction.States(), ev,
+                 ml.record.Catalog(path=cpath, micro_path=mpath, gap=3, hold_vt=hold_vt)]
+    s.run(steps=1)
+    s.bodies.vel[1] = (0.0, 0.0)
+    s.run(steps=1)
+    assert int(s.interactions.state[0]) == C
+    spin_to_onset(s)
+    on = s.step
+    s.run(steps=20)
+    return s, ev, cpath, mpath, on, s.step
+
+
 @pytest.mark.parametrize("hold_vt", [0.0, 0.005])
 def test_catalog_hold_ends_when_the_slip_slows(tmp_path, hold_vt):
     """record.Catalog(hold_vt): a slip episode holds its earthquake open only while its contact
@@ -460,28 +496,7 @@ def test_catalog_hold_ends_when_the_slip_slows(tmp_path, hold_vt):
     fast step; in both, the slip's micro-event ends at the re-lock and carries the whole
     episode's work, and the catalog's energies add up to released + slip_work (rel 1e-12) plus
     the break's 1.0."""
-    from test_seismic import _Events
-    s = ml.Scene(dt=DT)
-    s.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
-    s.bodies.add((2.0, 0.0), mass=1.0, radius=1.0)
-    s.bodies.add((X0 + 2.0, 0.0), mass=1.0, radius=1.0)
-    s.interactions.contact(0, 1, Kr=KR, Ks=KS, mu_s=MU_S, mu_d=MU_D)
-    s.interactions.bond(1, 2, KR, KS, 100.0, 10.0, 5.0, 3.0, L0=X0 + 0.001)
-    s.bodies.pos[1] = (X0 + 0.001, 0.0)
-    s.bodies.fix([0, 2])
-    s.bodies.block([1], "xyt", velocity=(-0.1, 0.0), omega=0.0)
-    ev = _Events({})
-    cpath, mpath = str(tmp_path / "c.csv"), str(tmp_path / "m.csv")
-    s.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(), ml.friction.States(), ev,
-                 ml.record.Catalog(path=cpath, micro_path=mpath, gap=3, hold_vt=hold_vt)]
-    s.run(steps=1)
-    s.bodies.vel[1] = (0.0, 0.0)
-    s.run(steps=1)
-    assert int(s.interactions.state[0]) == C
-    spin_to_onset(s)
-    on = s.step
-    s.run(steps=20)
-    fast_end = s.step
+    s, ev, cpath, mpath, on, fast_end = _fast_slip(tmp_path, hold_vt)
     s.bodies.omega[1] = W / 10
     s.run(steps=19)
     ev.plan = {s.step + 1: [(1, "tensile_break", 1.0)]}
@@ -519,31 +534,7 @@ def test_catalog_hold_vt_does_not_depend_on_activity_elsewhere(tmp_path, elsewhe
     break, where logged, is an earthquake of its own. (Before, an earthquake was closed only when
     a later micro-event arrived: without the far break the second fast part extended it to its
     end, with it not.)"""
-    from test_seismic import _Events
-    s = ml.Scene(dt=DT)
-    s.bodies.add((0.0, 0.0), mass=1.0, radius=1.0)
-    s.bodies.add((2.0, 0.0), mass=1.0, radius=1.0)
-    s.bodies.add((X0 + 2.0, 0.0), mass=1.0, radius=1.0)
-    s.bodies.add((100.0, 0.0), mass=1.0, radius=1.0)
-    s.bodies.add((102.0, 0.0), mass=1.0, radius=1.0)
-    s.interactions.contact(0, 1, Kr=KR, Ks=KS, mu_s=MU_S, mu_d=MU_D)
-    s.interactions.bond(1, 2, KR, KS, 100.0, 10.0, 5.0, 3.0, L0=X0 + 0.001)
-    s.interactions.bond(3, 4, KR, KS, 100.0, 10.0, 5.0, 3.0, L0=2.0)
-    s.bodies.pos[1] = (X0 + 0.001, 0.0)
-    s.bodies.fix([0, 2, 3, 4])
-    s.bodies.block([1], "xyt", velocity=(-0.1, 0.0), omega=0.0)
-    ev = _Events({})
-    cpath = str(tmp_path / "c.csv")
-    s.engines = [ml.integrate.Verlet(), ml.friction.Coulomb(), ml.friction.States(), ev,
-                 ml.record.Catalog(path=cpath, gap=3, hold_vt=0.005)]
-    s.run(steps=1)
-    s.bodies.vel[1] = (0.0, 0.0)
-    s.run(steps=1)
-    assert int(s.interactions.state[0]) == C
-    spin_to_onset(s)
-    on = s.step
-    s.run(steps=20)
-    fast_end = s.step
+    s, ev, cpath, _, on, fast_end = _fast_slip(tmp_path, 0.005, far_bond=True)
     s.bodies.omega[1] = W / 10
     if elsewhere:
         ev.plan = {s.step + 5: [(2, "tensile_break", 1.0)]}
