@@ -314,9 +314,8 @@ TEST(Simd, IntegratorNamesTheNonFinitePositionAtEveryLevel) {
         } catch (const InstabilityError& e) {
             EXPECT_TRUE(mtest::contains(e.what(), "body " + std::to_string(far) + " ")) << e.what();
         }
-        for (std::size_t k = 0; k < far; ++k) {  // the others untouched by it: all finite
-            ASSERT_TRUE(std::isfinite(s->bodies.vel[2 * k]) && std::isfinite(s->bodies.pos[2 * k + 1])) << k;
-        }
+        for (std::size_t k = 0; k < 2 * far; ++k)  // the others untouched by it: all finite
+            ASSERT_TRUE(std::isfinite(s->bodies.pos[k]) && std::isfinite(s->bodies.vel[k])) << k / 2;
     }
 }
 
