@@ -330,6 +330,7 @@ void InteractionStore::anchor(const BodyStore& b, std::size_t k, double us) {
     const double r = std::hypot(dx, dy);
     n0[2 * k] = dx / r;
     n0[2 * k + 1] = dy / r;
+    ++anchorVersion;
     const double ta = b.theta[a], tc = b.theta[c];
     // +0 is what an empty theta0 means (not -0: theta - (-0) differs from theta - (+0) at -0).
     if (theta0.empty() && !(ta == 0.0 && !std::signbit(ta) && tc == 0.0 && !std::signbit(tc))) ensureTheta0();

@@ -240,6 +240,10 @@ class InteractionStore {
     // Incremented on every change of the set of links (add, remove, compaction), so that
     // engines can rebuild what they derive from it (adjacency lists).
     uint64_t topologyVersion = 0;
+    // Incremented by every anchor() (a new n0; bond() and contact() anchor too): with the
+    // topology and the scene's epoch, it says that no link's n0 or L0 changed (the bond engines'
+    // geometry table, engines/bond/GeometryTable.hpp, keys on it).
+    uint64_t anchorVersion = 0;
     // Changes whenever an entry of `materials` is added or the table is replaced (intern,
     // setMaterials): caches of per-material values (fracture.Combined's reciprocals) key on it.
     uint64_t materialsVersion = 0;

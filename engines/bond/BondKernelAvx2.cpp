@@ -52,6 +52,17 @@ inline __m256d keep4(unsigned bits, __m256d x) {
     return _mm256_and_pd(_mm256_castsi256_pd(on), x);
 }
 inline V vkeep(unsigned bits, V x) { return {keep4(bits & 0xFu, x.a), keep4(bits >> 4 & 0xFu, x.b)}; }
+// The geometry table's lookup (LinkArgs::geoIndex): the 8 links' entries, and one quantity's
+// value per lane from the table by scalar loads (AVX2 has no two-register double permute).
+struct TI {
+    const uint8_t* p;
+};
+inline TI tindex(const uint8_t* p) { return {p}; }
+inline V vlook(const double* tab, TI t) {
+    const uint8_t* e = t.p;
+    return {_mm256_setr_pd(tab[e[0]], tab[e[1]], tab[e[2]], tab[e[3]]),
+            _mm256_setr_pd(tab[e[4]], tab[e[5]], tab[e[6]], tab[e[7]])};
+}
 inline I iload(const int32_t* p) {
     return {_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 4))};
 }

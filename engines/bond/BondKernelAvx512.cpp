@@ -74,6 +74,24 @@ inline V vgather(const double* base, I idx) {
     return {_mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx.a, base, 8),
             _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx.b, base, 8)};
 }
+// The geometry table's lookup (LinkArgs::geoIndex): the 16 links' entries as two vectors of
+// 64-bit indices, and one quantity's value per lane from its 32 table entries (four registers):
+// two two-register permutes (bits 0-3 of the index) and a blend on bit 4. Exact copies of the
+// table's doubles. (masked forms: see vsqrt)
+struct TI {
+    __m512i a, b;
+};
+inline TI tindex(const uint8_t* p) {
+    return {_mm512_maskz_cvtepu8_epi64(0xFF, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))),
+            _mm512_maskz_cvtepu8_epi64(0xFF, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + 8)))};
+}
+inline __m512d look8(const double* tab, __m512i e) {
+    const __m512d lo = _mm512_permutex2var_pd(_mm512_load_pd(tab), e, _mm512_load_pd(tab + 8));
+    const __m512d hi = _mm512_permutex2var_pd(_mm512_load_pd(tab + 16), e, _mm512_load_pd(tab + 24));
+    return _mm512_mask_blend_pd(_mm512_test_epi64_mask(e, _mm512_set1_epi64(16)), lo, hi);
+}
+inline V vlook(const double* tab, TI t) { return {look8(tab, t.a), look8(tab, t.b)}; }
+
 // 2W interleaved doubles (x0 y0 x1 y1 ...) into x and y.
 inline void deint8(const double* p, __m512d& x, __m512d& y) {
     const __m512d lo = _mm512_loadu_pd(p), hi = _mm512_loadu_pd(p + 8);

@@ -19,6 +19,10 @@ constexpr long kAccLanes = 16;
 // kBend> with bondAngles, and CentralBond's centralBond.
 enum Kernel : int { LinearNone = 0, LinearShear = 1, LinearBend = 2, LinearFull = 3, Central = 4 };
 
+// Entries of the links' geometry table (engines/bond/GeometryTable.hpp): the AVX-512 kernel's
+// lookup holds each of its three quantities in four 8-double registers.
+constexpr int kGeoTableMax = 32;
+
 // The columns the kernels read (raw pointers into the scene's columns).
 struct LinkArgs {
     const double* pos;     // 2 per body
@@ -31,6 +35,11 @@ struct LinkArgs {
     const double* L0;
     const double* armI;    // or null: 0.5 L0
     const double* armJ;
+    // Or, where geoIndex is set, n0 and L0 from the geometry table: link k's n0x, n0y, L0 are
+    // geoTable[e], geoTable[kGeoTableMax + e], geoTable[2 kGeoTableMax + e] with e = geoIndex[k]
+    // (the same values as the columns; the kernel then reads neither n0 nor L0).
+    const uint8_t* geoIndex;
+    const double* geoTable;
     const int32_t* material;  // per link, index into mats
     const double* mats;       // the material table, matStride doubles per material
     int32_t matStride, offKr, offKs, offKm;

@@ -89,11 +89,21 @@ inline V wrapV(V x, unsigned live) {
 // hardware prefetchers follow these streams, not the bodies' gathers (BondLoop.hpp's body
 // prefetch).
 inline void prefetchAhead(const mesolith::bondsimd::LinkArgs& a, long k) {
-    for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
-    for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);
+    if (a.geoIndex) {  // (the table: n0 and L0 not read)
+        __builtin_prefetch(a.geoIndex + k + kAhead);
+    } else {
+        for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
+        for (int o = 0; o < W; o += 8) __builtin_prefetch(a.L0 + k + kAhead + o);
+    }
     __builtin_prefetch(a.li + k + kAhead);
     __builtin_prefetch(a.lj + k + kAhead);
     if (!a.oneMaterial) __builtin_prefetch(a.material + k + kAhead);  // (one material: not read)
+}
+
+// Link k's L0 (W links): from the column, or from the geometry table (the same values).
+inline V linkLength(const mesolith::bondsimd::LinkArgs& a, long k) {
+    if (a.geoIndex) return vlook(a.geoTable + 2 * mesolith::bondsimd::kGeoTableMax, tindex(a.geoIndex + k));
+    return vload(a.L0 + k);
 }
 
 inline unsigned liveLanes(const mesolith::bondsimd::LinkArgs& a, long k) {
@@ -162,7 +172,12 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                 thJ = vsub(thJ, t0j);
             }
             V n0x, n0y;
-            vdeint(a.n0 + 2 * k, n0x, n0y);
+            if (a.geoIndex) {
+                const TI e = tindex(a.geoIndex + k);
+                n0x = vlook(a.geoTable, e), n0y = vlook(a.geoTable + mesolith::bondsimd::kGeoTableMax, e);
+            } else {
+                vdeint(a.n0 + 2 * k, n0x, n0y);
+            }
             const V beta = atan2V(vsub(vmul(n0x, dy), vmul(n0y, dx)), vadd(vmul(n0x, dx), vmul(n0y, dy)), live);
             vstore(g.psiI + q, wrapV(vsub(beta, thI), live));
             vstore(g.psiJ + q, wrapV(vsub(beta, thJ), live));
@@ -175,7 +190,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             const V dx = vload(g.dx + q), dy = vload(g.dy + q), r = vload(g.r + q), inv = vload(g.inv + q);
             const V psiI = vload(g.psiI + q), psiJ = vload(g.psiJ + q);
             const I mk = imuladd(iload(a.material + k), a.matStride, 0);
-            const V len = vload(a.L0 + k);
+            const V len = linkLength(a, k);
             const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
             const V dr = vsub(r, len);
             const V Fr = vmul(Kr, dr);
@@ -219,7 +234,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             prefetchAhead(a, k);
             const unsigned live = liveLanes(a, k);
             const I mk = imuladd(iload(a.material + k), a.matStride, 0);
-            const V len = vload(a.L0 + k);
+            const V len = linkLength(a, k);
             const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
             const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
             const V dr = vsub(r, len);

@@ -361,6 +361,19 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) 
     memo.have = false;
     memo.step = s.step, memo.epoch = s.epoch(), memo.topology = L.topologyVersion;
     memo.leftIntact = s.leftIntactSerial(), memo.nb = std::size_t(nb), memo.nl = std::size_t(nl), memo.tag = tag;
+    // The links' geometry table (GeometryTable.hpp) where the engine's geometry_table allows it:
+    // n0 and L0 read as 1 byte per link instead of 24 (the same values, so the same bits).
+    SimdBlock withTable;
+    if (vec) {
+        const int mode = w.geometryMode;
+        const bool wanted = mode == GeometryTable::On || (mode == GeometryTable::Auto && nb >= GeometryTable::kMinBodies);
+        if (const GeometryTable* g = w.geometry.current(s, wanted)) {
+            withTable = *vec;
+            withTable.args.geoIndex = g->index.data();
+            withTable.args.geoTable = g->tab;
+            vec = &withTable;
+        }
+    }
     const long nChunks = long((nl + kReduceChunk - 1) / kReduceChunk);
     w.partial.assign(3 * nChunks, 0.0);
     int T = 1;

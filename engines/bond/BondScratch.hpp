@@ -7,6 +7,7 @@
 
 #include "core/InteractionStore.hpp"
 #include "core/Reduce.hpp"
+#include "engines/bond/GeometryTable.hpp"
 
 namespace mesolith {
 
@@ -44,6 +45,11 @@ struct BondScratch {
         std::vector<double> sums;
         double energy[3] = {0.0, 0.0, 0.0};
     } memo;
+
+    // The links' n0 and L0 as a table for the vector kernels (GeometryTable.hpp), and the
+    // engine's geometry_table parameter (GeometryTable::Mode).
+    GeometryTable geometry;
+    int geometryMode = GeometryTable::Auto;
 
     void plan(const InteractionStore& L, std::size_t nBodies, int T);
 };

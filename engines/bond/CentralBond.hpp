@@ -1,6 +1,7 @@
 // A central-force bond: radial force only, no shear force, no moment (the truss lattice the
 // paper contrasts its model with; nu = 1/3 for equal stiffnesses).
 #pragma once
+#include <string>
 #include <vector>
 
 #include "core/Engine.hpp"
@@ -28,6 +29,10 @@ class CentralBond : public EngineT<CentralBond> {
     void action(Scene& s) override;
     void writeLinkOutputs(Scene& s) override;
     bool linkGeometry(const Scene& s, std::size_t k, double* geom) const override;
+    void prepare(Scene& s) override;
+    // The links' geometry table of the last evaluation (tests, benchmarks).
+    const GeometryTable& geometryTable() const { return w_.geometry; }
+    std::string geometry_table = "auto";
 
   private:
     BondScratch w_;

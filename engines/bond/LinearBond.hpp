@@ -2,6 +2,7 @@
 // Fs = Ks ds (rotations of both particles included), bending moment M = Km dtheta.
 #pragma once
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "core/Engine.hpp"
@@ -119,6 +120,10 @@ class LinearBond : public EngineT<LinearBond> {
     bool linkGeometry(const Scene& s, std::size_t k, double* geom) const override;
 
     bool reduced = true;
+    std::string geometry_table = "auto";
+    void prepare(Scene& s) override;
+    // The links' geometry table of the last evaluation (tests, benchmarks).
+    const GeometryTable& geometryTable() const { return w_.geometry; }
     // Kernel variant of the last step: 1 shear, 2 bending (3 = the general kernel).
     int lastVariant = 3;
 

@@ -19,6 +19,8 @@ p.add_argument("--nx", type=int, default=200)
 p.add_argument("--ny", type=int, default=400)
 p.add_argument("--steps", type=int, default=40)
 p.add_argument("--case", choices=("throughput", "fracture"), default="throughput")
+p.add_argument("--geometry-table", choices=("auto", "on", "off"), default="auto",
+               help="bond.Linear's geometry_table")
 args = p.parse_args()
 os.environ["OMP_NUM_THREADS"] = "1"
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "py"))
@@ -31,7 +33,7 @@ s = ml.Scene(dt=0.01)
 smp = ml.lattice.triangular(s, nx=args.nx, ny=args.ny, r0=4.0, mass=1.0, Kr=1000.0, nu=0.2,
                             eps_m=0.0075 if fracture else None, C=0.5, D=1 / 6, mu_s=0.6, mu_d=0.5)
 v = 0.01 if fracture else 0.0
-engines = [ml.integrate.Verlet(), ml.bond.Linear()] + ([ml.friction.Coulomb()] if fracture else [])
+engines = [ml.integrate.Verlet(), ml.bond.Linear(geometry_table=args.geometry_table)] + ([ml.friction.Coulomb()] if fracture else [])
 engines += [ml.load.Velocity(bodies=smp.bottom, velocity=(0.0, v), dofs="xyt"),
             ml.load.Velocity(bodies=smp.top, velocity=(0.0, -0.01 if fracture else -0.001), dofs="xyt", label="top")]
 if fracture:

@@ -30,6 +30,8 @@ p.add_argument("--law", choices=("linear", "central"), default="linear",
 p.add_argument("--order", choices=("rows", "hilbert", "morton", "random"), default="rows",
                help="body order in memory: rows (as built, row by row), a space-filling curve (scene.reorder), "
                     "or random (a seeded shuffle: bodies added in no particular order)")
+p.add_argument("--geometry-table", choices=("auto", "on", "off"), default="auto",
+               help="the bond engine's geometry_table (n0 and L0 through a table of distinct values)")
 p.add_argument("--compact", type=int, default=0,
                help="fracture case: park departed broken bonds every N steps (contact.Grid compact_every; 0 = never)")
 args = p.parse_args()
@@ -55,7 +57,8 @@ if args.order == "random":
 t_build = time.time() - t_build
 if args.law == "central" and fracture:
     p.error("--law central is for the throughput case")
-engines = [ml.integrate.Verlet(), ml.bond.Linear() if args.law == "linear" else ml.bond.Central()]
+bond = ml.bond.Linear if args.law == "linear" else ml.bond.Central
+engines = [ml.integrate.Verlet(), bond(geometry_table=args.geometry_table)]
 if args.law == "central":
     scene.bodies.block(sample.ids, "t", omega=0.0)  # no rotation in a central-force lattice
 if fracture:

@@ -19,6 +19,7 @@
 #include "core/LinkGeometry.hpp"
 #include "core/Scene.hpp"
 #include "core/Simd.hpp"
+#include "engines/bond/CentralBond.hpp"
 #include "engines/bond/LinearBond.hpp"
 #include "test_util.hpp"
 
@@ -43,7 +44,9 @@ std::vector<simd::Level> levels() {
 // (spacing 1: bond angles beyond fastAtan2's 3.6 degrees on some links), spins up to +-12 rad on
 // every 5th body (psi beyond +-pi: wrapAngle's slow branch), every 7th link broken, theta0 and
 // arms set on some links.
-std::unique_ptr<Scene> deformed(double Ks, double Km, const std::string& bond, double shake, int n = 60) {
+// table: the bond engine's geometry_table (auto: off at these sizes).
+std::unique_ptr<Scene> deformed(double Ks, double Km, const std::string& bond, double shake, int n = 60,
+                                const std::string& table = "auto") {
     auto s = std::make_unique<Scene>();
     BondParams p;
     p.Kr = 1000;
@@ -78,10 +81,17 @@ std::unique_ptr<Scene> deformed(double Ks, double Km, const std::string& bond, d
     for (std::size_t k = 1; k < L.size(); k += 5) ids.push_back(int64_t(k)), arms.push_back(0.3 + 0.1 * U(g));
     L.setArms(0, ids.data(), ids.size(), arms.data(), arms.size());
     s->engines.push_back(mtest::make("integrate.Verlet"));
-    s->engines.push_back(bond == "bond.Linear" ? mtest::make(bond, "reduced", true) : mtest::make(bond));
+    s->engines.push_back(bond == "bond.Linear" ? mtest::make(bond, "reduced", true, "geometry_table", table)
+                                               : mtest::make(bond, "geometry_table", table));
     s->engines.push_back(mtest::make("load.Velocity", "bodies", bottom, "dofs", std::string("xyt")));
     s->setDt(0.001);
     return s;
+}
+
+// The bond engine's geometry table (engines[1]: bond.Linear or bond.Central).
+const GeometryTable& tableOf(const Scene& s) {
+    if (auto* e = dynamic_cast<const LinearBond*>(s.engines[1].get())) return e->geometryTable();
+    return dynamic_cast<const CentralBond&>(*s.engines[1]).geometryTable();
 }
 
 struct Snapshot {
@@ -110,16 +120,18 @@ void expectSame(const Snapshot& a, const Snapshot& b) {
 // The scene's forces once (bond engine alone), then `steps` steps of the whole list. outputs: 0
 // none, 1 the links' force only (an engine that reads it in the list: the vector kernels write
 // it straight into the column, masked where links are broken), 2 force and geom (a request).
+// table: the bond engine's geometry_table; tableUsed (if given): whether the last step read it.
 Snapshot runAt(simd::Level level, int threads, double Ks, double Km, const std::string& bond, int outputs,
-               int steps, int n) {
+               int steps, int n, const std::string& table = "auto", bool* tableUsed = nullptr) {
     simd::set(level);
     omp_set_num_threads(threads);
-    auto s = deformed(Ks, Km, bond, 0.15, n);
+    auto s = deformed(Ks, Km, bond, 0.15, n, table);
     s->linkOutputRequests = outputs == 2 ? 1 : 0;
     if (outputs == 1) s->engines.push_back(mtest::make("record.VirialStress"));
     s->computeForces();
     Snapshot first = snap(*s);
     s->advance(steps);
+    if (tableUsed) *tableUsed = tableOf(*s).inUse() && tableOf(*s).entries > 0;
     Snapshot last = snap(*s);
     // Both in one snapshot: the first evaluation's forces and the state after the steps.
     last.force.insert(last.force.end(), first.force.begin(), first.force.end());
@@ -187,7 +199,9 @@ TEST(Simd, ReciprocalOutsideTheSeedRangeAtEveryLevel) {
 
 // Every supported level gives the scalar level's bits: forces, torques, energies, link outputs
 // and 10 steps of motion, for the four bond.Linear kernels and bond.Central, outputs on and off,
-// 1 and 2 threads (and 2 threads on a lattice large enough for the integrator's threads).
+// 1 and 2 threads (and 2 threads on a lattice large enough for the integrator's threads), with
+// the links' n0 and L0 read from their columns and from the geometry table (geometry_table on:
+// built at the third evaluation, so read in steps 3 to 10).
 TEST(Simd, EveryLevelGivesTheScalarBits) {
     LevelGuard lg;
     mtest::ThreadGuard tg;
@@ -209,8 +223,75 @@ TEST(Simd, EveryLevelGivesTheScalarBits) {
                     if (l == simd::Level::Scalar) continue;
                     SCOPED_TRACE(simd::name(l));
                     expectSame(ref, runAt(l, threads, c.Ks, c.Km, c.bond, outputs, 10, n));
+                    bool used = false;
+                    expectSame(ref, runAt(l, threads, c.Ks, c.Km, c.bond, outputs, 10, n, "on", &used));
+                    EXPECT_TRUE(used);  // (the deformed lattice's links were bonded in place: few n0, L0)
                 }
             }
+}
+
+// The geometry table follows the columns: a link's L0 changed and a link re-anchored (new n0)
+// between advance() calls are read from the rebuilt table (the run keeps the bits of the run that
+// reads the columns), an anchor alone (no epoch change, as friction and fracture engines anchor
+// inside advance) makes the table stale, and a scene with more than 32 distinct (n0, L0) reads the
+// columns. At every vector level (the scalar level has no table).
+TEST(Simd, GeometryTableFollowsTheColumns) {
+    LevelGuard lg;
+    for (const simd::Level l : levels()) {
+        if (l == simd::Level::Scalar) continue;
+        SCOPED_TRACE(simd::name(l));
+        simd::set(l);
+        auto on = deformed(300, 40, "bond.Linear", 0.15, 60, "on");
+        auto off = deformed(300, 40, "bond.Linear", 0.15, 60, "off");
+        const GeometryTable& t = tableOf(*on);
+        auto both = [&](auto&& f) { f(*on), f(*off); };
+        both([](Scene& s) { s.advance(5); });
+        EXPECT_TRUE(t.inUse());
+        EXPECT_GT(t.entries, 1);
+        EXPECT_LE(t.entries, GeometryTable::kMax);
+        expectSame(snap(*off), snap(*on));
+        // Link 10's L0 and 14 intact links' anchors changed by a script: more than 16 entries
+        // (the AVX-512 lookup's second pair of registers).
+        const int before = t.entries;
+        std::vector<std::size_t> moved;
+        for (std::size_t k = 20; moved.size() < 14; k += 37)
+            if (on->interactions.state[k] == uint8_t(LinkState::Intact)) moved.push_back(k);
+        both([&](Scene& s) {
+            s.interactions.L0[10] *= 1.001;
+            for (const std::size_t k : moved) s.interactions.anchor(s.bodies, k, 0.0);
+        });
+        both([](Scene& s) { s.advance(1); });
+        EXPECT_FALSE(t.inUse());  // (rebuilt at the third evaluation with the new columns)
+        both([](Scene& s) { s.advance(5); });
+        ASSERT_TRUE(t.inUse());
+        EXPECT_GT(t.entries, 16);
+        EXPECT_GE(t.entries, before + 14);
+        const auto& L = on->interactions;
+        moved.push_back(10);
+        for (const std::size_t k : moved) {
+            const int e = t.index[k];
+            EXPECT_EQ(std::memcmp(&t.tab[e], &L.n0[2 * k], 8), 0) << k;
+            EXPECT_EQ(std::memcmp(&t.tab[GeometryTable::kMax + e], &L.n0[2 * k + 1], 8), 0) << k;
+            EXPECT_EQ(std::memcmp(&t.tab[2 * GeometryTable::kMax + e], &L.L0[k], 8), 0) << k;
+        }
+        expectSame(snap(*off), snap(*on));
+        // An anchor without an epoch change: the key changes.
+        GeometryTable own;
+        for (int q = 0; q < GeometryTable::kStable - 1; ++q) EXPECT_EQ(own.current(*on, true), nullptr);
+        EXPECT_EQ(own.current(*on, true), &own);
+        EXPECT_EQ(own.current(*on, false), nullptr);  // not wanted
+        on->interactions.anchor(on->bodies, 30, 0.0);
+        EXPECT_EQ(own.current(*on, true), nullptr);
+        // Every 5th link anchored at its deformed direction: hundreds of distinct n0.
+        both([](Scene& s) {
+            for (std::size_t k = 0; k < s.interactions.size(); k += 5) s.interactions.anchor(s.bodies, k, 0.0);
+        });
+        both([](Scene& s) { s.advance(5); });
+        EXPECT_FALSE(t.inUse());
+        EXPECT_EQ(t.entries, 0);
+        EXPECT_TRUE(t.index.empty());
+        expectSame(snap(*off), snap(*on));
+    }
 }
 
 // The links' outputs evaluated on demand (Scene::refreshLinkOutputs: bondOutputs) at every level

@@ -86,3 +86,27 @@ def test_every_level_gives_the_same_bits(restore_level):
         for a, g in zip(ref, got):
             assert a.shape == g.shape and a.tobytes() == g.tobytes(), level
         assert e == eref, level
+
+
+@pytest.mark.parametrize("bond", ["Linear", "Central"])
+def test_geometry_table_gives_the_columns_results_and_rejects_other_values(restore_level, bond):
+    """geometry_table (n0 and L0 read through a table of their distinct values) changes no bit:
+    a compressed lattice run 12 steps with it on and off, at every level, from 4 steps on with the
+    table (it is built at the third force evaluation). The C++ test Simd.GeometryTable* covers
+    changed columns, anchors and the fallback."""
+    def run(table, level):
+        ml.set_simd(level)
+        s = ml.Scene(dt=0.01)
+        smp = ml.lattice.triangular(s, nx=20, ny=41, r0=1.0, Kr=1000.0, nu=0.2)
+        s.engines = [ml.integrate.Verlet(), getattr(ml.bond, bond)(geometry_table=table),
+                     ml.load.Velocity(bodies=smp.bottom, velocity=(0.0, 0.0), dofs="xyt"),
+                     ml.load.Velocity(bodies=smp.top, velocity=(0.0, -0.05), dofs="xyt", label="top")]
+        s.run(steps=12, progress=False)
+        return [np.asarray(getattr(s.bodies, c)).tobytes() for c in ("pos", "vel", "theta", "omega")] + \
+            [repr(s.energy())]
+    ref = run("off", "scalar")
+    for level in supported_levels():
+        for table in ("on", "auto", "off"):
+            assert run(table, level) == ref, (level, table)
+    with pytest.raises(ml.ParameterError, match=r"geometry_table = 'yes' is out of range: allowed one of 'auto', "):
+        getattr(ml.bond, bond)(geometry_table="yes")
