@@ -27,8 +27,10 @@ inline double wrapSlow(double x) {
     return x;
 }
 
-// fastAtan2 per lane; `live`: the lanes whose results are used (intact links).
-inline V atan2V(V s, V c, unsigned live) {
+// fastAtan2 per lane; `live`: the lanes whose results are used (intact links). Always inlined:
+// with the kernels' 60 instantiations GCC 12 otherwise keeps it out of line, and the call (two
+// vector registers per argument through memory) made the fracture case's bond loop 7 % slower.
+[[gnu::always_inline]] inline V atan2V(V s, V c, unsigned live) {
     const Mask fast = mand(vgt(c, vset(0.0)), vle(vabs(s), vmul(vset(0.0625), c)));
     const V z = vdiv(s, c), z2 = vmul(z, z), z4 = vmul(z2, z2), z8 = vmul(z4, z4);
     const V a = vsub(vset(1.0), vmul(z2, vset(1.0 / 3.0)));
@@ -88,8 +90,9 @@ inline V wrapV(V x, unsigned live) {
 // kernel's other changes) any distance from 0 to 4096 links gave the same speed there: the
 // hardware prefetchers follow these streams, not the bodies' gathers (BondLoop.hpp's body
 // prefetch).
+template <bool kTable>
 inline void prefetchAhead(const mesolith::bondsimd::LinkArgs& a, long k) {
-    if (a.geoIndex) {  // (the table: n0 and L0 not read)
+    if constexpr (kTable) {  // (n0 and L0 not read)
         __builtin_prefetch(a.geoIndex + k + kAhead);
     } else {
         for (int o = 0; o < 2 * W; o += 8) __builtin_prefetch(a.n0 + 2 * (k + kAhead) + o);  // 64-byte lines
@@ -100,10 +103,11 @@ inline void prefetchAhead(const mesolith::bondsimd::LinkArgs& a, long k) {
     if (!a.oneMaterial) __builtin_prefetch(a.material + k + kAhead);  // (one material: not read)
 }
 
-// Link k's L0 (W links): from the column, or from the geometry table (the same values).
+// Link k's L0 (W links): from the column, or from the geometry table (kTable: the same values).
+template <bool kTable>
 inline V linkLength(const mesolith::bondsimd::LinkArgs& a, long k) {
-    if (a.geoIndex) return vlook(a.geoTable + 2 * mesolith::bondsimd::kGeoTableMax, tindex(a.geoIndex + k));
-    return vload(a.L0 + k);
+    if constexpr (kTable) return vlook(a.geoTable + 2 * mesolith::bondsimd::kGeoTableMax, tindex(a.geoIndex + k));
+    else return vload(a.L0 + k);
 }
 
 inline unsigned liveLanes(const mesolith::bondsimd::LinkArgs& a, long k) {
@@ -112,7 +116,8 @@ inline unsigned liveLanes(const mesolith::bondsimd::LinkArgs& a, long k) {
     return live;
 }
 
-template <int K, bool kOut, bool kForce>
+// kTable: n0 and L0 from the geometry table (LinkArgs::geoIndex set), else from their columns.
+template <int K, bool kOut, bool kForce, bool kTable>
 void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolith::bondsimd::BlockOut& o) {
     const V half = vset(0.5), zero = vset(0.0);
     constexpr bool kAngles = K != mesolith::bondsimd::Central && K != mesolith::bondsimd::LinearNone;
@@ -161,7 +166,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             const V dx = nDx, dy = nDy;
             V thI = nThI, thJ = nThJ;
             if (q + W < n) gatherAt(k + W);
-            prefetchAhead(a, k);
+            prefetchAhead<kTable>(a, k);
             const unsigned live = liveLanes(a, k);
             const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
             const V inv = recipV(r, live);
@@ -172,7 +177,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
                 thJ = vsub(thJ, t0j);
             }
             V n0x, n0y;
-            if (a.geoIndex) {
+            if constexpr (kTable) {
                 const TI e = tindex(a.geoIndex + k);
                 n0x = vlook(a.geoTable, e), n0y = vlook(a.geoTable + mesolith::bondsimd::kGeoTableMax, e);
             } else {
@@ -190,7 +195,7 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             const V dx = vload(g.dx + q), dy = vload(g.dy + q), r = vload(g.r + q), inv = vload(g.inv + q);
             const V psiI = vload(g.psiI + q), psiJ = vload(g.psiJ + q);
             const I mk = imuladd(iload(a.material + k), a.matStride, 0);
-            const V len = linkLength(a, k);
+            const V len = linkLength<kTable>(a, k);
             const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
             const V dr = vsub(r, len);
             const V Fr = vmul(Kr, dr);
@@ -231,10 +236,10 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
             const long k = k0 + q;
             const V dx = nDx, dy = nDy;
             if (q + W < n) gatherAt(k + W);
-            prefetchAhead(a, k);
+            prefetchAhead<kTable>(a, k);
             const unsigned live = liveLanes(a, k);
             const I mk = imuladd(iload(a.material + k), a.matStride, 0);
-            const V len = linkLength(a, k);
+            const V len = linkLength<kTable>(a, k);
             const V Kr = one ? vset(a.mats[a.offKr]) : vgather(a.mats + a.offKr, mk);
             const V r = vsqrt(vadd(vmul(dx, dx), vmul(dy, dy)));
             const V dr = vsub(r, len);
@@ -255,21 +260,29 @@ void blockKernel(const mesolith::bondsimd::LinkArgs& a, long k0, long n, mesolit
     }
 }
 
-template <bool kOut, bool kForce>
+template <bool kOut, bool kForce, bool kTable>
 void dispatchKernel(const mesolith::bondsimd::LinkArgs& a, int kernel, long k0, long n,
                     mesolith::bondsimd::BlockOut& o) {
+    using namespace mesolith::bondsimd;
     switch (kernel) {
-        case mesolith::bondsimd::LinearFull: blockKernel<mesolith::bondsimd::LinearFull, kOut, kForce>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearShear: blockKernel<mesolith::bondsimd::LinearShear, kOut, kForce>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearBend: blockKernel<mesolith::bondsimd::LinearBend, kOut, kForce>(a, k0, n, o); break;
-        case mesolith::bondsimd::LinearNone: blockKernel<mesolith::bondsimd::LinearNone, kOut, kForce>(a, k0, n, o); break;
-        default: blockKernel<mesolith::bondsimd::Central, kOut, kForce>(a, k0, n, o);
+        case LinearFull: blockKernel<LinearFull, kOut, kForce, kTable>(a, k0, n, o); break;
+        case LinearShear: blockKernel<LinearShear, kOut, kForce, kTable>(a, k0, n, o); break;
+        case LinearBend: blockKernel<LinearBend, kOut, kForce, kTable>(a, k0, n, o); break;
+        case LinearNone: blockKernel<LinearNone, kOut, kForce, kTable>(a, k0, n, o); break;
+        default: blockKernel<Central, kOut, kForce, kTable>(a, k0, n, o);
     }
+}
+
+template <bool kOut, bool kForce>
+void dispatchTable(const mesolith::bondsimd::LinkArgs& a, int kernel, long k0, long n,
+                   mesolith::bondsimd::BlockOut& o) {
+    if (a.geoIndex) dispatchKernel<kOut, kForce, true>(a, kernel, k0, n, o);
+    else dispatchKernel<kOut, kForce, false>(a, kernel, k0, n, o);
 }
 
 inline void blockAny(const mesolith::bondsimd::LinkArgs& a, int kernel, int flags, long k0, long n,
                      mesolith::bondsimd::BlockOut& o) {
-    if (flags & mesolith::bondsimd::kOutputs) dispatchKernel<true, false>(a, kernel, k0, n, o);
-    else if (flags & mesolith::bondsimd::kForce) dispatchKernel<false, true>(a, kernel, k0, n, o);
-    else dispatchKernel<false, false>(a, kernel, k0, n, o);
+    if (flags & mesolith::bondsimd::kOutputs) dispatchTable<true, false>(a, kernel, k0, n, o);
+    else if (flags & mesolith::bondsimd::kForce) dispatchTable<false, true>(a, kernel, k0, n, o);
+    else dispatchTable<false, false>(a, kernel, k0, n, o);
 }
