@@ -403,9 +403,12 @@ KEEP_MARKER = "# The speed work, change by change\n"
 # core/LinkGeometry.hpp, engines/bond/LinearBond.hpp), per intact bond per step.
 # The layout of the benchmark lattice (equal radii, theta0 all +0, arms exactly L0/2: those
 # columns are not stored; link outputs not read in the throughput case: not written).
-BYTES_BOND_LOOP_READ = {
-    "state (uint8)": 1, "i, j (int32)": 8, "n0 (2 double)": 16, "L0": 8, "material index (int32)": 4,
-}
+# (the material index, int32, is not read where the table has one material, as in this scene)
+BYTES_BOND_LOOP_READ = {"state (uint8)": 1, "i, j (int32)": 8, "n0 (2 double)": 16, "L0": 8}
+# From GEOMETRY_TABLE_MIN bodies on (bond.Linear geometry_table 'auto'): n0 and L0 through the
+# links' geometry table, a 1-byte index per link (engines/bond/GeometryTable.hpp).
+BYTES_BOND_LOOP_READ_TABLE = {"state (uint8)": 1, "i, j (int32)": 8, "geometry table index (uint8)": 1}
+GEOMETRY_TABLE_MIN = 65536
 # The fracture case also writes force (Fr, Fs, M) and geom (dr, ds, dtheta): 48 B per link.
 BYTES_BOND_LOOP_WRITE = {}
 BYTES_GATHER = {}  # the loop adds each link's result straight onto its bodies (no per-link buffer)
@@ -610,10 +613,13 @@ def write_report(data, md_path, png_path, json_rel, cmd):
     w("\nThe VM reports a 480 MiB L3 (`lscpu`); the table shows where the bandwidth really falls off. "
       "The 4 MiB row is the cache bandwidth of one core, the 512 MiB row main memory.\n")
     rd, wr, ga = sum(BYTES_BOND_LOOP_READ.values()), sum(BYTES_BOND_LOOP_WRITE.values()), sum(BYTES_GATHER.values())
+    rdt = sum(BYTES_BOND_LOOP_READ_TABLE.values())
     w("Bytes per intact bond per step that the kernel moves (each column streamed once per step), read from "
       "`LinearBond::action` and the columns of `InteractionStore`:\n")
     w("- bond loop, streamed reads: " + ", ".join("%s %d B" % kv for kv in BYTES_BOND_LOOP_READ.items()) +
-      " = **%d B**;" % rd)
+      " = **%d B**; from %d bodies on (bond.Linear's geometry_table 'auto': n0 and L0 read through the links' "
+      "geometry table, held in registers) " % (rd, GEOMETRY_TABLE_MIN) +
+      ", ".join("%s %d B" % kv for kv in BYTES_BOND_LOOP_READ_TABLE.items()) + " = **%d B**;" % rdt)
     w("- bond loop, streamed writes: none in the throughput case (the links' force and geom, 48 B, are written "
       "only while an engine reads them: the fracture case); no per-link buffer and no gather pass (each link's "
       "result is added straight onto its two bodies);")
@@ -621,7 +627,8 @@ def write_report(data, md_path, png_path, json_rel, cmd):
       "these gathers cache hits after the first touch), force and torque read-modify-write = "
       "%d B per body, about %d B per bond." % (BYTES_PER_BODY, BYTES_PER_BODY // 3))
     bpb = rd + wr + ga + BYTES_PER_BODY // 3
-    w("\nTotal about **%d B per bond-step**. Floating-point work per bond, counted from the source: 2 for d, "
+    bpbt = rdt + wr + ga + BYTES_PER_BODY // 3
+    w("\nTotal about **%d B per bond-step** (%d B with the geometry table). Floating-point work per bond, counted from the source: 2 for d, "
       "4 for cross and dot products, about 30 for the bond angle (`bondAngle`: asin by a degree-15 odd polynomial), "
       "4 for the two psi, the square root, the divisions and the radial, shear and bending displacements and "
       "forces (about 12), the force on j and the two moments (about 12), the three energies and their sums "
@@ -630,7 +637,7 @@ def write_report(data, md_path, png_path, json_rel, cmd):
       "neither peak: it is its instructions (the square root and the one division of each bond, run 4 or 8 "
       "lanes wide by the SIMD kernels, the gathers of the two bodies' positions and angles, and the scatter "
       "of each link's result in link order, which is scalar; sections \"SIMD kernels\" and \"One division "
-      "per link\" below).\n" % (bpb, FLOPS_PER_BOND,
+      "per link\" below).\n" % (bpb, bpbt, FLOPS_PER_BOND,
                                                                         FLOPS_PER_BOND / bpb))
     w("| scene | working set of the kernel | bandwidth for that size (triad) | bond.Linear ns / bond-step | "
       "achieved GB/s (by the count above) | share of the roof | roof for the bond kernel alone | whole step, 1 thread |")
@@ -642,13 +649,15 @@ def write_report(data, md_path, png_path, json_rel, cmd):
             continue
         r = sorted(rs, key=lambda r: r["particle_steps_per_s"])[len(rs) // 2]
         nsb = 1e9 * r["timing"]["bond.Linear"] / (r["bonds"] * r["steps"])
-        ws = (rd + wr + ga) * r["bonds"] + BYTES_PER_BODY * r["particles"]
+        table = r["particles"] >= GEOMETRY_TABLE_MIN
+        bpb_s = bpbt if table else bpb
+        ws = ((rdt if table else rd) + wr + ga) * r["bonds"] + BYTES_PER_BODY * r["particles"]
         # the stream row whose footprint (3 arrays) is closest above the working set
         rows = sorted(st.values(), key=lambda v: v["array_MiB"])
         row = next((v for v in rows if 3 * v["array_MiB"] * 2 ** 20 >= ws), rows[-1])
         bw = row["triad_Bps"]
-        ach = bpb * 1e9 / nsb
-        roof_b = bw / bpb
+        ach = bpb_s * 1e9 / nsb
+        roof_b = bw / bpb_s
         bpp_ = r["bonds"] / r["particles"]
         roof_rows[s] = ach / bw
         w("| L(%d,%d) | %.0f MB | %.1f GB/s (%d MiB arrays) | %.1f | %.1f | **%.0f %%** | %.0f M bond-steps/s = %.1f M "
@@ -675,10 +684,12 @@ def write_report(data, md_path, png_path, json_rel, cmd):
                                       ", bond.Linear %.1f ns at L(200,400) in this run" % nsM))
     w("Memory at this layout (scripts/bench/memory.py measures it): the link store of an intact lattice of equal "
       "radii holds 38 B per link (i, j, state, kind, L0, n0, a material index into the table of distinct "
-      "parameter sets); the arms (when not exactly L0/2), theta0 (when not all +0), the friction history (from "
-      "the first broken link) and the outputs force/geom (when an engine or Python reads them) are created only "
-      "when needed, and the bond loop adds into the bodies without a per-link buffer or an adjacency. With the "
-      "body store's 104 B per particle that is about 218 B of columns per particle at 3 links per particle.\n")
+      "parameter sets), and on scenes of %d bodies or more 1 B more for the index of the geometry table; the "
+      "arms (when not exactly L0/2), theta0 (when not all +0), the friction history (from the first broken "
+      "link) and the outputs force/geom (when an engine or Python reads them) are created only when needed, and "
+      "the bond loop adds into the bodies without a per-link buffer or an adjacency. With the body store's "
+      "104 B per particle that is about 218 B of columns per particle at 3 links per particle (221 B with the "
+      "geometry table's index).\n" % GEOMETRY_TABLE_MIN)
 
     # ---- goals
     w("## The issue's goals: where mesolith stands\n")
