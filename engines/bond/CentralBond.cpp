@@ -15,13 +15,7 @@ void CentralBond::declare(Declaration<CentralBond>& d) {
              "comparison with a harmonic-bond molecular-dynamics code. The link's Ks and Km are ignored; the "
              "strain energy goes to strain['radial']. Forces are added to the bodies in increasing link order "
              "and the links' force and geom recorded only when read, as in bond.Linear.");
-    d.param("geometry_table", &CentralBond::geometry_table, std::string("auto"), "",
-            "read the links' n0 and L0 through a table of their distinct values (at most 32; 1 byte per link "
-            "instead of 24) in the vector kernels: 'auto' on scenes of 65536 bodies or more, 'on' at any size, "
-            "'off' never. The same values, so the same results; less memory traffic on scenes larger than the "
-            "caches. Built after three force evaluations with unchanged columns; a scene with more than 32 "
-            "distinct (n0, L0) reads the columns")
-        .oneOf({"auto", "on", "off"});
+    declareGeometryTable(d);
 
 }
 
@@ -42,8 +36,7 @@ SimdBlock centralVec(const Scene& s) {
 }  // namespace
 
 void CentralBond::prepare(Scene&) {
-    // (geometry_table takes only its declared values: oneOf)
-    w_.geometryMode = geometry_table == "on" ? GeometryTable::On : geometry_table == "off" ? GeometryTable::Off : GeometryTable::Auto;
+    w_.geometryMode = geometryMode(geometry_table);
 }
 
 void CentralBond::action(Scene& s) {

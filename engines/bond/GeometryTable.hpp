@@ -9,8 +9,10 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "core/Params.hpp"
 #include "engines/bond/BondKernelSimd.hpp"
 
 namespace mesolith {
@@ -52,5 +54,22 @@ struct GeometryTable {
     int seen_ = 0;
     bool valid_ = false, failed_ = false;
 };
+
+// The geometry_table parameter of a bond engine E (bond.Linear, bond.Central; a member
+// std::string geometry_table), and its value as a GeometryTable::Mode.
+template <class E>
+void declareGeometryTable(Declaration<E>& d) {
+    d.param("geometry_table", &E::geometry_table, std::string("auto"), "",
+            "read the links' n0 and L0 through a table of their distinct values (at most 32; 1 byte per link "
+            "instead of 24) in the vector kernels: 'auto' on scenes of 65536 bodies or more, 'on' at any size, "
+            "'off' never. The same values, so the same results; less memory traffic on scenes larger than the "
+            "caches. Built after three force evaluations with unchanged columns; a scene with more than 32 "
+            "distinct (n0, L0) reads the columns")
+        .oneOf({"auto", "on", "off"});
+}
+// (only the declared values reach it: oneOf)
+inline int geometryMode(const std::string& v) {
+    return v == "on" ? GeometryTable::On : v == "off" ? GeometryTable::Off : GeometryTable::Auto;
+}
 
 }  // namespace mesolith

@@ -31,13 +31,7 @@ void LinearBond::declare(Declaration<LinearBond>& d) {
              "chosen once per step: the same bits on the bodies, the energies and the links' (Fr, Fs, M); with "
              "neither, the bond angles are not computed at all (central forces, rotations kept) and the links "
              "record ds = dtheta = 0 in geom (as bond.Central).");
-    d.param("geometry_table", &LinearBond::geometry_table, std::string("auto"), "",
-            "read the links' n0 and L0 through a table of their distinct values (at most 32; 1 byte per link "
-            "instead of 24) in the vector kernels: 'auto' on scenes of 65536 bodies or more, 'on' at any size, "
-            "'off' never. The same values, so the same results; less memory traffic on scenes larger than the "
-            "caches. Built after three force evaluations with unchanged columns; a scene with more than 32 "
-            "distinct (n0, L0) reads the columns")
-        .oneOf({"auto", "on", "off"});
+    declareGeometryTable(d);
     d.param("reduced", &LinearBond::reduced, true, "",
             "use the reduced kernels where the scene has no shear or no bending (False: always the general "
             "kernel, for tests and timing)");
@@ -136,8 +130,7 @@ int LinearBond::variant(const Scene& s) const {
 }
 
 void LinearBond::prepare(Scene&) {
-    // (geometry_table takes only its declared values: oneOf)
-    w_.geometryMode = geometry_table == "on" ? GeometryTable::On : geometry_table == "off" ? GeometryTable::Off : GeometryTable::Auto;
+    w_.geometryMode = geometryMode(geometry_table);
 }
 
 void LinearBond::action(Scene& s) {
