@@ -52,6 +52,12 @@ inline __m256d keep4(unsigned bits, __m256d x) {
     return _mm256_and_pd(_mm256_castsi256_pd(on), x);
 }
 inline V vkeep(unsigned bits, V x) { return {keep4(bits & 0xFu, x.a), keep4(bits >> 4 & 0xFu, x.b)}; }
+// Bit l of the result: p[l] == 0, for the 8 bytes at p.
+inline unsigned stateZeroBits(const uint8_t* p) {
+    const __m128i v = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p));
+    return unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_setzero_si128()))) & 0xFFu;
+}
+
 // The geometry table's lookup (LinkArgs::geoIndex): the 8 links' entries, and one quantity's
 // value per lane from the table by scalar loads (AVX2 has no two-register double permute).
 struct TI {

@@ -92,6 +92,12 @@ inline __m512d look8(const double* tab, __m512i e) {
 }
 inline V vlook(const double* tab, TI t) { return {look8(tab, t.a), look8(tab, t.b)}; }
 
+// Bit l of the result: p[l] == 0, for the 16 bytes at p.
+inline unsigned stateZeroBits(const uint8_t* p) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    return unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_setzero_si128())));
+}
+
 // 2W interleaved doubles (x0 y0 x1 y1 ...) into x and y.
 inline void deint8(const double* p, __m512d& x, __m512d& y) {
     const __m512d lo = _mm512_loadu_pd(p), hi = _mm512_loadu_pd(p + 8);

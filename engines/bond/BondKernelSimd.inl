@@ -110,11 +110,9 @@ inline V linkLength(const mesolith::bondsimd::LinkArgs& a, long k) {
     else return vload(a.L0 + k);
 }
 
-inline unsigned liveLanes(const mesolith::bondsimd::LinkArgs& a, long k) {
-    unsigned live = 0;
-    for (int l = 0; l < W; ++l) live |= unsigned(a.state[k + l] == 0) << l;
-    return live;
-}
+// Bit l set: link k + l is intact (state 0), by one byte compare of the W states (stateZeroBits
+// of the ISA's file; a loop of W compares was about 70 instructions per AVX-512 vector).
+inline unsigned liveLanes(const mesolith::bondsimd::LinkArgs& a, long k) { return stateZeroBits(a.state + k); }
 
 // kTable: n0 and L0 from the geometry table (LinkArgs::geoIndex set), else from their columns.
 template <int K, bool kOut, bool kForce, bool kTable>
