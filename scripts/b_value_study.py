@@ -173,6 +173,7 @@ def one(c, g, seed):
     if name in cache:
         return cache[name]
     cpath, jpath = os.path.join(rdir, name + "_catalog.csv"), os.path.join(rdir, name + "_run.json")
+    rebuilt_ids = None  # the earthquake of each micro-event where the catalog was rebuilt for another hold_vt
     if args.reuse and os.path.exists(cpath) and os.path.exists(jpath):
         with open(jpath) as f:
             r = json.load(f)
@@ -181,8 +182,17 @@ def one(c, g, seed):
         if booked != args.slip_energy and not (args.no_slip_work and args.slip_energy == "episode"):
             raise RuntimeError("%s: the run booked slip energy %r, asked %r" % (name, booked, args.slip_energy))
         if float(r.get("hold_vt", 0.0)) != args.hold_vt:
-            raise RuntimeError("%s: the run's catalog was made with hold_vt %r, asked %r" % (name, r.get("hold_vt", 0.0),
-                                                                                            args.hold_vt))
+            vpath = os.path.join(rdir, name + "_vt.csv")
+            if not (r.get("vt_log") and os.path.exists(vpath)):
+                raise RuntimeError("%s: the run's catalog was made with hold_vt %r, asked %r, and the run has no log "
+                                   "of its slip checks to rebuild it from (--vt-log)" % (name, r.get("hold_vt", 0.0),
+                                                                                         args.hold_vt))
+            # the catalog of the asked hold_vt, rebuilt from the run's micro-event log and slip checks
+            cat, rebuilt_ids = ml.seismic.rejoin(ml.seismic.read_catalog(os.path.join(rdir, name + "_micro.csv")),
+                                                 gap=args.gap, distance=args.distance * R0, hold_vt=args.hold_vt,
+                                                 vt_log=ml.seismic.read_catalog(vpath), labels=True)
+            cat["id"] = np.arange(cat["energy"].size)
+            r = dict(r, hold_vt=args.hold_vt, catalog="hold_vt %g, rebuilt from the slip checks (vt log)" % args.hold_vt)
         made, asked = ex.friction_record(r), ex.seismic_options(args)["friction"]
         asked = ex.friction_options(asked)
         if made != asked:
@@ -200,6 +210,8 @@ def one(c, g, seed):
         raise RuntimeError("--no-slip-work, --no-slip-hold and --breaks-only are different catalogs: give one")
     if args.no_slip_work or args.no_slip_hold or args.breaks_only or args.mechanisms:
         micro = ml.seismic.read_catalog(os.path.join(rdir, name + "_micro.csv"))
+        if rebuilt_ids is not None:
+            micro = dict(micro, earthquake=rebuilt_ids)
     if args.no_slip_work and r.get("slip_energy", "onset") == "episode":
         cat, ids = ml.seismic.rejoin(micro, gap=args.gap, distance=args.distance * R0, slip_work=False, labels=True)
         cat["id"] = np.arange(cat["energy"].size)

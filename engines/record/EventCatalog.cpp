@@ -47,6 +47,12 @@ void EventCatalog::declare(Declaration<EventCatalog>& d) {
         .range(-1e300, HUGE_VAL);
     d.param("c2", &EventCatalog::c2, 2.0 / 3.0, "1", "magnitude slope of eq. 12").positive();
     d.param("slips", &EventCatalog::slips, true, "", "count slip onsets as micro-events (besides breaks)");
+    d.param("vt_path", &EventCatalog::vt_path, std::string(), "",
+            "with slip_work: a CSV (step, time, micro, vt) of the tangential velocity Vt of every slip episode's "
+            "contact at every call while it slides (micro: its row in the micro-event log, which must be written: "
+            "micro_path); with it, ml.seismic.rejoin(..., hold_vt=h, vt_log=...) rebuilds this catalog for any "
+            "hold_vt h from the log (empty: none). One row per sliding contact and call: large where episodes "
+            "are long");
     d.param("hold_vt", &EventCatalog::hold_vt, 0.0, "length/time",
             "with slip_work: a slip episode keeps its earthquake open only while its contact slides faster than "
             "this (|Vt| at the last state check, interactions.vt, > hold_vt); a slower episode still adds its "
@@ -62,6 +68,9 @@ void EventCatalog::declare(Declaration<EventCatalog>& d) {
 
 void EventCatalog::prepare(Scene&) {
     if (path.empty()) throw ParameterError(std::string(kName) + ".path is empty: give the catalog file");
+    if (!vt_path.empty() && micro_path.empty())
+        throw ParameterError(std::string(kName) + ".vt_path = '" + vt_path +
+                             "' needs micro_path: its rows name micro-events by their row in that log");
 }
 
 bool EventCatalog::joins(const Quake& q, const Micro& m) const {
@@ -188,6 +197,7 @@ void EventCatalog::action(Scene& s) {
             m.work = L.slipW[k];
             m.endStep = s.step;
             m.endTime = s.time;
+            if (!vt_path.empty()) vtLog_.push_back(VtCheck{s.step, s.time, int64_t(it->second), L.vt[k]});
             Quake& q = quakes_[std::size_t(m.quake)];
             // hold_vt > 0: a fast episode extends its earthquake only while the earthquake is
             // open by the gap rule (at most gap steps since its last activity), whether or not a
@@ -283,6 +293,13 @@ void EventCatalog::write() const {
                      m.work);
     }
     closeAndRename(f, micro_path);
+    if (vt_path.empty()) return;
+    // The checks in call order; within a call in the order of the scene's non-intact links.
+    f = openTmp(vt_path);
+    std::fprintf(f, "step,time,micro,vt\n");
+    for (const VtCheck& v : vtLog_)
+        std::fprintf(f, "%ld,%.17g,%lld,%.17g\n", v.step, v.time, static_cast<long long>(v.micro), v.vt);
+    closeAndRename(f, vt_path);
 }
 
 void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
@@ -357,6 +374,18 @@ void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre
     }
     w.copy(pre + "episode/link", epLink);
     w.copy(pre + "episode/micro", epMicro);
+    std::vector<int64_t> vStep, vMicro;
+    std::vector<double> vTime, vVt;
+    for (const VtCheck& v : vtLog_) {
+        vStep.push_back(v.step);
+        vTime.push_back(v.time);
+        vMicro.push_back(v.micro);
+        vVt.push_back(v.vt);
+    }
+    w.copy(pre + "vt/step", vStep);
+    w.copy(pre + "vt/time", vTime);
+    w.copy(pre + "vt/micro", vMicro);
+    w.copy(pre + "vt/vt", vVt);
     w.integer(pre + "consumed", int64_t(consumed_));
     w.integer(pre + "dirty", dirty_);
 }
@@ -397,6 +426,14 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     for (int64_t k : epMicro)
         if (k < 0 || uint64_t(k) >= nm || quake[std::size_t(k)] < 0 || uint64_t(quake[std::size_t(k)]) >= nq)
             c.fail(what + "slip episode index out of range");
+    // Checkpoints before vt_path have no checks of the episodes.
+    const bool vt = c.has(pre + "vt/step");
+    const auto vStep = vt ? c.get<int64_t>(pre + "vt/step") : std::vector<int64_t>();
+    const auto vTime = vt ? c.get<double>(pre + "vt/time", vStep.size()) : std::vector<double>();
+    const auto vMicro = vt ? c.get<int64_t>(pre + "vt/micro", vStep.size()) : std::vector<int64_t>();
+    const auto vVt = vt ? c.get<double>(pre + "vt/vt", vStep.size()) : std::vector<double>();
+    for (int64_t k : vMicro)
+        if (k < 0 || uint64_t(k) >= nm) c.fail(what + "micro-event index of a slip check out of range");
     const int64_t consumed = c.integer(pre + "consumed");
     auto csrOk = [](const std::vector<int64_t>& start, std::size_t n) {
         if (start.front() != 0 || uint64_t(start.back()) != n) return false;
@@ -426,6 +463,8 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     open_.assign(openList.begin(), openList.end());
     episodes_.clear();
     for (std::size_t k = 0; k < epLink.size(); ++k) episodes_[epLink[k]] = std::size_t(epMicro[k]);
+    vtLog_.clear();
+    for (std::size_t k = 0; k < vStep.size(); ++k) vtLog_.push_back(VtCheck{long(vStep[k]), vTime[k], vMicro[k], vVt[k]});
     consumed_ = std::size_t(consumed);
     dirty_ = c.integer(pre + "dirty") != 0;
 }

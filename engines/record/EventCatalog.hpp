@@ -21,7 +21,7 @@ class EventCatalog : public EngineT<EventCatalog> {
     void loadState(Scene& s, const Checkpoint& c, const std::string& prefix) override;
     void flush() override;
 
-    std::string path, micro_path;
+    std::string path, micro_path, vt_path;
     double distance = 0.0;
     long gap = 1;
     double c1 = HUGE_VAL, c2 = 2.0 / 3.0;
@@ -48,6 +48,14 @@ class EventCatalog : public EngineT<EventCatalog> {
         bool open = true;
         long active = 0;  // slip episodes of its micro-events still going on (keep it open)
     };
+    // One check of a slip episode's contact at a call of the catalog (vt_path): its step and
+    // time, its micro-event (a row of the micro-event log) and the tangential velocity Vt then.
+    struct VtCheck {
+        long step;
+        double time;
+        int64_t micro;
+        double vt;
+    };
     const std::vector<Micro>& micro() const { return micro_; }
     const std::vector<Quake>& quakes() const { return quakes_; }
 
@@ -56,6 +64,7 @@ class EventCatalog : public EngineT<EventCatalog> {
     std::vector<Quake> quakes_;
     std::vector<std::size_t> open_;  // indices of open quakes
     std::unordered_map<int32_t, std::size_t> episodes_;  // link id -> micro-event of its open slip episode
+    std::vector<VtCheck> vtLog_;     // (vt_path) every check of every slip episode, in call order
     std::size_t consumed_ = 0;       // scene.events already read
     bool dirty_ = false;
     bool joins(const Quake& q, const Micro& m) const;

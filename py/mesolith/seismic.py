@@ -148,7 +148,7 @@ def read_catalog(path):
         try:
             vals = np.array([float(x) for x in col], dtype=float)
             if name in ("id", "start_step", "end_step", "links", "tensile", "shear", "slip", "step", "link", "i", "j",
-                        "earthquake"):
+                        "earthquake", "micro"):
                 vals = vals.astype(np.int64)
             out[name] = vals
         except ValueError:
@@ -311,7 +311,8 @@ def poisson_times(n, t_end, seed=0):
     return np.sort(rng.random(n) * t_end)
 
 
-def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False, hold=True, hold_vt=0.0):
+def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False, hold=True, hold_vt=0.0,
+           vt_log=None):
     """The earthquakes of a micro-event log (read_catalog of record.Catalog's micro_path) under
     another joining rule, by record.Catalog's own rule: a micro-event joins the open earthquakes
     that hold one of its particles (or a micro-event within `distance`) and whose last
@@ -329,35 +330,60 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
     hold=False (with slip_work): a slip keeps its episode's energy but joins as an instantaneous
     micro-event at its onset (it does not hold its earthquake open while it slides): separates
     the effect of the friction work on the energies from its effect on the joining.
-    hold_vt: record.Catalog's hold_vt (0: the hold of issue 5, the present rule). A catalog with
-    hold_vt > 0 cannot be rebuilt from a micro-event log: its hold depends on |Vt| of each
-    sliding contact at every call of record.Catalog during its episode, which the log does not
-    carry (it has each episode's onset and end only; see doc/seismicity.md, "Post hoc: the hold
-    cut at a slip rate"). So hold_vt > 0 is accepted only where it changes nothing (no slip of
-    the rule holds an earthquake past its onset step: slips=False, slip_work=False, hold=False,
-    a log before issue 5 or one whose episodes all end at their onset step) and raises a
-    ParameterError otherwise."""
+    hold_vt: record.Catalog's hold_vt (0: the hold of issue 5, the present rule). With hold_vt > 0
+    a slip extends its earthquake only at the catalog calls where its contact slides faster than
+    hold_vt (and while the earthquake is open by the gap rule), so the catalog depends on |Vt| of
+    each sliding contact at every call of its episode, which the micro-event log does not carry
+    (it has each episode's onset and end only). vt_log: the checks that record.Catalog(vt_path=...)
+    writes (read_catalog of that file: step, time, micro, vt); with it the catalog of any hold_vt
+    is rebuilt (its end_step and end_time are the earthquakes' last extension, as
+    record.Catalog's). Without it hold_vt > 0 is accepted only where it changes nothing (no slip
+    of the rule holds an earthquake past its onset step: slips=False, slip_work=False,
+    hold=False, a log before issue 5 or one whose episodes all end at their onset step) and
+    raises a ParameterError otherwise."""
     if gap < 0 or distance < 0:
         raise _mesolith.ParameterError("gap = %r, distance = %r are out of range: allowed >= 0" % (gap, distance))
     if not (hold_vt >= 0 and math.isfinite(hold_vt)):
         raise _mesolith.ParameterError("hold_vt = %r is out of range: allowed a finite hold_vt >= 0" % (hold_vt,))
     mech = np.asarray(micro["mechanism"])
+    replay = False  # hold_vt > 0 with slips that hold: the earthquakes extended by vt_log's fast checks
     if hold_vt > 0 and slips and slip_work and hold and "end_step" in micro:
         sl = mech == "slip"
         if np.any(np.asarray(micro["end_step"])[sl] > np.asarray(micro["step"])[sl]):
-            raise _mesolith.ParameterError(
-                "rejoin: hold_vt = %r cannot be rebuilt from a micro-event log: record.Catalog's hold_vt cut "
-                "depends on |Vt| of each sliding contact at every catalog call of its episode (and on when the "
-                "next micro-event closes an earthquake), and the log carries each episode's onset and end "
-                "only; run the simulation with record.Catalog(hold_vt=...) (--hold-vt), or rejoin with "
-                "hold_vt=0 or hold=False" % (hold_vt,))
+            if vt_log is None:
+                raise _mesolith.ParameterError(
+                    "rejoin: hold_vt = %r cannot be rebuilt from a micro-event log alone: record.Catalog's hold_vt "
+                    "cut depends on |Vt| of each sliding contact at every catalog call of its episode, and the log "
+                    "carries each episode's onset and end only; give vt_log=read_catalog(<the vt_path of "
+                    "record.Catalog>) (record.Catalog(vt_path=...) writes those checks), run the simulation with "
+                    "record.Catalog(hold_vt=...) (--hold-vt), or rejoin with hold_vt=0 or hold=False" % (hold_vt,))
+            replay = True
+    if replay:
+        try:
+            cs = np.asarray(vt_log["step"], np.int64)
+            ct = np.asarray(vt_log["time"], float)
+            cm = np.asarray(vt_log["micro"], np.int64)
+            cv = np.asarray(vt_log["vt"], float)
+        except (KeyError, TypeError, ValueError):
+            raise _mesolith.ParameterError("rejoin: vt_log must hold the columns step, time, micro, vt "
+                                           "(read_catalog of record.Catalog's vt_path)")
+        if not (cs.size == ct.size == cm.size == cv.size):
+            raise _mesolith.ParameterError("rejoin: vt_log's columns differ in length")
+        if cm.size and (cm.min() < 0 or cm.max() >= mech.size or np.any(mech[cm] != "slip")):
+            raise _mesolith.ParameterError("rejoin: vt_log names micro-events that are not slips of this log "
+                                           "(micro must be a row of the micro-event log it was written with)")
+        if np.any(np.diff(cs) < 0):
+            raise _mesolith.ParameterError("rejoin: vt_log's steps decrease (it must be in the order written)")
+        fast = np.abs(cv) > hold_vt  # record.Catalog: std::fabs(vt) > hold_vt
+        cs, ct, cm = cs[fast].tolist(), ct[fast].tolist(), cm[fast].tolist()
     use = np.ones(mech.size, bool) if slips else (mech != "slip")
     step = np.asarray(micro["step"])[use]
     tm = np.asarray(micro["time"], float)[use]
     E = np.asarray(micro["energy"], float)[use]
     if slip_work and "end_step" in micro:
-        end = np.asarray(micro["end_step"])[use] if hold else step
-        tend = np.asarray(micro["end_time"], float)[use] if hold else tm
+        # (replay: a slip joins at its onset; the fast checks extend its earthquake below)
+        end = np.asarray(micro["end_step"])[use] if hold and not replay else step
+        tend = np.asarray(micro["end_time"], float)[use] if hold and not replay else tm
         W = np.asarray(micro["slip_work"], float)[use]
     else:
         end, tend, W = step, tm, np.zeros(step.size)
@@ -379,6 +405,7 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
     # the micro-event's place.
     parent = list(range(n))
     last = [0] * n
+    last_t = [0.0] * n  # (replay) the time of each earthquake's last activity
 
     def find(q):
         r = q
@@ -392,10 +419,25 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
     cell = distance * (1.0 + 1e-9)  # |dx| <= distance: the cells differ by at most 1
     grid = {}     # cell -> micro-events in it (those of closed earthquakes dropped when met)
     d2 = distance * distance
-    stepl, endl = step.tolist(), end.tolist()
+    stepl, endl, tml = step.tolist(), end.tolist(), tm.tolist()
     bil, bjl, xl, yl = bi.tolist(), bj.tolist(), x.tolist(), y.tolist()
+    nc, ci = (len(cs), 0) if replay else (0, 0)
+
+    def checks_before(s):
+        # The fast checks of the catalog calls before step s (a call's checks come after the
+        # micro-events of its step): each extends its slip's earthquake while that is open.
+        nonlocal ci
+        while ci < nc and cs[ci] < s:
+            q = find(cm[ci])
+            if cs[ci] - last[q] <= gap:
+                last[q] = max(last[q], cs[ci])
+                last_t[q] = max(last_t[q], ct[ci])
+            ci += 1
+
     for k in range(n):
         s = stepl[k]
+        if replay:
+            checks_before(s)
         hit = set()
         for b in (bil[k], bjl[k]):
             q = body_eq.get(b)
@@ -439,13 +481,18 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
                 if h != q:
                     parent[h] = q
                     last[q] = max(last[q], last[h])
+                    last_t[q] = max(last_t[q], last_t[h])
             parent[k] = q
         else:
             q = k
+            last_t[q] = tml[k]
         last[q] = max(last[q], s, endl[k])
+        last_t[q] = max(last_t[q], tml[k])
         body_eq[bil[k]] = body_eq[bjl[k]] = q
         if distance > 0:
             grid.setdefault(kcell, {}).setdefault(q, []).append(k)
+    if replay:
+        checks_before(math.inf)
     root = np.fromiter((find(k) for k in range(n)), np.int64, n)
     roots, label = np.unique(root, return_inverse=True)  # in the order of their first micro-events
     nq = roots.size
@@ -473,6 +520,9 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
            "shear": np.bincount(label, weights=kind == "shear", minlength=nq).astype(np.int64),
            "slip": np.bincount(label, weights=kind == "slip", minlength=nq).astype(np.int64),
            "slip_work": total(W)}
+    if replay:  # the earthquakes' last activity, micro-event or fast check (record.Catalog's lastStep, t1)
+        cat["end_step"] = np.asarray([last[r] for r in roots.tolist()], np.int64)
+        cat["end_time"] = np.asarray([last_t[r] for r in roots.tolist()], float)
     if not labels:
         return cat
     ids = np.full(mech.size, -1, np.int64)

@@ -36,7 +36,8 @@ std::unique_ptr<Scene> fractureScene(const std::string& dir) {
     s->engines.push_back(mtest::make("fracture.Combined"));
     s->engines.push_back(mtest::make("contact.Grid"));
     s->engines.push_back(mtest::make("friction.States"));
-    s->engines.push_back(mtest::make("record.Catalog", "path", dir + "/cat.csv"));
+    s->engines.push_back(mtest::make("record.Catalog", "path", dir + "/cat.csv", "micro_path", dir + "/micro.csv",
+                                     "vt_path", dir + "/vt.csv"));
     s->engines.push_back(mtest::make("record.CSV", "path", dir + "/run.csv", "every", 5L));
     s->setDt(0.005);
     return s;
@@ -89,8 +90,9 @@ TEST(Checkpoint, RestartedFractureRunIsBitwiseTheSame) {
 
 // Slip episodes across a restart (issue 5): a checkpoint taken while contacts slide in slip
 // episodes (their friction work so far in the link column slip_w, the catalog's open episodes)
-// continues to the same catalog file, byte for byte, and the catalog's energies are the
-// ledger's released + slip_work (to round-off of sums in another order).
+// continues to the same catalog file, micro-event log and log of the episodes' Vt checks
+// (vt_path), byte for byte, and the catalog's energies are the ledger's released + slip_work (to
+// round-off of sums in another order).
 TEST(Checkpoint, RestartDuringSlipEpisodesGivesTheSameCatalog) {
     const std::string da = tempDir("episodes");
     auto a = fractureScene(da);
@@ -109,8 +111,13 @@ TEST(Checkpoint, RestartDuringSlipEpisodesGivesTheSameCatalog) {
         ss << f.rdbuf();
         return ss.str();
     };
-    const std::string catA = slurp(da + "/cat.csv");
+    const std::string catA = slurp(da + "/cat.csv"), microA = slurp(da + "/micro.csv"), vtA = slurp(da + "/vt.csv");
     ASSERT_GT(catA.size(), 100u);
+    // checks made before the checkpoint and after it (the steps of the log's first and last rows)
+    const long firstCheck = std::stol(vtA.substr(vtA.find('\n') + 1));
+    const long lastCheck = std::stol(vtA.substr(vtA.rfind('\n', vtA.size() - 2) + 1));
+    EXPECT_LT(firstCheck, a->step - 200);
+    EXPECT_GT(lastCheck, a->step - 200);
     double sum = 0.0;
     long slipWork = 0;
     {
@@ -128,13 +135,15 @@ TEST(Checkpoint, RestartDuringSlipEpisodesGivesTheSameCatalog) {
     EXPECT_GT(slipWork, 0) << "some earthquakes carry friction work";
     const double ledger = a->energy.released + a->energy.slipWork;
     EXPECT_NEAR(sum, ledger, 1e-9 * ledger);
-    fs::remove(da + "/cat.csv");
+    for (const char* f : {"/cat.csv", "/micro.csv", "/vt.csv"}) fs::remove(da + f);
     Scene b;
     b.restore(Checkpoint::fromBytes(bytes));
     b.advance(200);
     b.flush();
     expectSameScene(*a, b);
     EXPECT_EQ(slurp(da + "/cat.csv"), catA);
+    EXPECT_EQ(slurp(da + "/micro.csv"), microA);
+    EXPECT_EQ(slurp(da + "/vt.csv"), vtA);
     fs::remove_all(da);
 }
 

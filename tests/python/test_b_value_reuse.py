@@ -85,3 +85,36 @@ def test_breaks_only_fits_the_catalog_of_the_bond_breaks(made):
 def test_breaks_only_and_another_rebuilt_catalog_is_refused(made):
     r = _run(made, "--reuse", "--breaks-only", "--no-slip-hold")
     assert r.returncode != 0 and "give one" in r.stderr, r.stderr[-2000:]
+
+
+def test_reuse_rebuilds_another_hold_vt_from_runs_made_with_the_vt_log(tmp_path):
+    """Runs made with --vt-log carry record.Catalog's checks of the sliding contacts, so --reuse
+    --hold-vt h fits the catalog of hold_vt h rebuilt from them (seismic.rejoin with vt_log): the
+    same earthquakes and b values as runs made with --hold-vt h directly (the catalog does not
+    change the simulation); relock 3, so that the slip episodes last."""
+    import json
+
+    def summary(out):
+        with open(out / "summary.json") as f:
+            return {run["name"]: run for run in json.load(f)["runs"]}
+
+    logged, direct = tmp_path / "logged", tmp_path / "direct"
+    r = _run(logged, "--relock-steps", "3", "--vt-log")
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = _run(direct, "--relock-steps", "3", "--hold-vt", "0.03")
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = _run(logged, "--relock-steps", "3", "--reuse", "--hold-vt", "0.03")
+    assert r.returncode == 0, r.stdout + r.stderr
+    a, b = summary(logged), summary(direct)
+    assert set(a) == set(b) and len(a) == 2
+    for name in a:
+        assert a[name]["catalog"] == "hold_vt 0.03, rebuilt from the slip checks (vt log)"
+        assert a[name]["n_events"] == b[name]["n_events"], name
+        for est in b[name]["b"]:
+            x, y = a[name]["b"][est], b[name]["b"][est]
+            assert (x is None) == (y is None), (name, est)
+            if x is not None:
+                assert x["b"] == pytest.approx(y["b"], rel=1e-9), (name, est)
+    # without the log, the refusal names it
+    r = _run(direct, "--relock-steps", "3", "--reuse", "--hold-vt", "0.3")
+    assert r.returncode != 0 and "--vt-log" in r.stderr, r.stderr[-2000:]

@@ -764,3 +764,43 @@ def test_rejoin_hold_vt_is_refused_where_the_log_cannot_determine_it(tmp_path):
     for bad in (-1.0, float("nan"), float("inf")):
         with pytest.raises(ml.ParameterError, match="hold_vt"):
             ml.seismic.rejoin(m, hold_vt=bad)
+
+
+def test_rejoin_rebuilds_every_hold_vt_catalog_from_the_vt_log(tmp_path):
+    """With the catalog's checks of the sliding contacts (record.Catalog vt_path: step, time,
+    micro-event and Vt of every sliding episode at every call), rejoin rebuilds the catalog of any
+    hold_vt from one run: on the 15 x 25 run of the test above (relock 3), the log of a run with
+    hold_vt 0.03 gives the engine's own catalogs of hold_vt 0.003, 0.03 and 0.3 (each from its own
+    run: the catalog does not change the simulation): the same earthquakes, start and end steps and
+    times and counts exactly, energies, centroids and friction work to round-off (sums in another
+    order). The three cuts give different catalogs, so the checks decide them."""
+    import mesolith.experiments as ex
+    gap, dist = ex.SEISMIC["gap"], ex.SEISMIC["distance_r0"] * ex.PAPER["r0"]
+    kw = dict(nx=15, ny=25, density=0.004, seed=3, friction=dict(relock_steps=3))
+    ex.seismicity_run(str(tmp_path), "log", hold_vt=0.03, vt_log=True, **kw)
+    micro = ml.seismic.read_catalog(str(tmp_path / "log_micro.csv"))
+    vt = ml.seismic.read_catalog(str(tmp_path / "log_vt.csv"))
+    assert set(vt) == {"step", "time", "micro", "vt"} and len(vt["step"]) > 1000
+    assert np.all(micro["mechanism"][vt["micro"]] == "slip")
+    ends = set()
+    for h in (0.003, 0.03, 0.3):
+        cat = ex.seismicity_run(str(tmp_path), "h%g" % h, hold_vt=h, **kw)["catalog"]
+        c = ml.seismic.rejoin(micro, gap=gap, distance=dist, hold_vt=h, vt_log=vt)
+        assert len(c["energy"]) == len(cat["energy"]), h
+        for k in c:
+            if k in ("energy", "x", "y", "slip_work"):
+                assert np.allclose(c[k], cat[k], rtol=1e-9, atol=1e-12), (h, k)
+            else:
+                assert np.array_equal(c[k], cat[k]), (h, k)
+        ends.add((len(c["energy"]), tuple(c["end_step"])))
+    assert len(ends) == 3
+    # the log must belong to the micro-event log: a row that is not a slip is refused
+    bad = dict(vt, micro=vt["micro"].copy())
+    bad["micro"][0] = np.flatnonzero(micro["mechanism"] != "slip")[0]
+    with pytest.raises(ml.ParameterError, match="not slips"):
+        ml.seismic.rejoin(micro, gap=gap, distance=dist, hold_vt=0.03, vt_log=bad)
+    with pytest.raises(ml.ParameterError, match="needs micro_path"):
+        s = ml.Scene()
+        s.engines = [ml.integrate.Verlet(), ml.record.Catalog(path=str(tmp_path / "c.csv"),
+                                                               vt_path=str(tmp_path / "v.csv"))]
+        s.run(steps=1, progress=False)
