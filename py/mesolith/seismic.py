@@ -133,22 +133,40 @@ def synthetic_catalog(n, b, mc=0.0, seed=0, rolloff=None):
     return np.asarray(out[:n])
 
 
+_INT_COLUMNS = ("id", "start_step", "end_step", "links", "tensile", "shear", "slip", "step", "link", "i", "j",
+                "earthquake", "micro")
+
+
 def read_catalog(path):
-    """A CSV written by record.Catalog (the catalog or the micro-event log) as a dict of
-    column name -> NumPy array (numbers as float64 or int64, words as str)."""
+    """A CSV written by record.Catalog (the catalog, the micro-event log or the log of the slip
+    checks, vt_path) as a dict of column name -> NumPy array (numbers as float64 or int64, words
+    as str)."""
     import csv
     with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
+        head = next(csv.reader(f), None)
+    if not head:
         raise _mesolith.ParameterError("read_catalog: %s is empty" % path)
+    import warnings
+    try:  # every column a number (the catalog, the slip checks): NumPy's parser, the same values
+        with warnings.catch_warnings():  # (a file of the header alone: no rows, no warning)
+            warnings.simplefilter("ignore", UserWarning)
+            data = np.loadtxt(path, delimiter=",", skiprows=1, dtype=float, ndmin=2)
+        if data.shape[0] and data.shape[1] != len(head):
+            raise ValueError("columns")
+        data = data.reshape(-1, len(head))
+        return {name: (data[:, k].astype(np.int64) if name in _INT_COLUMNS else data[:, k].copy())
+                for k, name in enumerate(head)}
+    except ValueError:
+        pass
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
     head, body = rows[0], [r for r in rows[1:] if r]
     out = {}
     for k, name in enumerate(head):
         col = [r[k] for r in body]
         try:
             vals = np.array([float(x) for x in col], dtype=float)
-            if name in ("id", "start_step", "end_step", "links", "tensile", "shear", "slip", "step", "link", "i", "j",
-                        "earthquake", "micro"):
+            if name in _INT_COLUMNS:
                 vals = vals.astype(np.int64)
             out[name] = vals
         except ValueError:

@@ -804,3 +804,27 @@ def test_rejoin_rebuilds_every_hold_vt_catalog_from_the_vt_log(tmp_path):
         s.engines = [ml.integrate.Verlet(), ml.record.Catalog(path=str(tmp_path / "c.csv"),
                                                                vt_path=str(tmp_path / "v.csv"))]
         s.run(steps=1, progress=False)
+
+
+def test_read_catalog_numbers_words_and_a_header_alone(tmp_path):
+    """read_catalog: an all-number file (the catalog, the slip checks) through NumPy's parser, a
+    file with words (the micro-event log) through csv, the integer columns as int64 either way;
+    the header alone gives empty columns; the values are those written (17 digits)."""
+    p = tmp_path / "n.csv"
+    p.write_text("step,time,micro,vt\n3,0.1,7,-0.30000000000000004\n4,nan,8,1e-300\n")
+    r = ml.seismic.read_catalog(str(p))
+    assert r["step"].dtype == np.int64 and list(r["step"]) == [3, 4] and list(r["micro"]) == [7, 8]
+    assert r["vt"][0] == -0.30000000000000004 and r["vt"][1] == 1e-300 and np.isnan(r["time"][1])
+    w = tmp_path / "w.csv"
+    w.write_text("step,mechanism,energy\n3,slip,0.5\n5,tensile,2\n")
+    r = ml.seismic.read_catalog(str(w))
+    assert list(r["mechanism"]) == ["slip", "tensile"] and r["step"].dtype == np.int64 and r["energy"][1] == 2.0
+    h = tmp_path / "h.csv"
+    h.write_text("step,time,micro,vt\n")
+    r = ml.seismic.read_catalog(str(h))
+    assert set(r) == {"step", "time", "micro", "vt"} and all(v.size == 0 for v in r.values())
+    assert r["step"].dtype == np.int64 and r["vt"].dtype == np.float64
+    e = tmp_path / "e.csv"
+    e.write_text("")
+    with pytest.raises(ml.ParameterError, match="empty"):
+        ml.seismic.read_catalog(str(e))
