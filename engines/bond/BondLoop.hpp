@@ -362,11 +362,15 @@ void bondForces(Scene& s, BondScratch& w, Kernel& kernel, const SimdBlock* vec) 
     memo.step = s.step, memo.epoch = s.epoch(), memo.topology = L.topologyVersion;
     memo.leftIntact = s.leftIntactSerial(), memo.nb = std::size_t(nb), memo.nl = std::size_t(nl), memo.tag = tag;
     // The links' geometry table (GeometryTable.hpp) where the engine's geometry_table allows it:
-    // n0 and L0 read as 1 byte per link instead of 24 (the same values, so the same bits).
+    // n0 and L0 read as 1 byte per link instead of 24 (the same values, so the same bits). 'auto':
+    // at the AVX-512 level only (its lookup is by permutes; the AVX2 kernel's scalar lookups
+    // gained nothing at L(700,1400), doc/performance.md).
     SimdBlock withTable;
     if (vec) {
         const int mode = w.geometryMode;
-        const bool wanted = mode == GeometryTable::On || (mode == GeometryTable::Auto && nb >= GeometryTable::kMinBodies);
+        const bool wanted = mode == GeometryTable::On ||
+                            (mode == GeometryTable::Auto && nb >= GeometryTable::kMinBodies &&
+                             vec->lanes == bondsimd::kLanesAvx512);
         if (const GeometryTable* g = w.geometry.current(s, wanted)) {
             withTable = *vec;
             withTable.args.geoIndex = g->index.data();

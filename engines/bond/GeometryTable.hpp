@@ -26,7 +26,7 @@ struct GeometryTable {
     // every step (a Python engine, advance(1) calls) keeps reading the columns and pays no
     // rebuilds; a run of advance(n) builds it once, at its third evaluation.
     static constexpr int kStable = 3;
-    // bond.Linear's and bond.Central's geometry_table: auto (from kMinBodies bodies), on, off.
+    // bond.Linear's and bond.Central's geometry_table: auto (from kMinBodies bodies, AVX-512), on, off.
     enum Mode : int { Auto = 0, On = 1, Off = 2 };
     static constexpr long kMinBodies = 1L << 16;  // 1.5 MB of positions and angles: beyond the L2
 
@@ -61,8 +61,8 @@ template <class E>
 void declareGeometryTable(Declaration<E>& d) {
     d.param("geometry_table", &E::geometry_table, std::string("auto"), "",
             "read the links' n0 and L0 through a table of their distinct values (at most 32; 1 byte per link "
-            "instead of 24) in the vector kernels: 'auto' on scenes of 65536 bodies or more, 'on' at any size, "
-            "'off' never. The same values, so the same results; less memory traffic on scenes larger than the "
+            "instead of 24) in the vector kernels: 'auto' on scenes of 65536 bodies or more at SIMD level avx512, "
+            "'on' at any size and vector level, 'off' never. The same values, so the same results; less memory traffic on scenes larger than the "
             "caches. Built after three force evaluations with unchanged columns; a scene with more than 32 "
             "distinct (n0, L0) reads the columns")
         .oneOf({"auto", "on", "off"});

@@ -617,8 +617,8 @@ def write_report(data, md_path, png_path, json_rel, cmd):
     w("Bytes per intact bond per step that the kernel moves (each column streamed once per step), read from "
       "`LinearBond::action` and the columns of `InteractionStore`:\n")
     w("- bond loop, streamed reads: " + ", ".join("%s %d B" % kv for kv in BYTES_BOND_LOOP_READ.items()) +
-      " = **%d B**; from %d bodies on (bond.Linear's geometry_table 'auto': n0 and L0 read through the links' "
-      "geometry table, held in registers) " % (rd, GEOMETRY_TABLE_MIN) +
+      " = **%d B**; from %d bodies on at level avx512 (bond.Linear's geometry_table 'auto': n0 and L0 read "
+      "through the links' geometry table, held in registers) " % (rd, GEOMETRY_TABLE_MIN) +
       ", ".join("%s %d B" % kv for kv in BYTES_BOND_LOOP_READ_TABLE.items()) + " = **%d B**;" % rdt)
     w("- bond loop, streamed writes: none in the throughput case (the links' force and geom, 48 B, are written "
       "only while an engine reads them: the fracture case); no per-link buffer and no gather pass (each link's "
