@@ -57,6 +57,8 @@ slip_work=False): the old and the new energies on the same runs, e.g. with --reu
 --no-slip-hold: the new energies, but the slips joined as instantaneous micro-events at their
 onsets (seismic.rejoin hold=False; what the friction work does to the energies, without the
 earthquakes a sliding contact holds open).
+--radiation R (in r0) books each earthquake's radiated energy (record.Catalog radiation_radius);
+--energy radiated then fits magnitudes of that energy, M = 2/3 log10(E_radiated / E_unit).
 """
 import argparse
 import json
@@ -94,6 +96,10 @@ p.add_argument("--breaks-only", action="store_true",
                help="fit the catalog of the bond breaks alone, rebuilt from each run's micro-event log by "
                     "seismic.rejoin(slips=False): no slip is an event and none joins or holds an earthquake (for "
                     "open, frictionless faults, whose slips release no energy)")
+p.add_argument("--energy", choices=("released", "radiated"), default="released",
+               help="the energy of the magnitudes: 'released' (the catalog's energy, eq. 12's E) or 'radiated' (the "
+                    "energy the damping removes, booked to each earthquake by record.Catalog radiation_radius; needs "
+                    "runs made with --radiation R > 0)")
 p.add_argument("--mechanism-mc", type=float, default=None,
                help="with --mechanisms: count the earthquakes above this M instead of each run's maxc + 0.2")
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
@@ -193,6 +199,11 @@ def one(c, g, seed):
                                                  vt_log=ml.seismic.read_catalog(vpath), labels=True)
             cat["id"] = np.arange(cat["energy"].size)
             r = dict(r, hold_vt=args.hold_vt, catalog="hold_vt %g, rebuilt from the slip checks (vt log)" % args.hold_vt)
+        if (float(r.get("radiation_r0", 0.0)), int(r.get("radiation_coda", 30))) != (args.radiation, args.radiation_coda):
+            raise RuntimeError("%s: the run booked the radiated energy with radius %g r0 and coda %d (0: none), asked "
+                               "%g r0 and %d (--radiation, --radiation-coda)" % (
+                                   name, float(r.get("radiation_r0", 0.0)), int(r.get("radiation_coda", 30)),
+                                   args.radiation, args.radiation_coda))
         made, asked = ex.friction_record(r), ex.seismic_options(args)["friction"]
         asked = ex.friction_options(asked)
         if made != asked:
@@ -230,6 +241,11 @@ def one(c, g, seed):
         micro = dict(micro, earthquake=ids)
         r = dict(r, catalog="bond breaks only, rejoined from the micro-event log")
     E = cat["energy"]
+    if args.energy == "radiated":
+        if "radiated" not in cat:
+            raise RuntimeError("%s: --energy radiated needs the radiated energy of the earthquakes: runs made with "
+                               "--radiation R > 0" % name)
+        E = cat["radiated"]
     keep = E > 0
     if args.window == "pre-peak":
         keep &= cat["start_time"] < r["time_at_peak"]

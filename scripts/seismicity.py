@@ -18,7 +18,8 @@ energy.png (Fig. 11: cumulative energy and Benioff strain), mt.png (Fig. 12: M-t
 axial stress), fmd.png (frequency-magnitude distribution with b three ways), vtk/ frames,
 summary.json (with "onset_only": the same numbers for the catalog with the old slip energy,
 the onset spring energy only, rebuilt from the micro-event log by seismic.rejoin; and the
-friction-work part of the catalog's energy). About 25 s for the default (50 x 101) on one core (see doc/seismicity.md)
+friction-work part of the catalog's energy; with --radiation R, "radiated_catalog": the same numbers
+for the earthquakes' radiated energies, and radiated.png, radiated against released energy). About 25 s for the default (50 x 101) on one core (see doc/seismicity.md)
 
     ./dev run scripts/seismicity.py --out out/seismicity [--seed 1] [--density 0.002] [--gamma 2]
                                     [--nx 25 --ny 51] [--vtk-every 500]
@@ -121,6 +122,27 @@ if args.slip_energy == "episode":  # the old catalog (onset spring energy only) 
     with np.errstate(divide="ignore", invalid="ignore"):
         M_old = 2.0 / 3.0 * np.log10(old["energy"] / e_ref_old)
     run["onset_only"] = dict(catalog_numbers(old, M_old), e_ref=e_ref_old)
+if "radiated" in cat:  # --radiation: the radiated energy of each earthquake (record.Catalog radiation_radius)
+    Er = np.maximum(cat["radiated"], 0.0)
+    with np.errstate(divide="ignore"):
+        M_rad = np.where(Er > 0, 2.0 / 3.0 * np.log10(np.where(Er > 0, Er, 1.0) / run["e_ref"]), -np.inf)
+    run["radiated_catalog"] = dict(catalog_numbers(dict(cat, energy=Er), M_rad),
+                                   radiated_over_released=float(Er.sum() / E.sum()),
+                                   magnitudes="M = 2/3 log10(E_radiated / e_ref), e_ref as above")
+    ok = (E > 0) & (Er > 0)
+    fig, ax = plt.subplots(figsize=(4.2, 3.6))
+    brk = (cat["tensile"] + cat["shear"]) > 0
+    ax.loglog(E[ok & brk], Er[ok & brk], ".", ms=2, color="k", label="with a break")
+    ax.loglog(E[ok & ~brk], Er[ok & ~brk], ".", ms=2, color="tab:orange", label="slip only")
+    lo, hi = E[ok].min(), E[ok].max()
+    ax.loglog([lo, hi], [lo, hi], "--", color="0.5", lw=0.8, label="radiated = released")
+    ax.set_xlabel("released energy E (catalog)")
+    ax.set_ylabel("radiated energy (damped, within %g r0)" % args.radiation)
+    ax.legend(fontsize=6)
+    ax.set_title("radiated against released energy per earthquake\n" + title, fontsize=6.5)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "radiated.png"), dpi=130)
+    plt.close(fig)
 ex.write_summary(out, [run], {"model": dict(ex.SEISMIC, density=args.density, gamma=args.gamma, gap=args.gap,
                                             weibull=args.weibull, distance_r0=args.distance),
                               "magnitudes": "M = 2/3 log10(E / e_ref), e_ref the smallest earthquake with a break"})

@@ -60,13 +60,41 @@ void EventCatalog::declare(Declaration<EventCatalog>& d) {
             "after its last activity and stays closed if the contact speeds up again (0: the episode holds it "
             "while the contact slides, whatever its speed)")
         .range(0.0, 1e300);
+    d.param("radiation_radius", &EventCatalog::radiation_radius, 0.0, "length",
+            "> 0: also book the radiated energy, the energy the damping removes (the ledger's dissipated['viscous'] "
+            "+ dissipated['damping'], where the waves of a rupture end), to the micro-events: at every call the "
+            "increase since the last call is split over the free bodies (no BlockX, BlockY) in proportion to their "
+            "kinetic energy (1/2 m v^2 + 1/2 I omega^2), and each body's part over the source micro-events within "
+            "this distance of it, in proportion to E (1 - r / radiation_radius) (E: the micro-event's energy so far, "
+            "r: its distance from the body); a source is a micro-event from its step until radiation_coda steps "
+            "after its end. What no source takes is the background (published '<label>.radiated_background'). "
+            "The micro-event log and the catalog get a column 'radiated' (0: none, the files as before)")
+        .nonNegative();
+    d.param("radiation_coda", &EventCatalog::radiation_coda, 30L, "steps",
+            "with radiation_radius: how many steps after its end (a break: its step; a slip: its episode's end) a "
+            "micro-event still takes radiated energy (the ringing of the lattice after the rupture)")
+        .range(0, 1e15);
     d.param("slip_work", &EventCatalog::slip_work, true, "",
             "a slip's energy is the energy its episode dissipates (onset spring energy + friction work until it "
             "re-locks or departs; the slip keeps its earthquake open while it slides); false: the onset spring "
             "energy only, an instantaneous micro-event (the catalog before issue 5)");
 }
 
-void EventCatalog::prepare(Scene&) {
+// The energy the damping engines have removed: where the kinetic energy of the waves ends.
+static double dampedTotal(const Scene& s) {
+    double d = 0.0;
+    for (const char* key : {"viscous", "damping"}) {
+        const auto it = s.energy.dissipated.find(key);
+        if (it != s.energy.dissipated.end()) d += it->second;
+    }
+    return d;
+}
+
+void EventCatalog::prepare(Scene& s) {
+    if (radiation_radius > 0.0 && !radiationStarted_) {  // books from here on
+        dampedSeen_ = dampedTotal(s);
+        radiationStarted_ = true;
+    }
     if (path.empty()) throw ParameterError(std::string(kName) + ".path is empty: give the catalog file");
     if (!vt_path.empty() && micro_path.empty())
         throw ParameterError(std::string(kName) + ".vt_path = '" + vt_path +
@@ -128,6 +156,7 @@ void EventCatalog::action(Scene& s) {
             if (joins(quakes_[q], m)) hit.push_back(q);
         const std::size_t idx = micro_.size();
         micro_.push_back(m);
+        if (radiation_radius > 0.0) sources_.push_back(idx);
         std::size_t target;
         if (hit.empty()) {
             Quake q{m.step, m.step, m.time, m.time, {}, {}, true, 0};
@@ -210,10 +239,96 @@ void EventCatalog::action(Scene& s) {
             dirty_ = true;
         }
     }
+    if (radiation_radius > 0.0) bookRadiation(s);
     long n = 0;
     for (const Quake& q : quakes_) n += !q.micro.empty();
     s.published[Scene::labelOf(*this) + ".earthquakes"] = double(n);
     s.published[Scene::labelOf(*this) + ".micro_events"] = double(micro_.size());
+}
+
+void EventCatalog::bookRadiation(Scene& s) {
+    if (!radiationStarted_) {  // (radiation_radius set after the run's prepare)
+        dampedSeen_ = dampedTotal(s);
+        radiationStarted_ = true;
+    }
+    const double damped = dampedTotal(s);
+    const double dv = damped - dampedSeen_;
+    dampedSeen_ = damped;
+    std::size_t kept = 0;
+    for (const std::size_t k : sources_)
+        if (micro_[k].endStep + radiation_coda >= s.step) sources_[kept++] = k;
+    sources_.resize(kept);
+    if (dv != 0.0) {
+        const BodyStore& b = s.bodies;
+        const std::size_t n = b.size();
+        std::vector<double> ke(n, 0.0);
+        double K = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (b.flags[i] & (BlockX | BlockY)) continue;  // moved by a load: not the waves'
+            const double vx = b.vel[2 * i], vy = b.vel[2 * i + 1], w = b.omega[i];
+            const double e = 0.5 * b.mass[i] * (vx * vx + vy * vy) + 0.5 * b.inertia[i] * w * w;
+            if (std::isfinite(e) && e > 0.0) {
+                ke[i] = e;
+                K += e;
+            }
+        }
+        if (sources_.empty() || !(K > 0.0) || !std::isfinite(K)) {
+            radiatedBackground_ += dv;
+        } else {
+            // The sources binned in square cells of the radius, sorted by (cell, index): a body
+            // looks at the 3 x 3 cells around its own, in a fixed order (deterministic sums).
+            const double R = radiation_radius, R2 = R * R;
+            struct Binned {
+                int64_t cx, cy;
+                std::size_t k;
+                bool operator<(const Binned& o) const {
+                    return cx != o.cx ? cx < o.cx : (cy != o.cy ? cy < o.cy : k < o.k);
+                }
+            };
+            auto cellOf = [R](double v) { return int64_t(std::floor(v / R)); };
+            std::vector<Binned> bins;
+            bins.reserve(sources_.size());
+            for (const std::size_t k : sources_)
+                if (std::isfinite(micro_[k].x) && std::isfinite(micro_[k].y))
+                    bins.push_back(Binned{cellOf(micro_[k].x), cellOf(micro_[k].y), k});
+            std::sort(bins.begin(), bins.end());
+            std::vector<std::pair<std::size_t, double>> near;
+            double background = 0.0;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (ke[i] == 0.0) continue;
+                const double part = dv * (ke[i] / K);
+                const double x = b.pos[2 * i], y = b.pos[2 * i + 1];
+                near.clear();
+                double W = 0.0;
+                if (std::isfinite(x) && std::isfinite(y)) {
+                    const int64_t cx = cellOf(x), cy = cellOf(y);
+                    for (int64_t ox = cx - 1; ox <= cx + 1; ++ox)
+                        for (int64_t oy = cy - 1; oy <= cy + 1; ++oy) {
+                            auto at = std::lower_bound(bins.begin(), bins.end(), Binned{ox, oy, 0});
+                            for (; at != bins.end() && at->cx == ox && at->cy == oy; ++at) {
+                                const Micro& m = micro_[at->k];
+                                const double dx = m.x - x, dy = m.y - y, r2 = dx * dx + dy * dy;
+                                const double e = m.energy + m.work;
+                                if (!(r2 < R2) || !(e > 0.0)) continue;
+                                const double w = e * (1.0 - std::sqrt(r2) / R);
+                                near.emplace_back(at->k, w);
+                                W += w;
+                            }
+                        }
+                }
+                if (!(W > 0.0) || !std::isfinite(W)) {
+                    background += part;
+                    continue;
+                }
+                for (const auto& [k, w] : near) micro_[k].radiated += part * (w / W);
+                radiatedTotal_ += part;
+            }
+            radiatedBackground_ += background;
+        }
+        dirty_ = true;
+    }
+    s.published[Scene::labelOf(*this) + ".radiated"] = radiatedTotal_;
+    s.published[Scene::labelOf(*this) + ".radiated_background"] = radiatedBackground_;
 }
 
 void EventCatalog::flush() {
@@ -248,18 +363,21 @@ void EventCatalog::write() const {
     const double off = std::isfinite(c1) ? c1 : (std::isfinite(emin) ? -c2 * std::log10(emin) : 0.0);
     std::vector<long> id(quakes_.size(), -1);
     std::FILE* f = openTmp(path);
-    std::fprintf(f, "id,start_time,end_time,start_step,end_step,x,y,energy,magnitude,links,tensile,shear,slip,slip_work\n");
+    const bool rad = radiation_radius > 0.0;  // the radiated column only where it is booked
+    std::fprintf(f, "id,start_time,end_time,start_step,end_step,x,y,energy,magnitude,links,tensile,shear,slip,slip_work%s\n",
+                 rad ? ",radiated" : "");
     long next = 0;
     for (std::size_t q : order) {
         const Quake& Q = quakes_[q];
         id[q] = next;
-        double wx = 0, wy = 0, w = 0, mx = 0, my = 0, work = 0;
+        double wx = 0, wy = 0, w = 0, mx = 0, my = 0, work = 0, radiated = 0;
         long cnt[3] = {0, 0, 0};
         std::vector<int32_t> links;
         for (std::size_t k : Q.micro) {
             const Micro& m = micro_[k];
             const double e = std::max(m.energy + m.work, 0.0);
             work += m.work;
+            radiated += m.radiated;
             wx += e * m.x;
             wy += e * m.y;
             w += e;
@@ -273,8 +391,10 @@ void EventCatalog::write() const {
         const double nm = double(Q.micro.size());
         const double cx = w > 0 ? wx / w : mx / nm, cy = w > 0 ? wy / w : my / nm;
         const double mag = energy[q] > 0 ? off + c2 * std::log10(energy[q]) : NAN;
-        std::fprintf(f, "%ld,%.17g,%.17g,%ld,%ld,%.17g,%.17g,%.17g,%.17g,%zu,%ld,%ld,%ld,%.17g\n", next, Q.t0, Q.t1,
+        std::fprintf(f, "%ld,%.17g,%.17g,%ld,%ld,%.17g,%.17g,%.17g,%.17g,%zu,%ld,%ld,%ld,%.17g", next, Q.t0, Q.t1,
                      Q.firstStep, Q.lastStep, cx, cy, energy[q], mag, links.size(), cnt[0], cnt[1], cnt[2], work);
+        if (rad) std::fprintf(f, ",%.17g", radiated);
+        std::fputc('\n', f);
         ++next;
     }
     closeAndRename(f, path);
@@ -285,12 +405,15 @@ void EventCatalog::write() const {
         for (std::size_t k : quakes_[q].micro) of[k] = id[q];
     static const char* mechName[3] = {"tensile", "shear", "slip"};
     f = openTmp(micro_path);
-    std::fprintf(f, "step,time,link,i,j,mechanism,energy,x,y,earthquake,end_step,end_time,onset_energy,slip_work\n");
+    std::fprintf(f, "step,time,link,i,j,mechanism,energy,x,y,earthquake,end_step,end_time,onset_energy,slip_work%s\n",
+                 rad ? ",radiated" : "");
     for (std::size_t k = 0; k < micro_.size(); ++k) {
         const Micro& m = micro_[k];
-        std::fprintf(f, "%ld,%.17g,%d,%d,%d,%s,%.17g,%.17g,%.17g,%ld,%ld,%.17g,%.17g,%.17g\n", m.step, m.time, m.link,
+        std::fprintf(f, "%ld,%.17g,%d,%d,%d,%s,%.17g,%.17g,%.17g,%ld,%ld,%.17g,%.17g,%.17g", m.step, m.time, m.link,
                      m.i, m.j, mechName[m.mechanism], m.energy + m.work, m.x, m.y, of[k], m.endStep, m.endTime, m.energy,
                      m.work);
+        if (rad) std::fprintf(f, ",%.17g", m.radiated);
+        std::fputc('\n', f);
     }
     closeAndRename(f, micro_path);
     if (vt_path.empty()) return;
@@ -304,7 +427,7 @@ void EventCatalog::write() const {
 
 void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre) {
     std::vector<int64_t> step, quake, endStep;
-    std::vector<double> time, energy, x, y, work, endTime;
+    std::vector<double> time, energy, x, y, work, endTime, radiated;
     std::vector<int32_t> link, bi, bj;
     std::vector<uint8_t> mech;
     for (auto& m : micro_) {
@@ -321,6 +444,7 @@ void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre
         work.push_back(m.work);
         endStep.push_back(m.endStep);
         endTime.push_back(m.endTime);
+        radiated.push_back(m.radiated);
     }
     w.copy(pre + "micro/step", step);
     w.copy(pre + "micro/time", time);
@@ -335,6 +459,12 @@ void EventCatalog::saveState(Scene&, CheckpointWriter& w, const std::string& pre
     w.copy(pre + "micro/work", work);
     w.copy(pre + "micro/end_step", endStep);
     w.copy(pre + "micro/end_time", endTime);
+    w.copy(pre + "micro/radiated", radiated);
+    w.integer(pre + "radiation/started", radiationStarted_);
+    w.real(pre + "radiation/damped_seen", dampedSeen_);
+    w.real(pre + "radiation/background", radiatedBackground_);
+    w.real(pre + "radiation/total", radiatedTotal_);
+    w.copy(pre + "radiation/sources", std::vector<int64_t>(sources_.begin(), sources_.end()));
     std::vector<int64_t> first, last, microStart{0}, microIdx, bodyStart{0};
     std::vector<double> t0, t1;
     std::vector<int32_t> bodies;
@@ -406,6 +536,13 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     const auto work = v5 ? c.get<double>(pre + "micro/work", nm) : std::vector<double>(nm, 0.0);
     const auto endStep = v5 ? c.get<int64_t>(pre + "micro/end_step", nm) : step;
     const auto endTime = v5 ? c.get<double>(pre + "micro/end_time", nm) : time;
+    // Checkpoints before radiation_radius: nothing radiated booked, not started.
+    const bool rv = c.has(pre + "micro/radiated");
+    const auto radiated = rv ? c.get<double>(pre + "micro/radiated", nm) : std::vector<double>(nm, 0.0);
+    const auto sources = rv ? c.get<int64_t>(pre + "radiation/sources") : std::vector<int64_t>();
+    for (std::size_t k = 0; k < sources.size(); ++k)
+        if (sources[k] < 0 || uint64_t(sources[k]) >= nm || (k > 0 && sources[k] <= sources[k - 1]))
+            c.fail(what + "radiation source index out of range or out of order");
     const auto first = c.get<int64_t>(pre + "quake/first_step");
     const uint64_t nq = first.size();
     const auto last = c.get<int64_t>(pre + "quake/last_step", nq);
@@ -452,7 +589,7 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     micro_.clear();
     for (uint64_t k = 0; k < nm; ++k)
         micro_.push_back(Micro{long(step[k]), time[k], link[k], bi[k], bj[k], mech[k], energy[k], x[k], y[k],
-                               long(quake[k]), work[k], long(endStep[k]), endTime[k]});
+                               long(quake[k]), work[k], long(endStep[k]), endTime[k], radiated[k]});
     quakes_.clear();
     for (uint64_t q = 0; q < nq; ++q) {
         Quake Q{long(first[q]), long(last[q]), t0[q], t1[q], {}, {}, open[q] != 0, long(active[q])};
@@ -467,6 +604,11 @@ void EventCatalog::loadState(Scene&, const Checkpoint& c, const std::string& pre
     for (std::size_t k = 0; k < vStep.size(); ++k) vtLog_.push_back(VtCheck{long(vStep[k]), vTime[k], vMicro[k], vVt[k]});
     consumed_ = std::size_t(consumed);
     dirty_ = c.integer(pre + "dirty") != 0;
+    radiationStarted_ = rv && c.integer(pre + "radiation/started") != 0;
+    dampedSeen_ = rv ? c.real(pre + "radiation/damped_seen") : 0.0;
+    radiatedBackground_ = rv ? c.real(pre + "radiation/background") : 0.0;
+    radiatedTotal_ = rv ? c.real(pre + "radiation/total") : 0.0;
+    sources_.assign(sources.begin(), sources.end());
 }
 
 MESOLITH_REGISTER_ENGINE(EventCatalog);

@@ -28,6 +28,8 @@ class EventCatalog : public EngineT<EventCatalog> {
     bool slips = true;
     bool slip_work = true;
     double hold_vt = 0.0;  // a slip episode holds its earthquake only while |Vt| > hold_vt (0: always)
+    double radiation_radius = 0.0;  // > 0: book the damped (radiated) energy to micro-events within it
+    long radiation_coda = 30;       // steps after its end that a micro-event is still a source
 
     struct Micro {
         long step;
@@ -39,6 +41,7 @@ class EventCatalog : public EngineT<EventCatalog> {
         double work = 0.0;  // slip: the friction work of its episode so far (slip_work)
         long endStep;       // slip: the step its episode ended (or the last step seen while open)
         double endTime;
+        double radiated = 0.0;  // (radiation_radius > 0) its share of the damped energy so far
     };
     struct Quake {
         long firstStep, lastStep;
@@ -66,6 +69,12 @@ class EventCatalog : public EngineT<EventCatalog> {
     std::unordered_map<int32_t, std::size_t> episodes_;  // link id -> micro-event of its open slip episode
     std::vector<VtCheck> vtLog_;     // (vt_path) every check of every slip episode, in call order
     std::size_t consumed_ = 0;       // scene.events already read
+    // The radiated energy (radiation_radius > 0): the damped total last seen, the part booked to
+    // no micro-event, and the micro-events that are sources now (increasing index).
+    bool radiationStarted_ = false;
+    double dampedSeen_ = 0.0, radiatedBackground_ = 0.0, radiatedTotal_ = 0.0;
+    std::vector<std::size_t> sources_;
+    void bookRadiation(Scene& s);
     bool dirty_ = false;
     bool joins(const Quake& q, const Micro& m) const;
     void write() const;

@@ -664,6 +664,13 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
                         help="also write record.Catalog's checks of the sliding contacts (<name>_vt.csv, vt_path), "
                              "with which a catalog of any --hold-vt is rebuilt from the run (ml.seismic.rejoin; "
                              "b_value_study.py --reuse)")
+    parser.add_argument("--radiation", type=float, default=0.0,
+                        help="record.Catalog radiation_radius, in r0: also book each micro-event's radiated energy "
+                             "(its share of the energy the damping removes, from the bodies within this distance; "
+                             "a column 'radiated' in the catalog and the micro-event log; 0: none)")
+    parser.add_argument("--radiation-coda", type=int, default=30,
+                        help="record.Catalog radiation_coda: steps after its end that a micro-event still takes "
+                             "radiated energy")
     parser.add_argument("--anchor-on-lock", choices=("zero", "sliding_force"), default="zero",
                         help="friction.States: anchor the static spring at zero force (the paper) or at the sliding "
                              "force when a contact re-locks")
@@ -676,7 +683,8 @@ def seismic_options(args):
                 distance=args.distance * PAPER["r0"], t_max=args.t_end, strain_rate=args.strain_rate, eta=args.eta,
                 fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d, fault_angles=args.fault_angles,
                 fault_spread=args.fault_spread, lam=args.lam, slip_energy=args.slip_energy, hold_vt=args.hold_vt,
-                vt_log=getattr(args, "vt_log", False),
+                vt_log=getattr(args, "vt_log", False), radiation_r0=getattr(args, "radiation", 0.0),
+                radiation_coda=getattr(args, "radiation_coda", 30),
                 friction=dict(d_c=args.d_c * PAPER["r0"], relock_steps=args.relock_steps, relock_vt=args.relock_vt,
                               anchor_on_lock=args.anchor_on_lock, relock=args.relock))
 
@@ -694,7 +702,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
                    rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None,
                    fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"], friction=None,
-                   hold_vt=0.0, vt_log=False):
+                   hold_vt=0.0, vt_log=False, radiation_r0=0.0, radiation_coda=30):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
@@ -730,8 +738,14 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     None: the paper's rules), recorded in "run"; hold_vt: record.Catalog's hold_vt (a slip episode
     holds its earthquake only while its contact slides faster; 0: while it slides); vt_log: also write
     the catalog's checks of the sliding contacts, <name>_vt.csv (record.Catalog vt_path), with which
-    ml.seismic.rejoin rebuilds the catalog for any hold_vt."""
+    ml.seismic.rejoin rebuilds the catalog for any hold_vt. radiation_r0 > 0: record.Catalog's
+    radiation_radius (in r0) and radiation_coda (steps): the catalog and the micro-event log get
+    the radiated energy of each earthquake and micro-event ("radiated": its share of the energy
+    the damping removes), and "run" the totals (radiated, radiated_background, damped)."""
     fo = friction_options(friction)
+    if not (radiation_r0 >= 0 and math.isfinite(radiation_r0)):
+        raise _ml().ParameterError("radiation_r0 = %r is out of range: allowed a finite radiation_r0 >= 0"
+                                   % (radiation_r0,))
     if slip_energy not in ("episode", "onset"):
         raise _ml().ParameterError("slip_energy = %r is out of range: allowed 'episode', 'onset'" % (slip_energy,))
     import mesolith.plot as mplot
@@ -761,7 +775,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     cpath = os.path.join(out, name + "_catalog.csv")
     eng.append(ml.record.Catalog(path=cpath, micro_path=os.path.join(out, name + "_micro.csv"), gap=gap,
                                  distance=distance, slip_work=slip_energy == "episode", hold_vt=float(hold_vt),
-                                 vt_path=os.path.join(out, name + "_vt.csv") if vt_log else ""))
+                                 vt_path=os.path.join(out, name + "_vt.csv") if vt_log else "",
+                                 radiation_radius=float(radiation_r0) * r0, radiation_coda=int(radiation_coda)))
     scene.engines = eng
     run = run_to_failure(scene, t_max=t_max, max_strain=max_strain, min_peak=10.0 * abs(amplitude))
     snaps = run.pop("snapshots")
@@ -775,9 +790,15 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
                density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull, strain_rate=strain_rate, eta=eta,
                fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d, fault_angles=fault_angles, fault_spread=fault_spread,
-               slip_energy=slip_energy, hold_vt=float(hold_vt), vt_log=bool(vt_log), **fo)
+               slip_energy=slip_energy, hold_vt=float(hold_vt), vt_log=bool(vt_log), radiation_r0=float(radiation_r0),
+               radiation_coda=int(radiation_coda), **fo)
     pub = scene.published()
     ended = pub.get("friction.episodes_ended", 0.0)
+    if radiation_r0 > 0:
+        en = scene.energy()
+        run.update(radiated=float(pub.get("record.Catalog.radiated", float("nan"))),
+                   radiated_background=float(pub.get("record.Catalog.radiated_background", float("nan"))),
+                   damped=float(en.get("dissipated_viscous", 0.0) + en.get("dissipated_damping", 0.0)))
     run.update(slip_episodes_ended=int(ended), mean_episode_slip=float(pub.get("friction.ended_slip", 0.0) / ended)
                if ended else None, lock_energy=float(pub.get("friction.lock_energy", 0.0)))
     return {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,

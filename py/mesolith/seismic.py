@@ -340,8 +340,9 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
     micro-events with their onset spring energy only (onset_energy of the log: the catalog
     record.Catalog writes with slip_work=False, to round-off). Returns a dict like
     read_catalog's of the catalog (start_time, end_time, start_step, end_step, x, y, energy,
-    links, tensile, shear, slip, slip_work; no magnitudes), in the order of the first
-    micro-events. Logs without end_step and slip_work (before issue 5) are read as
+    links, tensile, shear, slip, slip_work; and radiated, the sum of its micro-events', where the
+    log has that column (record.Catalog radiation_radius > 0); no magnitudes), in the order of the
+    first micro-events. Logs without end_step and slip_work (before issue 5) are read as
     instantaneous micro-events without friction work. labels=True: returns (catalog, ids), ids
     the index in the catalog of the earthquake of each micro-event of the log (-1 for the slips
     left out by slips=False), the log's 'earthquake' column for this rule (fault_involvement).
@@ -538,6 +539,8 @@ def rejoin(micro, gap=1, distance=0.0, slips=True, slip_work=True, labels=False,
            "shear": np.bincount(label, weights=kind == "shear", minlength=nq).astype(np.int64),
            "slip": np.bincount(label, weights=kind == "slip", minlength=nq).astype(np.int64),
            "slip_work": total(W)}
+    if "radiated" in micro:  # (record.Catalog radiation_radius) the radiated energy of its micro-events
+        cat["radiated"] = total(np.asarray(micro["radiated"], float)[use])
     if replay:  # the earthquakes' last activity, micro-event or fast check (record.Catalog's lastStep, t1)
         cat["end_step"] = np.asarray([last[r] for r in roots.tolist()], np.int64)
         cat["end_time"] = np.asarray([last_t[r] for r in roots.tolist()], float)

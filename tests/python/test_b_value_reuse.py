@@ -48,6 +48,8 @@ def test_reuse_takes_runs_made_with_the_same_options(made):
     (["--relock", "cone"], "friction options"),
     (["--hold-vt", "0.03"], "hold_vt"),
     (["--slip-energy", "onset"], "slip energy"),
+    (["--radiation", "5"], "radiated energy with radius"),
+    (["--energy", "radiated"], "--radiation R > 0"),
 ])
 def test_reuse_refuses_runs_made_with_other_options(made, extra, says):
     r = _run(made, "--reuse", *extra)
@@ -118,3 +120,22 @@ def test_reuse_rebuilds_another_hold_vt_from_runs_made_with_the_vt_log(tmp_path)
     # without the log, the refusal names it
     r = _run(direct, "--relock-steps", "3", "--reuse", "--hold-vt", "0.3")
     assert r.returncode != 0 and "--vt-log" in r.stderr, r.stderr[-2000:]
+
+
+def test_energy_radiated_fits_the_radiated_energies_of_runs_made_with_the_radiation(tmp_path):
+    """--radiation 5 books the radiated energy (the catalog's column); --reuse --energy radiated then
+    fits magnitudes of it, M = 2/3 log10(E_radiated / E_unit): the per-run earthquake counts are
+    those of the radiated column's positive entries."""
+    import json
+    import numpy as np
+    import mesolith as ml
+    r = _run(tmp_path, "--radiation", "5")
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = _run(tmp_path, "--reuse", "--radiation", "5", "--energy", "radiated")
+    assert r.returncode == 0, r.stdout + r.stderr
+    with open(tmp_path / "summary.json") as f:
+        runs = json.load(f)["runs"]
+    for run in runs:
+        cat = ml.seismic.read_catalog(str(tmp_path / "runs" / (run["name"] + "_catalog.csv")))
+        assert run["n_events"] == int(np.sum(cat["radiated"] > 0))
+        assert run["radiated"] + run["radiated_background"] == pytest.approx(run["damped"], rel=1e-12)

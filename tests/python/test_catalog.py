@@ -1,5 +1,7 @@
 """Event joining: hand-made micro-event sequences give the expected earthquakes; the energies
 of a run's catalog add up to the released energy of the ledger."""
+import os
+
 import numpy as np
 import pytest
 
@@ -96,3 +98,77 @@ def test_catalog_energy_equals_released_energy_of_the_ledger(tmp_path):
     assert c["energy"].sum() == pytest.approx(released, rel=1e-10)
     assert m["energy"].sum() == pytest.approx(released, rel=1e-10)
     assert len(m["step"]) == len(scene.events()["step"]) - int(np.sum(np.isin(scene.events()["kind"], [3, 4, 5, 6])))
+
+
+def radiating_chain(tmp_path, moving, events, steps, **catalog):
+    """chain_scene with pairwise viscosity (eta 0.5), the bodies `moving` ({body: vx}) in motion,
+    hand-made break events (link, energy) at step 1, run for `steps` steps."""
+    os.makedirs(str(tmp_path), exist_ok=True)
+    scene = chain_scene(tmp_path, **catalog)
+    scene.engines = [ml.integrate.Verlet(), ml.bond.Linear(), ml.damping.Pairwise(eta=0.5), scene.engines[-1]]
+    v = scene.bodies.vel
+    for b, vx in moving.items():
+        v[b] = (vx, 0.0)
+    scene.bodies.vel = v
+    for link, energy in events:
+        scene.add_event(link, "tensile_break", energy, step=1, time=0.01)
+    scene.run(steps=steps)
+    return scene, ml.seismic.read_catalog(str(tmp_path / "micro.csv")), ml.seismic.read_catalog(
+        str(tmp_path / "catalog.csv"))
+
+
+def test_radiated_energy_goes_to_the_sources_the_waves_start_from_and_closes_the_damping_books(tmp_path):
+    """record.Catalog radiation_radius: the energy the damping removes is booked to the micro-events
+    within the radius of the moving bodies, in proportion to their kinetic energy, and what no
+    source takes is the background; the two add up to the ledger's damped energy. On a chain at
+    rest but for bodies 0-2, the bond forces carry a disturbance one body per step, so after 5
+    steps bodies 8-11 move only by what the implicit viscosity (eq. 11, solved over the whole
+    chain) passes on, below 1e-20 of the energies here: the micro-event at link 9 (bodies 9-10,
+    midpoint x = 38, its bodies within 10 at x = 32..44) takes nothing but that, the one at link 0
+    (x = 2) takes what bodies 0-2 dissipate."""
+    moving, events = {0: 0.3, 1: -0.2, 2: 0.1}, [(0, 1.0), (9, 4.0)]
+    scene, micro, cat = radiating_chain(tmp_path / "a", moving, events, 5, radiation_radius=10.0, radiation_coda=100)
+    damped = scene.energy()["dissipated_viscous"]
+    pub = scene.published()
+    assert damped > 0
+    assert 0.0 <= micro["radiated"][1] < 1e-12 * micro["radiated"][0]
+    assert micro["radiated"][0] > 0.5 * damped  # bodies 0-2 hold most of the motion
+    assert pub["record.Catalog.radiated_background"] > 0  # bodies 3-7 (beyond 10 of x = 2) moved
+    # the books close to round-off (sums of a few tens of products)
+    assert micro["radiated"].sum() + pub["record.Catalog.radiated_background"] == pytest.approx(damped, rel=1e-12)
+    assert pub["record.Catalog.radiated"] == pytest.approx(micro["radiated"].sum(), rel=1e-12)
+    assert list(cat["radiated"]) == list(micro["radiated"])  # two earthquakes of one micro-event each
+    # without the option: no column, the same energies and motion
+    plain, pm, _ = radiating_chain(tmp_path / "b", moving, events, 5)
+    assert "radiated" not in pm and list(pm["energy"]) == list(micro["energy"])
+    assert plain.energy()["dissipated_viscous"] == damped
+
+
+def test_radiated_energy_is_split_by_the_stated_rule(tmp_path):
+    """Each body's part of the damped energy (by its kinetic energy) goes to the sources within the
+    radius in proportion to E (1 - r / radius): the split computed here from the state the
+    catalog saw (one step: its kinetic energies, positions and the damped energy of the step)."""
+    R = 30.0
+    scene, micro, _ = radiating_chain(tmp_path, {5: 0.3, 6: -0.3}, [(4, 1.0), (8, 3.0)], 1,
+                                      radiation_radius=R, radiation_coda=100)
+    b = scene.bodies
+    ke = 0.5 * b.mass * (b.vel ** 2).sum(axis=1) + 0.5 * b.inertia * b.omega ** 2
+    dv = scene.energy()["dissipated_viscous"]
+    src = np.stack([micro["x"], micro["y"]], axis=1)
+    E = np.asarray(micro["energy"])
+    r = np.linalg.norm(b.pos[:, None, :] - src[None, :, :], axis=2)
+    w = np.where(r < R, E[None, :] * (1.0 - r / R), 0.0)
+    W = w.sum(axis=1)
+    part = dv * ke / ke.sum()
+    has = W > 0
+    expect = (part[has, None] * w[has] / W[has, None]).sum(axis=0)
+    assert np.all(expect > 0) and expect[1] != pytest.approx(3.0 * expect[0], rel=0.05)  # distance matters
+    assert micro["radiated"] == pytest.approx(expect, rel=1e-12)
+    assert scene.published()["record.Catalog.radiated_background"] == pytest.approx(part[~has].sum(), abs=1e-15)
+
+
+def test_radiation_radius_must_be_a_non_negative_length(tmp_path):
+    with pytest.raises(ml.ParameterError, match="radiation_radius"):
+        ml.record.Catalog(path=str(tmp_path / "c.csv"), radiation_radius=-1.0)
+    with pytest.raises(ml.ParameterError, match="radiation_coda"):
+        ml.record.Catalog(path=str(tmp_path / "c.csv"), radiation_coda=-1)

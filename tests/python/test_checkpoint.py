@@ -18,7 +18,7 @@ import mesolith.experiments as ex
 STEPS = 1000  # the small sample below: 18 bonds broken at step 400, 76 at 500, crumbling from 600
 
 
-def small_scene(out, checkpoint_every=0, extra=()):
+def small_scene(out, checkpoint_every=0, extra=(), radiation=0.0):
     """A 10 x 21 sample of the paper's lattice with Weibull strengths (modulus 2) under a fast
     axial ramp, with the engines of the compression experiments (fracture, friction states,
     collider, viscosity, strain, stress, CSV, VTK) and an event catalog."""
@@ -27,7 +27,8 @@ def small_scene(out, checkpoint_every=0, extra=()):
                                    rows="outset")
     ml.defects.weibull(scene, sample.bonds, 2.0, seed=3)
     eng = ex.compression_engines(sample, out=out, name="run", rate=4.0, csv_every=5, vtk_every=400)
-    eng.append(ml.record.Catalog(path=os.path.join(out, "cat.csv"), micro_path=os.path.join(out, "micro.csv")))
+    eng.append(ml.record.Catalog(path=os.path.join(out, "cat.csv"), micro_path=os.path.join(out, "micro.csv"),
+                                 radiation_radius=radiation))
     for e in eng:
         if e._type == "record.CSV":
             e.flush_every = 1  # every row reaches the file: a killed run leaves rows after its checkpoint
@@ -78,7 +79,8 @@ def broken_bonds(scene):
 
 
 def test_restart_is_bitwise_with_fracture_friction_and_recorders(tmp_path, single_thread):
-    a = small_scene(str(tmp_path / "a"))
+    # (the catalog also books the radiated energy: its sources and sums are restored too)
+    a = small_scene(str(tmp_path / "a"), radiation=12.0)
     a.run(steps=400)
     assert broken_bonds(a) > 0, "the checkpoint must be taken during fracture"
     a.save(str(tmp_path / "a.npz"))
@@ -94,6 +96,7 @@ def test_restart_is_bitwise_with_fracture_friction_and_recorders(tmp_path, singl
     # The catalog holds the whole run (its state was in the checkpoint), so the files agree.
     assert (tmp_path / "a" / "cat.csv").read_bytes() == (tmp_path / "b" / "cat.csv").read_bytes()
     assert (tmp_path / "a" / "micro.csv").read_bytes() == (tmp_path / "b" / "micro.csv").read_bytes()
+    assert "radiated" in ml.seismic.read_catalog(str(tmp_path / "b" / "micro.csv"))
 
 
 def test_checkpoint_is_an_npz_numpy_reads(tmp_path):

@@ -828,3 +828,26 @@ def test_read_catalog_numbers_words_and_a_header_alone(tmp_path):
     e.write_text("")
     with pytest.raises(ml.ParameterError, match="empty"):
         ml.seismic.read_catalog(str(e))
+
+
+def test_seismicity_run_with_the_radiated_energy_closes_its_books_and_changes_nothing_else(tmp_path):
+    """seismicity_run(radiation_r0=...): the radiated energy of the catalog and the background add up
+    to the damped energy of the ledger; rejoin sums the micro-events' radiated energy into the
+    catalog's; the simulation and the catalog's other columns are those of a run without it."""
+    import mesolith.experiments as ex
+    kw = dict(nx=15, ny=25, density=0.004, seed=3, weibull=2.0)
+    rad = ex.seismicity_run(str(tmp_path), "rad", radiation_r0=5.0, **kw)
+    plain = ex.seismicity_run(str(tmp_path), "plain", **kw)
+    r = rad["run"]
+    assert r["radiated"] > 0 and 0 <= r["radiated_background"] < 0.2 * r["damped"]
+    assert r["radiated"] + r["radiated_background"] == pytest.approx(r["damped"], rel=1e-12)
+    cat = rad["catalog"]
+    assert cat["radiated"].sum() == pytest.approx(r["radiated"], rel=1e-12)
+    assert np.array_equal(rad["series"]["axial.stress"], plain["series"]["axial.stress"])
+    for k in plain["catalog"]:
+        assert np.array_equal(np.asarray(cat[k]), np.asarray(plain["catalog"][k]), equal_nan=True), k
+    micro = ml.seismic.read_catalog(str(tmp_path / "rad_micro.csv"))
+    rj = ml.seismic.rejoin(micro, gap=ex.SEISMIC["gap"], distance=ex.SEISMIC["distance_r0"] * ex.PAPER["r0"])
+    assert np.allclose(rj["radiated"], cat["radiated"], rtol=1e-12, atol=0)
+    with pytest.raises(ml.ParameterError, match="radiation_r0"):
+        ex.seismicity_run(str(tmp_path), "bad", radiation_r0=-1.0, **kw)
