@@ -96,14 +96,13 @@ p.add_argument("--breaks-only", action="store_true",
                help="fit the catalog of the bond breaks alone, rebuilt from each run's micro-event log by "
                     "seismic.rejoin(slips=False): no slip is an event and none joins or holds an earthquake (for "
                     "open, frictionless faults, whose slips release no energy)")
-p.add_argument("--energy", choices=("released", "radiated"), default="released",
-               help="the energy of the magnitudes: 'released' (the catalog's energy, eq. 12's E) or 'radiated' (the "
-                    "energy the damping removes, booked to each earthquake by record.Catalog radiation_radius; needs "
-                    "runs made with --radiation R > 0)")
 p.add_argument("--mechanism-mc", type=float, default=None,
                help="with --mechanisms: count the earthquakes above this M instead of each run's maxc + 0.2")
+ex.add_energy_argument(p)
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
 args = p.parse_args()
+if args.energy == "radiated" and not args.radiation > 0:
+    p.error("--energy radiated needs --radiation R > 0 (the radius in r0 the radiated energy is booked with)")
 args.c_fixed, args.gamma_fixed = args.density, args.gamma
 out = ml.output_dir("out/b_value_study")
 rdir = os.path.join(out, "runs")
@@ -240,12 +239,7 @@ def one(c, g, seed):
         cat["id"] = np.arange(cat["energy"].size)
         micro = dict(micro, earthquake=ids)
         r = dict(r, catalog="bond breaks only, rejoined from the micro-event log")
-    E = cat["energy"]
-    if args.energy == "radiated":
-        if "radiated" not in cat:
-            raise RuntimeError("%s: --energy radiated needs the radiated energy of the earthquakes: runs made with "
-                               "--radiation R > 0" % name)
-        E = cat["radiated"]
+    E = ex.catalog_energy(cat, args.energy, name)
     keep = E > 0
     if args.window == "pre-peak":
         keep &= cat["start_time"] < r["time_at_peak"]

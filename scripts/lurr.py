@@ -19,7 +19,8 @@ run: per window t_end, LURR, sigma, n+, n-; statistics of the windows ending wit
 window length before the largest earthquake and of all earlier ones). Phases per seed: early (windows ending
 before --early-fraction of the time of the largest earthquake), approach (from there to one
 window before it), final window; the ratio of the approach and early medians and a sign test
-over the seeds. About 35 s for the default 10 seeds.
+over the seeds. About 35 s for the default 10 seeds. --radiation R --energy radiated: LURR and
+the M-t chart of the earthquakes' radiated energies (record.Catalog radiation_radius).
 
     ./dev run scripts/lurr.py --out out/lurr [--seeds 1 2 3] [--amplitude 0.8] [--period 5]
                               [--window 10] [--step 1]
@@ -42,10 +43,13 @@ p.add_argument("--period", type=float, default=5.0)
 p.add_argument("--window", type=float, default=10.0, help="LURR window length (time)")
 p.add_argument("--step", type=float, default=1.0, help="LURR window step (time)")
 ex.add_seismic_arguments(p)
+ex.add_energy_argument(p)
 p.add_argument("--max-strain", type=float, default=0.05)
 p.add_argument("--early-fraction", type=float, default=0.6,
                help="early windows: ending before this fraction of the time of the largest earthquake")
 args = p.parse_args()
+if args.energy == "radiated" and not args.radiation > 0:
+    p.error("--energy radiated needs --radiation R > 0 (the radius in r0 the radiated energy is booked with)")
 out = ml.output_dir("out/lurr")
 
 def num(v):
@@ -70,7 +74,10 @@ for seed in args.seeds:
                             **ex.seismic_options(args))
     wall = time.time() - t0
     run, cat, ser = res["run"], res["catalog"], res["series"]
-    t, E, M = cat["start_time"], cat["energy"], cat["M"]
+    t, E, M = cat["start_time"], ex.catalog_energy(cat, args.energy), cat["M"]
+    if args.energy == "radiated":  # magnitudes of the radiated energy, on the scale of the released ones
+        with np.errstate(divide="ignore"):
+            M = np.where(E > 0, 2.0 / 3.0 * np.log10(np.where(E > 0, E, 1.0) / run["e_ref"]), -np.inf)
     # a slip whose friction work came out < 0 (the trapezoidal rule at a velocity reversal: rare, of
     # round-off size) may leave an earthquake with E <= 0: it counts as 0 (sqrt(E), sum E) and has no M
     E = np.maximum(E, 0.0)

@@ -677,6 +677,28 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
     return parser
 
 
+def add_energy_argument(parser):
+    """--energy: which energy of a catalog the magnitudes (and LURR's sqrt(E)) are of."""
+    parser.add_argument("--energy", choices=("released", "radiated"), default="released",
+                        help="the energy of the earthquakes: 'released' (the catalog's energy, eq. 12's E) or "
+                             "'radiated' (the energy the damping removes, booked to each earthquake by record.Catalog "
+                             "radiation_radius; needs runs made with --radiation R > 0)")
+    return parser
+
+
+def catalog_energy(cat, energy, name="the run"):
+    """The energies of a catalog (read_catalog's dict) by --energy: 'released' (its 'energy') or
+    'radiated' (its 'radiated' column, which runs with radiation_r0 > 0 have)."""
+    if energy == "released":
+        return cat["energy"]
+    if energy != "radiated":
+        raise _ml().ParameterError("energy = %r is out of range: allowed 'released', 'radiated'" % (energy,))
+    if "radiated" not in cat:
+        raise _ml().ParameterError("%s: the energy 'radiated' needs the radiated energy of the earthquakes: runs made "
+                                   "with --radiation R > 0 (seismicity_run radiation_r0)" % name)
+    return cat["radiated"]
+
+
 def seismic_options(args):
     """seismicity_run keyword arguments from add_seismic_arguments' options."""
     return dict(nx=args.nx, ny=args.ny, weibull=args.weibull or None, gap=args.gap,

@@ -54,7 +54,7 @@ def test_reuse_takes_runs_made_with_the_same_options(made):
 def test_reuse_refuses_runs_made_with_other_options(made, extra, says):
     r = _run(made, "--reuse", *extra)
     assert r.returncode != 0
-    assert "RuntimeError" in r.stderr and says in r.stderr, r.stderr[-2000:]
+    assert any(w in r.stderr for w in ("RuntimeError", "ParameterError", "error:")) and says in r.stderr, r.stderr[-2000:]
 
 
 def test_breaks_only_fits_the_catalog_of_the_bond_breaks(made):
