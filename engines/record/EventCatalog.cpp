@@ -275,12 +275,15 @@ void EventCatalog::bookRadiation(Scene& s) {
         if (sources_.empty() || !(K > 0.0) || !std::isfinite(K)) {
             radiatedBackground_ += dv;
         } else {
-            // The sources binned in square cells of the radius, sorted by (cell, index): a body
-            // looks at the 3 x 3 cells around its own, in a fixed order (deterministic sums).
+            // The sources with an energy > 0 (the others weigh nothing) binned in square cells of
+            // the radius, sorted by (cell x, cell y, index), with their place and energy: a body
+            // looks at the 3 x 3 cells around its own, each column of three cells one contiguous
+            // run of the sorted bins, in a fixed order (deterministic sums).
             const double R = radiation_radius, R2 = R * R;
             struct Binned {
                 int64_t cx, cy;
                 std::size_t k;
+                double x, y, e;
                 bool operator<(const Binned& o) const {
                     return cx != o.cx ? cx < o.cx : (cy != o.cy ? cy < o.cy : k < o.k);
                 }
@@ -288,10 +291,24 @@ void EventCatalog::bookRadiation(Scene& s) {
             auto cellOf = [R](double v) { return int64_t(std::floor(v / R)); };
             std::vector<Binned> bins;
             bins.reserve(sources_.size());
-            for (const std::size_t k : sources_)
-                if (std::isfinite(micro_[k].x) && std::isfinite(micro_[k].y))
-                    bins.push_back(Binned{cellOf(micro_[k].x), cellOf(micro_[k].y), k});
+            for (const std::size_t k : sources_) {
+                const Micro& m = micro_[k];
+                const double e = m.energy + m.work;
+                if (std::isfinite(m.x) && std::isfinite(m.y) && e > 0.0)
+                    bins.push_back(Binned{cellOf(m.x), cellOf(m.y), k, m.x, m.y, e});
+            }
             std::sort(bins.begin(), bins.end());
+            // (a body farther than R outside the sources' bounding box has none within R)
+            double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+            for (const Binned& q : bins) {
+                x0 = std::min(x0, q.x - R);
+                x1 = std::max(x1, q.x + R);
+                y0 = std::min(y0, q.y - R);
+                y1 = std::max(y1, q.y + R);
+            }
+            auto cellLess = [](const Binned& a, const std::pair<int64_t, int64_t>& c) {
+                return a.cx != c.first ? a.cx < c.first : a.cy < c.second;
+            };
             std::vector<std::pair<std::size_t, double>> near;
             double background = 0.0;
             for (std::size_t i = 0; i < n; ++i) {
@@ -300,21 +317,18 @@ void EventCatalog::bookRadiation(Scene& s) {
                 const double x = b.pos[2 * i], y = b.pos[2 * i + 1];
                 near.clear();
                 double W = 0.0;
-                if (std::isfinite(x) && std::isfinite(y)) {
+                if (std::isfinite(x) && std::isfinite(y) && x >= x0 && x <= x1 && y >= y0 && y <= y1) {
                     const int64_t cx = cellOf(x), cy = cellOf(y);
-                    for (int64_t ox = cx - 1; ox <= cx + 1; ++ox)
-                        for (int64_t oy = cy - 1; oy <= cy + 1; ++oy) {
-                            auto at = std::lower_bound(bins.begin(), bins.end(), Binned{ox, oy, 0});
-                            for (; at != bins.end() && at->cx == ox && at->cy == oy; ++at) {
-                                const Micro& m = micro_[at->k];
-                                const double dx = m.x - x, dy = m.y - y, r2 = dx * dx + dy * dy;
-                                const double e = m.energy + m.work;
-                                if (!(r2 < R2) || !(e > 0.0)) continue;
-                                const double w = e * (1.0 - std::sqrt(r2) / R);
-                                near.emplace_back(at->k, w);
-                                W += w;
-                            }
+                    for (int64_t ox = cx - 1; ox <= cx + 1; ++ox) {
+                        auto at = std::lower_bound(bins.begin(), bins.end(), std::make_pair(ox, cy - 1), cellLess);
+                        for (; at != bins.end() && at->cx == ox && at->cy <= cy + 1; ++at) {
+                            const double dx = at->x - x, dy = at->y - y, r2 = dx * dx + dy * dy;
+                            if (!(r2 < R2)) continue;
+                            const double w = at->e * (1.0 - std::sqrt(r2) / R);
+                            near.emplace_back(at->k, w);
+                            W += w;
                         }
+                    }
                 }
                 if (!(W > 0.0) || !std::isfinite(W)) {
                     background += part;
