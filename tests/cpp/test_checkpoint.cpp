@@ -21,7 +21,8 @@ namespace {
 
 // A 12 x 12 breakable lattice under a fast axial ramp with the fracture engines of the
 // paper's experiments (criterion 7, friction states, collider, pairwise viscosity) and the
-// recorders that carry state (catalog, CSV); about 9 bonds broken at step 100, 336 at step 400.
+// recorders that carry state (catalog, with the radiated energy of its micro-events; CSV); about
+// 9 bonds broken at step 100, 336 at step 400.
 std::unique_ptr<Scene> fractureScene(const std::string& dir) {
     auto s = std::make_unique<Scene>();
     IdList top, bottom;
@@ -37,7 +38,7 @@ std::unique_ptr<Scene> fractureScene(const std::string& dir) {
     s->engines.push_back(mtest::make("contact.Grid"));
     s->engines.push_back(mtest::make("friction.States"));
     s->engines.push_back(mtest::make("record.Catalog", "path", dir + "/cat.csv", "micro_path", dir + "/micro.csv",
-                                     "vt_path", dir + "/vt.csv"));
+                                     "vt_path", dir + "/vt.csv", "radiation_radius", 2.5));
     s->engines.push_back(mtest::make("record.CSV", "path", dir + "/run.csv", "every", 5L));
     s->setDt(0.005);
     return s;
@@ -135,6 +136,12 @@ TEST(Checkpoint, RestartDuringSlipEpisodesGivesTheSameCatalog) {
     EXPECT_GT(slipWork, 0) << "some earthquakes carry friction work";
     const double ledger = a->energy.released + a->energy.slipWork;
     EXPECT_NEAR(sum, ledger, 1e-9 * ledger);
+    // The radiated energy: booked to the micro-events or the background, the ledger's damped energy.
+    const double damped = a->energy.dissipated["viscous"];
+    EXPECT_GT(a->published["record.Catalog.radiated"], 0.0);
+    EXPECT_NEAR(a->published["record.Catalog.radiated"] + a->published["record.Catalog.radiated_background"], damped,
+                1e-9 * damped);
+    EXPECT_TRUE(mtest::contains(microA.substr(0, microA.find('\n')), ",radiated"));
     for (const char* f : {"/cat.csv", "/micro.csv", "/vt.csv"}) fs::remove(da + f);
     Scene b;
     b.restore(Checkpoint::fromBytes(bytes));
