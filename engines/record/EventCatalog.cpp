@@ -258,7 +258,7 @@ void EventCatalog::bookRadiation(Scene& s) {
     for (const std::size_t k : sources_)
         if (micro_[k].endStep + radiation_coda >= s.step) sources_[kept++] = k;
     sources_.resize(kept);
-    if (dv != 0.0) {
+    if (dv != 0.0 && std::isfinite(dv)) {  // (a NaN ledger stops the run elsewhere)
         const BodyStore& b = s.bodies;
         const std::size_t n = b.size();
         std::vector<double> ke(n, 0.0);
@@ -288,7 +288,9 @@ void EventCatalog::bookRadiation(Scene& s) {
                     return cx != o.cx ? cx < o.cx : (cy != o.cy ? cy < o.cy : k < o.k);
                 }
             };
-            auto cellOf = [R](double v) { return int64_t(std::floor(v / R)); };
+            auto cellOf = [R](double v) {  // (clamped: a tiny R may not overflow the cell index)
+                return int64_t(std::max(-1e18, std::min(1e18, std::floor(v / R))));
+            };
             std::vector<Binned> bins;
             bins.reserve(sources_.size());
             for (const std::size_t k : sources_) {

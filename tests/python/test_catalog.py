@@ -167,6 +167,21 @@ def test_radiated_energy_is_split_by_the_stated_rule(tmp_path):
     assert scene.published()["record.Catalog.radiated_background"] == pytest.approx(part[~has].sum(), abs=1e-15)
 
 
+def test_radiation_radius_at_its_extremes(tmp_path):
+    """A radius below any distance books everything to the background; an infinite one splits every
+    body's part by the sources' energies alone (here 1 : 4); the books close in both."""
+    moving, events = {0: 0.3, 1: -0.2, 2: 0.1}, [(0, 1.0), (9, 4.0)]
+    for R, sub in ((1e-200, "tiny"), (float("inf"), "inf")):
+        scene, micro, _ = radiating_chain(tmp_path / sub, moving, events, 5, radiation_radius=R, radiation_coda=100)
+        damped, pub = scene.energy()["dissipated_viscous"], scene.published()
+        assert micro["radiated"].sum() + pub["record.Catalog.radiated_background"] == pytest.approx(damped, rel=1e-12)
+        if sub == "tiny":
+            assert micro["radiated"].sum() == 0.0 and pub["record.Catalog.radiated_background"] == damped
+        else:
+            assert pub["record.Catalog.radiated_background"] == 0.0
+            assert micro["radiated"][1] == pytest.approx(4.0 * micro["radiated"][0], rel=1e-12)
+
+
 def test_radiation_radius_must_be_a_non_negative_length(tmp_path):
     with pytest.raises(ml.ParameterError, match="radiation_radius"):
         ml.record.Catalog(path=str(tmp_path / "c.csv"), radiation_radius=-1.0)
