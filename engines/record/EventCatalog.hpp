@@ -1,6 +1,8 @@
 // Earthquakes from link events: micro-events (breaks, slip onsets) adjacent in space and in
 // successive steps are joined into one event (Wang et al. 2000, "Simulation of Seismicity"),
-// with magnitudes from eq. 12; the catalog and the micro-event log go to CSV files.
+// with magnitudes from eq. 12; the catalog and the micro-event log go to CSV files. Optionally
+// (radiation_radius) each micro-event also gets the radiated energy: its share of the energy the
+// damping removes, from the bodies near it (doc/theory.md 6.3, doc/seismicity.md).
 #pragma once
 #include <cstdint>
 #include <string>
