@@ -123,7 +123,9 @@ def est(e):
 def mechanism(name, c, g, seed, cat, micro, keep, n_fault_bonds):
     """What the earthquakes above the run's maxc + 0.2 (of the fitted window) are: the faults
     are drawn again on a fresh lattice (the same seed gives the same faults). micro: the
-    micro-event log of the catalog `cat` (its energies and earthquake column)."""
+    micro-event log of the catalog `cat` (its energies and earthquake column). The magnitudes, the
+    earthquakes above mc and the rank correlation of energy and fault length are of --energy; the
+    kinds (fault slip, break) and the fault-slip share are of the released energies."""
     sc = ml.Scene(dt=ex.PAPER["dt"])
     smp = ml.lattice.triangular(sc, nx=args.nx, ny=args.ny, r0=R0, mass=ex.PAPER["mass"], Kr=ex.PAPER["Kr"],
                                 nu=ex.PAPER["nu"], eps_m=ex.DEFAULTS["eps_m"], C=ex.DEFAULTS["C"], D=ex.PAPER["D"],
@@ -133,7 +135,7 @@ def mechanism(name, c, g, seed, cat, micro, keep, n_fault_bonds):
     if len(fs.bonds) != n_fault_bonds:
         raise RuntimeError("%s: the faults drawn again cut %d bonds, the run's %d" % (name, len(fs.bonds), n_fault_bonds))
     fi = ml.seismic.fault_involvement(micro, fs.fault_of_links, fs.length / R0, n_earthquakes=cat["id"].size)
-    E = cat["energy"]
+    E = ex.catalog_energy(cat, args.energy, name)  # the fitted energy (magnitudes, the big ones, rho)
     M = np.full(E.size, -np.inf)
     M[keep] = 2.0 / 3.0 * np.log10(E[keep] / E_UNIT)
     mc = args.mechanism_mc if args.mechanism_mc is not None else ml.seismic.mc_maxc(M[keep], correction=0.2)
@@ -150,7 +152,7 @@ def mechanism(name, c, g, seed, cat, micro, keep, n_fault_bonds):
             return np.argsort(np.argsort(v, kind="stable"), kind="stable").astype(float)
         rho = float(np.corrcoef(rank(fi["longest"][fq]), rank(E[fq]))[0, 1])
     return {"mc": float(mc), "n_above_mc": int(big.sum()), "fault_slip": float(fault[big].mean()),
-            "break": float(brk[big].mean()), "fault_slip_energy": float(fi["fault_slip_energy"][big].sum() / E[big].sum()),
+            "break": float(brk[big].mean()), "fault_slip_energy": float(fi["fault_slip_energy"][big].sum() / cat["energy"][big].sum()),
             "fault_links_per_fault_slip_quake_median": float(np.median(fi["fault_slip_links"][fq])) if fq.any() else nan,
             "fault_links_per_fault_slip_quake_p90": float(np.percentile(fi["fault_slip_links"][fq], 90)) if fq.any() else nan,
             "M_max_fault_slip": float(M[fq].max()) if fq.any() else nan,

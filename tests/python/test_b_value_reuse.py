@@ -139,3 +139,13 @@ def test_energy_radiated_fits_the_radiated_energies_of_runs_made_with_the_radiat
         cat = ml.seismic.read_catalog(str(tmp_path / "runs" / (run["name"] + "_catalog.csv")))
         assert run["n_events"] == int(np.sum(cat["radiated"] > 0))
         assert run["radiated"] + run["radiated_background"] == pytest.approx(run["damped"], rel=1e-12)
+    # --mechanisms with it: the earthquakes above mc are counted on the radiated magnitudes
+    r = _run(tmp_path, "--reuse", "--radiation", "5", "--energy", "radiated", "--mechanisms")
+    assert r.returncode == 0, r.stdout + r.stderr
+    with open(tmp_path / "summary.json") as f:
+        runs = json.load(f)["runs"]
+    for run in runs:
+        cat = ml.seismic.read_catalog(str(tmp_path / "runs" / (run["name"] + "_catalog.csv")))
+        E = cat["radiated"]
+        M = 2.0 / 3.0 * np.log10(E[E > 0] / (0.5 * 1000.0 * (4.0 * 0.0075) ** 2))
+        assert run["mechanism"]["n_above_mc"] == int(np.sum(M >= run["mechanism"]["mc"]))
