@@ -101,8 +101,7 @@ p.add_argument("--mechanism-mc", type=float, default=None,
 ex.add_energy_argument(p)
 ex.add_seismic_arguments(p, nx=35, ny=71)  # --density, --gamma: the fixed value of the other series
 args = p.parse_args()
-if args.energy == "radiated" and not args.radiation > 0:
-    p.error("--energy radiated needs --radiation R > 0 (the radius in r0 the radiated energy is booked with)")
+ex.check_energy_argument(p, args)
 args.c_fixed, args.gamma_fixed = args.density, args.gamma
 out = ml.output_dir("out/b_value_study")
 rdir = os.path.join(out, "runs")

@@ -48,8 +48,7 @@ p.add_argument("--max-strain", type=float, default=0.05)
 p.add_argument("--early-fraction", type=float, default=0.6,
                help="early windows: ending before this fraction of the time of the largest earthquake")
 args = p.parse_args()
-if args.energy == "radiated" and not args.radiation > 0:
-    p.error("--energy radiated needs --radiation R > 0 (the radius in r0 the radiated energy is booked with)")
+ex.check_energy_argument(p, args)
 out = ml.output_dir("out/lurr")
 
 def num(v):
@@ -74,10 +73,9 @@ for seed in args.seeds:
                             **ex.seismic_options(args))
     wall = time.time() - t0
     run, cat, ser = res["run"], res["catalog"], res["series"]
-    t, E, M = cat["start_time"], ex.catalog_energy(cat, args.energy), cat["M"]
-    if args.energy == "radiated":  # magnitudes of the radiated energy, on the scale of the released ones
-        with np.errstate(divide="ignore"):
-            M = np.where(E > 0, 2.0 / 3.0 * np.log10(np.where(E > 0, E, 1.0) / run["e_ref"]), -np.inf)
+    # (the radiated energy's magnitudes are on the scale of the released ones)
+    t, E = cat["start_time"], ex.catalog_energy(cat, args.energy)
+    M = cat["M_radiated"] if args.energy == "radiated" else cat["M"]
     # a slip whose friction work came out < 0 (the trapezoidal rule at a velocity reversal: rare, of
     # round-off size) may leave an earthquake with E <= 0: it counts as 0 (sqrt(E), sum E) and has no M
     E = np.maximum(E, 0.0)

@@ -123,10 +123,8 @@ if args.slip_energy == "episode":  # the old catalog (onset spring energy only) 
         M_old = 2.0 / 3.0 * np.log10(old["energy"] / e_ref_old)
     run["onset_only"] = dict(catalog_numbers(old, M_old), e_ref=e_ref_old)
 if "radiated" in cat:  # --radiation: the radiated energy of each earthquake (record.Catalog radiation_radius)
-    Er = np.maximum(cat["radiated"], 0.0)
-    with np.errstate(divide="ignore"):
-        M_rad = np.where(Er > 0, 2.0 / 3.0 * np.log10(np.where(Er > 0, Er, 1.0) / run["e_ref"]), -np.inf)
-    run["radiated_catalog"] = dict(catalog_numbers(dict(cat, energy=Er), M_rad),
+    Er = cat["radiated"]
+    run["radiated_catalog"] = dict(catalog_numbers(dict(cat, energy=Er), cat["M_radiated"]),
                                    radiated_over_released=float(Er.sum() / E.sum()),
                                    magnitudes="M = 2/3 log10(E_radiated / e_ref), e_ref as above")
     ok = (E > 0) & (Er > 0)

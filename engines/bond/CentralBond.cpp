@@ -16,7 +16,6 @@ void CentralBond::declare(Declaration<CentralBond>& d) {
              "strain energy goes to strain['radial']. Forces are added to the bodies in increasing link order "
              "and the links' force and geom recorded only when read, as in bond.Linear.");
     declareGeometryTable(d);
-
 }
 
 namespace {

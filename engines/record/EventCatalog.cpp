@@ -258,10 +258,14 @@ void EventCatalog::bookRadiation(Scene& s) {
     for (const std::size_t k : sources_)
         if (micro_[k].endStep + radiation_coda >= s.step) sources_[kept++] = k;
     sources_.resize(kept);
-    if (dv != 0.0 && std::isfinite(dv)) {  // (a NaN ledger stops the run elsewhere)
+    if (dv != 0.0 && std::isfinite(dv) && sources_.empty()) {
+        radiatedBackground_ += dv;  // (no source: the bodies need not be looked at)
+        dirty_ = true;
+    } else if (dv != 0.0 && std::isfinite(dv)) {  // (a NaN ledger stops the run elsewhere)
         const BodyStore& b = s.bodies;
         const std::size_t n = b.size();
-        std::vector<double> ke(n, 0.0);
+        std::vector<double>& ke = keScratch_;
+        ke.assign(n, 0.0);
         double K = 0.0;
         for (std::size_t i = 0; i < n; ++i) {
             if (b.flags[i] & (BlockX | BlockY)) continue;  // moved by a load: not the waves'
@@ -272,7 +276,7 @@ void EventCatalog::bookRadiation(Scene& s) {
                 K += e;
             }
         }
-        if (sources_.empty() || !(K > 0.0) || !std::isfinite(K)) {
+        if (!(K > 0.0) || !std::isfinite(K)) {
             radiatedBackground_ += dv;
         } else {
             // The sources with an energy > 0 (the others weigh nothing) binned in square cells of

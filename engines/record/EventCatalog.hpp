@@ -76,6 +76,7 @@ class EventCatalog : public EngineT<EventCatalog> {
     bool radiationStarted_ = false;
     double dampedSeen_ = 0.0, radiatedBackground_ = 0.0, radiatedTotal_ = 0.0;
     std::vector<std::size_t> sources_;
+    std::vector<double> keScratch_;  // (bookRadiation: the bodies' kinetic energies, kept between calls)
     void bookRadiation(Scene& s);
     bool dirty_ = false;
     bool joins(const Quake& q, const Micro& m) const;

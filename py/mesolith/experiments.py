@@ -686,6 +686,12 @@ def add_energy_argument(parser):
     return parser
 
 
+def check_energy_argument(parser, args):
+    """Refuses --energy radiated without --radiation R > 0 (before any run)."""
+    if args.energy == "radiated" and not args.radiation > 0:
+        parser.error("--energy radiated needs --radiation R > 0 (the radius in r0 the radiated energy is booked with)")
+
+
 def catalog_energy(cat, energy, name="the run"):
     """The energies of a catalog (read_catalog's dict) by --energy: 'released' (its 'energy') or
     'radiated' (its 'radiated' column, which runs with radiation_r0 > 0 have)."""
@@ -724,7 +730,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
                    rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None,
                    fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"], friction=None,
-                   hold_vt=0.0, vt_log=False, radiation_r0=0.0, radiation_coda=30):
+                   hold_vt=0.0, vt_log=False, radiation_r0=0.0, radiation_coda=30, extra_engines=()):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
@@ -763,7 +769,9 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     ml.seismic.rejoin rebuilds the catalog for any hold_vt. radiation_r0 > 0: record.Catalog's
     radiation_radius (in r0) and radiation_coda (steps): the catalog and the micro-event log get
     the radiated energy of each earthquake and micro-event ("radiated": its share of the energy
-    the damping removes), and "run" the totals (radiated, radiated_background, damped)."""
+    the damping removes; "catalog" then has "M_radiated", its magnitudes with the same c1), and
+    "run" the totals (radiated, radiated_background, damped). extra_engines: engines appended
+    after the catalog (for example a record.CSV of other columns)."""
     fo = friction_options(friction)
     if not (radiation_r0 >= 0 and math.isfinite(radiation_r0)):
         raise _ml().ParameterError("radiation_r0 = %r is out of range: allowed a finite radiation_r0 >= 0"
@@ -799,7 +807,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                                  distance=distance, slip_work=slip_energy == "episode", hold_vt=float(hold_vt),
                                  vt_path=os.path.join(out, name + "_vt.csv") if vt_log else "",
                                  radiation_radius=float(radiation_r0) * r0, radiation_coda=int(radiation_coda)))
-    scene.engines = eng
+    scene.engines = eng + list(extra_engines)
     run = run_to_failure(scene, t_max=t_max, max_strain=max_strain, min_peak=10.0 * abs(amplitude))
     snaps = run.pop("snapshots")
     cat = ml.seismic.read_catalog(cpath)
@@ -808,6 +816,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     e_ref = float(E[brk].min()) if brk.any() else float(E[E > 0].min())
     with np.errstate(divide="ignore", invalid="ignore"):  # E <= 0 (a slip whose friction work is < 0): no M
         cat["M"] = 2.0 / 3.0 * np.log10(E / e_ref)
+        if "radiated" in cat:  # (radiation_r0 > 0) the radiated energy's magnitudes, on the same scale
+            cat["M_radiated"] = 2.0 / 3.0 * np.log10(cat["radiated"] / e_ref)
     run.update(faults=int(len(faults.length)), fault_bonds=int(len(faults.bonds)), bonds=int(len(sample.bonds)),
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
                density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull, strain_rate=strain_rate, eta=eta,

@@ -836,14 +836,23 @@ def test_seismicity_run_with_the_radiated_energy_closes_its_books_and_changes_no
     catalog's; the simulation and the catalog's other columns are those of a run without it."""
     import mesolith.experiments as ex
     kw = dict(nx=15, ny=25, density=0.004, seed=3, weibull=2.0)
-    rad = ex.seismicity_run(str(tmp_path), "rad", radiation_r0=5.0, **kw)
+    csv = ml.record.CSV(path=str(tmp_path / "damped.csv"), every=1, columns=["step", "energy_dissipated_viscous"])
+    rad = ex.seismicity_run(str(tmp_path), "rad", radiation_r0=5.0, extra_engines=[csv], **kw)
     plain = ex.seismicity_run(str(tmp_path), "plain", **kw)
     r = rad["run"]
+    # extra_engines ran after the catalog, every step: its last row is the run's damped energy
+    import mesolith.plot as mplot
+    dam = mplot.read_csv(str(tmp_path / "damped.csv"))
+    assert dam["step"][-1] == r["steps"] and dam["energy_dissipated_viscous"][-1] == r["damped"]
+    # magnitudes of the radiated energy on the released energy's scale
+    with np.errstate(divide="ignore"):
+        assert np.array_equal(rad["catalog"]["M_radiated"], 2.0 / 3.0 * np.log10(rad["catalog"]["radiated"] / r["e_ref"]))
     assert r["radiated"] > 0 and 0 <= r["radiated_background"] < 0.2 * r["damped"]
     assert r["radiated"] + r["radiated_background"] == pytest.approx(r["damped"], rel=1e-12)
     cat = rad["catalog"]
     assert cat["radiated"].sum() == pytest.approx(r["radiated"], rel=1e-12)
     assert np.array_equal(rad["series"]["axial.stress"], plain["series"]["axial.stress"])
+    assert "M_radiated" not in plain["catalog"]
     for k in plain["catalog"]:
         assert np.array_equal(np.asarray(cat[k]), np.asarray(plain["catalog"][k]), equal_nan=True), k
     micro = ml.seismic.read_catalog(str(tmp_path / "rad_micro.csv"))
