@@ -19,7 +19,9 @@ axial stress), fmd.png (frequency-magnitude distribution with b three ways), vtk
 summary.json (with "onset_only": the same numbers for the catalog with the old slip energy,
 the onset spring energy only, rebuilt from the micro-event log by seismic.rejoin; and the
 friction-work part of the catalog's energy; with --radiation R, "radiated_catalog": the same numbers
-for the earthquakes' radiated energies, and radiated.png, radiated against released energy). About 25 s for the default (50 x 101) on one core (see doc/seismicity.md)
+for the earthquakes' radiated energies, the background share, the failure's radiated energy, and
+radiated over released per earthquake by kind before and after the failure; and radiated.png,
+radiated against released energy). About 25 s for the default (50 x 101) on one core (see doc/seismicity.md)
 
     ./dev run scripts/seismicity.py --out out/seismicity [--seed 1] [--density 0.002] [--gamma 2]
                                     [--nx 25 --ny 51] [--vtk-every 500]
@@ -124,12 +126,26 @@ if args.slip_energy == "episode":  # the old catalog (onset spring energy only) 
     run["onset_only"] = dict(catalog_numbers(old, M_old), e_ref=e_ref_old)
 if "radiated" in cat:  # --radiation: the radiated energy of each earthquake (record.Catalog radiation_radius)
     Er = cat["radiated"]
-    run["radiated_catalog"] = dict(catalog_numbers(dict(cat, energy=Er), cat["M_radiated"]),
-                                   radiated_over_released=float(Er.sum() / E.sum()),
-                                   magnitudes="M = 2/3 log10(E_radiated / e_ref), e_ref as above")
     ok = (E > 0) & (Er > 0)
-    fig, ax = plt.subplots(figsize=(4.2, 3.6))
     brk = (cat["tensile"] + cat["shear"]) > 0
+    before = t < t[big]  # before the largest earthquake (the failure)
+
+    def ratio_stats(m):  # radiated over released per earthquake, and the sums, of a selection
+        q = Er[m] / E[m]
+        return {"earthquakes": int(m.sum()), "median": float(np.median(q)) if m.any() else None,
+                "p10": float(np.percentile(q, 10)) if m.any() else None,
+                "p90": float(np.percentile(q, 90)) if m.any() else None,
+                "radiated": float(Er[m].sum()), "released": float(E[m].sum())}
+
+    run["radiated_catalog"] = dict(
+        catalog_numbers(dict(cat, energy=Er), cat["M_radiated"]), radiated_over_released=float(Er.sum() / E.sum()),
+        background_fraction=float(run["radiated_background"] / run["damped"]),
+        largest_radiated_over_released=float(Er[big] / E[big]), largest_share_of_radiated=float(Er[big] / Er.sum()),
+        log_correlation=float(np.corrcoef(np.log10(E[ok]), np.log10(Er[ok]))[0, 1]),
+        ratio={"breaks_before": ratio_stats(ok & brk & before), "slip_only_before": ratio_stats(ok & ~brk & before),
+               "breaks_after": ratio_stats(ok & brk & ~before), "slip_only_after": ratio_stats(ok & ~brk & ~before)},
+        magnitudes="M = 2/3 log10(E_radiated / e_ref), e_ref as above")
+    fig, ax = plt.subplots(figsize=(4.2, 3.6))
     ax.loglog(E[ok & brk], Er[ok & brk], ".", ms=2, color="k", label="with a break")
     ax.loglog(E[ok & ~brk], Er[ok & ~brk], ".", ms=2, color="tab:orange", label="slip only")
     lo, hi = E[ok].min(), E[ok].max()
