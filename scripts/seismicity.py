@@ -15,7 +15,10 @@ stops as run_to_failure does (stress below half its peak, 5 % shortening, or --t
 Writes: seismicity.csv (time series), seismicity_catalog.csv, seismicity_micro.csv,
 faults.png (Fig. 9: the sample with its faults), failure.png (stages), rate.png (Fig. 10),
 energy.png (Fig. 11: cumulative energy and Benioff strain), mt.png (Fig. 12: M-t with the
-axial stress), fmd.png (frequency-magnitude distribution with b three ways), vtk/ frames,
+axial stress), local_mt.png (Fig. 12 read locally: the stress of the cells of 5 r0 where the
+largest earthquakes before the peak are, --local-cell; summary.json "local_stress_drops": the
+drops of the cells' stress at the earthquakes against random times, ml.seismic.local_stress_drops),
+fmd.png (frequency-magnitude distribution with b three ways), vtk/ frames,
 summary.json (with "onset_only": the same numbers for the catalog with the old slip energy,
 the onset spring energy only, rebuilt from the micro-event log by seismic.rejoin; and the
 friction-work part of the catalog's energy; with --radiation R, "radiated_catalog": the same numbers
@@ -42,12 +45,14 @@ p.add_argument("--seed", type=int, default=1, help="seed of the fault population
 ex.add_seismic_arguments(p, nx=50, ny=101)
 p.add_argument("--vtk-every", type=int, default=500)
 p.add_argument("--rate-bin", type=float, default=2.0, help="time bin of the event rate (Fig. 10)")
+p.add_argument("--local-cell", type=float, default=5.0,
+               help="side (r0) of the cells of the local stresses (Fig. 12 read locally); 0: none")
 args = p.parse_args()
 out = ml.output_dir("out/seismicity")
 
 t0 = time.time()
 res = ex.seismicity_run(out, "seismicity", density=args.density, gamma=args.gamma, seed=args.seed,
-                        vtk_every=args.vtk_every, **ex.seismic_options(args))
+                        vtk_every=args.vtk_every, local_cell_r0=args.local_cell, **ex.seismic_options(args))
 wall = time.time() - t0
 run, cat, ser = res["run"], res["catalog"], res["series"]
 t, E, M = cat["start_time"], cat["energy"], cat["M"]
@@ -157,6 +162,32 @@ if "radiated" in cat:  # --radiation: the radiated energy of each earthquake (re
     fig.tight_layout()
     fig.savefig(os.path.join(out, "radiated.png"), dpi=130)
     plt.close(fig)
+if args.local_cell > 0:  # Fig. 12 read locally (doc/seismicity.md, "Local stress drops")
+    grid = res["local"][0]
+    t_peak = float(ser["time"][int(np.argmax(ser["stress.axial"]))])
+    with np.errstate(divide="ignore"):
+        Mu = 2.0 / 3.0 * np.log10(E / ex.E_UNIT)  # the shared scale: M >= 0 is at least one bond's energy
+    pre = (t >= 10.0) & (cat["end_time"] < t_peak)
+    dr = ml.seismic.local_stress_drops(cat, grid, window=1.0, t_range=(10.0, t_peak), seed=args.seed)
+    run["local_stress_drops"] = {
+        "cell_r0": args.local_cell, "window": 1.0, "t_range": [10.0, t_peak],
+        "M_unit_ge": {"%g" % m: ml.seismic.drop_significance(dr["drop"][pre & (Mu >= m)], dr["null"][pre & (Mu >= m)])
+                      for m in (-1.0, -0.5, 0.0)},
+        "magnitudes": "M = 2/3 log10(E / E_UNIT), E_UNIT = %g" % ex.E_UNIT}
+    big_pre = pre & (Mu >= 0.0) & np.isfinite(dr["drop"])
+    cells = []
+    for i in np.argsort(-np.where(big_pre, Mu, -np.inf))[:int(big_pre.sum())]:
+        if dr["cell"][i] not in cells:
+            cells.append(int(dr["cell"][i]))
+        if len(cells) == 3:
+            break
+    marks = {c: [(t[i], "tab:red" if Mu[i] >= 0 else "0.6") for i in np.where(pre & (dr["cell"] == c) & (Mu >= -1))[0]]
+             for c in cells}
+    mplot.local_mt_chart(t, Mu, ser, grid, cells, os.path.join(out, "local_mt.png"), marks=marks,
+                         t_range=(10.0, t_peak + 2.0), t_peak=t_peak,
+                         title="Fig. 12 read locally: M-t (M = 2/3 log10(E / E_UNIT)) and k = s1 / sigma of the cells "
+                               "of the largest earthquakes before the peak\n(cells of %g r0; red: M >= 0 in the cell, "
+                               "grey: M >= -1); %s" % (args.local_cell, title))
 ex.write_summary(out, [run], {"model": dict(ex.SEISMIC, density=args.density, gamma=args.gamma, gap=args.gap,
                                             weibull=args.weibull, distance_r0=args.distance),
                               "magnitudes": "M = 2/3 log10(E / e_ref), e_ref the smallest earthquake with a break"})

@@ -618,6 +618,9 @@ def wing_measures(br, tips, r0, until_step, radius_r0=3.0, reach_r0=10.0):
 SEISMIC = dict(density=0.002, gamma=2.0, lmin_r0=2.0, lmax_r0=10.0, lam=0.2, hold_after=10.0, weibull=2.0, gap=3,
                distance_r0=1.5, slip_energy="episode")
 WEIBULL_SEED_OFFSET = 1000003  # the strengths' random stream: seed + this (the faults use seed)
+# The energy unit of magnitudes shared by runs: M = 2/3 log10(E / E_UNIT), E_UNIT = Kr (r0 eps_m)^2 / 2,
+# the strain energy of a mean bond at its tensile limit (doc/seismicity.md, "Magnitudes").
+E_UNIT = 0.5 * PAPER["Kr"] * (PAPER["r0"] * DEFAULTS["eps_m"]) ** 2
 
 
 def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
@@ -730,7 +733,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
                    rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None,
                    fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"], friction=None,
-                   hold_vt=0.0, vt_log=False, radiation_r0=0.0, radiation_coda=30, extra_engines=()):
+                   hold_vt=0.0, vt_log=False, radiation_r0=0.0, radiation_coda=30, extra_engines=(),
+                   local_cell_r0=0.0):
     """One run of the seismicity model of Fig. 9: an nx x ny sample (the paper's lattice and
     strengths) with random faults (defects.random_faults: `density` faults per unit area,
     P(l) ~ l^-gamma between lmin_r0 r0 and lmax_r0 r0, uniform positions and directions;
@@ -771,8 +775,22 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     the radiated energy of each earthquake and micro-event ("radiated": its share of the energy
     the damping removes; "catalog" then has "M_radiated", its magnitudes with the same c1), and
     "run" the totals (radiated, radiated_background, damped). extra_engines: engines appended
-    after the catalog (for example a record.CSV of other columns)."""
+    after the catalog (for example a record.CSV of other columns).
+    local_cell_r0: a side (in r0) or a list of sides: for each, the local stresses, a
+    record.VirialStress labelled "local_<side>" over a grid of cells of about that side over the
+    sample's initial bounding box (every 10 steps), written with the sample's stress to
+    <out>/<name>_local_<side>.csv (time, step, stress.axial, and each cell's s1, the most
+    compressive principal stress) and the grid to <out>/<name>_local_<side>.json (read both
+    back with read_local_stress); the result then has "local": a list of {"label", "side_r0",
+    "series", "x_edges", "y_edges", "cells_x", "cells_y"}, one per side (ml.seismic.
+    local_stress_drops reads one). Outputs only: the run and its catalog are the same with or
+    without them."""
     fo = friction_options(friction)
+    sides = [float(v) for v in np.atleast_1d(np.asarray(local_cell_r0, dtype=float))]
+    if any(not (v >= 0 and math.isfinite(v)) for v in sides) or len(set(sides)) != len(sides):
+        raise _ml().ParameterError("local_cell_r0 = %r is out of range: allowed finite sides >= 0 (0: off), each "
+                                   "at most once" % (local_cell_r0,))
+    sides = [v for v in sides if v > 0]
     if not (radiation_r0 >= 0 and math.isfinite(radiation_r0)):
         raise _ml().ParameterError("radiation_r0 = %r is out of range: allowed a finite radiation_r0 >= 0"
                                    % (radiation_r0,))
@@ -807,6 +825,20 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                                  distance=distance, slip_work=slip_energy == "episode", hold_vt=float(hold_vt),
                                  vt_path=os.path.join(out, name + "_vt.csv") if vt_log else "",
                                  radiation_radius=float(radiation_r0) * r0, radiation_coda=int(radiation_coda)))
+    local = []
+    for side in sides:
+        g = local_stress_grid(scene.bodies.pos, side * r0)
+        g.update(label="local_%g" % side, side_r0=side)
+        vs = ml.record.VirialStress(label=g["label"], x_range=tuple(g["x_edges"][[0, -1]]),
+                                    y_range=tuple(g["y_edges"][[0, -1]]), cells_x=g["cells_x"],
+                                    cells_y=g["cells_y"], every=10)
+        cols = ["time", "step", "stress.axial"] + ["%s.cell_%d_%d.s1" % (g["label"], ix, iy)
+                                                   for iy in range(g["cells_y"]) for ix in range(g["cells_x"])]
+        g["path"] = os.path.join(out, "%s_%s.csv" % (name, g["label"]))
+        with open(os.path.join(out, "%s_%s.json" % (name, g["label"])), "w") as f:  # the grid beside its series
+            json.dump({k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in g.items() if k != "path"}, f)
+        eng += [vs, ml.record.CSV(path=g["path"], every=10, columns=cols)]
+        local.append(g)
     scene.engines = eng + list(extra_engines)
     run = run_to_failure(scene, t_max=t_max, max_strain=max_strain, min_peak=10.0 * abs(amplitude))
     snaps = run.pop("snapshots")
@@ -833,5 +865,42 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    damped=float(en.get("dissipated_viscous", 0.0) + en.get("dissipated_damping", 0.0)))
     run.update(slip_episodes_ended=int(ended), mean_episode_slip=float(pub.get("friction.ended_slip", 0.0) / ended)
                if ended else None, lock_energy=float(pub.get("friction.lock_energy", 0.0)))
-    return {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,
-            "sample": sample, "faults": faults, "snapshots": snaps}
+    res = {"run": run, "catalog": cat, "series": mplot.read_csv(os.path.join(out, name + ".csv")), "scene": scene,
+           "sample": sample, "faults": faults, "snapshots": snaps}
+    if local:
+        for g in local:
+            g["series"] = mplot.read_csv(g.pop("path"))
+        res["local"] = local
+    return res
+
+
+def read_local_stress(out, name, side_r0):
+    """The local-stress grid of side side_r0 (in r0) of seismicity_run(out, name,
+    local_cell_r0=...), read back from its files: the dict of the run's "local" entries."""
+    base = os.path.join(out, "%s_local_%g" % (name, side_r0))
+    if not (os.path.exists(base + ".json") and os.path.exists(base + ".csv")):
+        raise _ml().ParameterError("read_local_stress: no local stresses of side %g r0 in %s (%s.json, .csv)"
+                                   % (side_r0, out, base))
+    import mesolith.plot as mplot
+    with open(base + ".json") as f:
+        g = json.load(f)
+    g["x_edges"], g["y_edges"] = np.asarray(g["x_edges"]), np.asarray(g["y_edges"])
+    g["series"] = mplot.read_csv(base + ".csv")
+    return g
+
+
+def local_stress_grid(pos, side):
+    """The cells of the local stresses: the bounding box of the bodies' centres (pos, the initial
+    positions) cut into cells_x x cells_y equal rectangles of sides close to `side` (a length; at
+    least one cell each way). Returns {"x_edges", "y_edges", "cells_x", "cells_y"}."""
+    if not (side > 0 and math.isfinite(side)):
+        raise _ml().ParameterError("side = %r is out of range: allowed a finite side > 0" % (side,))
+    p = np.asarray(pos, dtype=float)
+    x0, x1 = float(p[:, 0].min()), float(p[:, 0].max())
+    y0, y1 = float(p[:, 1].min()), float(p[:, 1].max())
+    # the edges just outside the outermost centres: every link midpoint of the sample lies inside
+    pad = 1e-9 * max(x1 - x0, y1 - y0)
+    x0, x1, y0, y1 = x0 - pad, x1 + pad, y0 - pad, y1 + pad
+    nx_, ny_ = max(1, int(round((x1 - x0) / side))), max(1, int(round((y1 - y0) / side)))
+    return {"x_edges": np.linspace(x0, x1, nx_ + 1), "y_edges": np.linspace(y0, y1, ny_ + 1), "cells_x": nx_,
+            "cells_y": ny_}

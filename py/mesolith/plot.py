@@ -145,6 +145,66 @@ def mt_chart(times, magnitudes, path, stress=None, title=None, mark=None):
     _save(fig, path)
 
 
+def local_mt_chart(times, magnitudes, series, local, cells, path, marks=None, t_range=None, t_peak=None,
+                   title=None, m_floor=-2.0):
+    """Fig. 12 read locally: M-t (vertical lines from m_floor) with the sample's stress (series:
+    time, stress.axial), and below it one panel per cell of `cells` with k = s1 / sigma of that
+    cell (seismic.local_stress_ratio); marks: {cell: [(time, colour), ...]}, the earthquakes to
+    flag in each cell's panel; t_peak: a dotted line at the stress peak."""
+    from . import seismic
+    plt = _plt()
+    t, M = np.asarray(times, float), np.asarray(magnitudes, float)
+    tl, K = seismic.local_stress_ratio(local)
+    fig, axes = plt.subplots(1 + len(cells), 1, figsize=(6.4, 2.0 + 1.5 * len(cells)), sharex=True)
+    axes = np.atleast_1d(axes)
+    keep = np.isfinite(M) & (M >= m_floor)
+    axes[0].vlines(t[keep], m_floor, M[keep], color="k", lw=0.4)
+    axes[0].set_ylim(bottom=m_floor)
+    axes[0].set_ylabel("magnitude M")
+    ax2 = axes[0].twinx()
+    ax2.plot(series["time"], series["stress.axial"], color="tab:blue", lw=0.8)
+    ax2.set_ylabel("sample stress", color="tab:blue", fontsize=7)
+    nxc = int(local["cells_x"])
+    lo_t, hi_t = (-np.inf, np.inf) if t_range is None else t_range
+    for ax, c in zip(axes[1:], cells):
+        ax.plot(tl, K[c], color="tab:blue", lw=0.7)
+        for tm, col in (marks or {}).get(c, []):
+            ax.axvline(tm, color=col, lw=0.6)
+        vis = K[c][(tl > lo_t) & (tl < hi_t) & np.isfinite(K[c])]
+        if vis.size:
+            lo, hi = np.percentile(vis, [1, 99])
+            ax.set_ylim(lo - 0.1 * (hi - lo + 1e-12), hi + 0.1 * (hi - lo + 1e-12))
+        ax.set_ylabel("k, cell (%d, %d)" % (c % nxc, c // nxc), fontsize=7)
+    for ax in axes:
+        if t_peak is not None:
+            ax.axvline(t_peak, color="tab:orange", ls=":", lw=1)
+    if t_range is not None:
+        axes[-1].set_xlim(*t_range)
+    axes[-1].set_xlabel("time")
+    if title:
+        axes[0].set_title(title, fontsize=7)
+    _save(fig, path)
+
+
+def local_stack(lags, rows, null_rows, path, label="earthquakes", title=None):
+    """Superposed epochs of the local stress (seismic.local_stress_stack): the median and the
+    quartiles of k / k before against the time from the earthquakes' start, and of the null."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(4.8, 3.2))
+    for a, col, lab in ((rows, "tab:red", "%s (%d)" % (label, len(rows))),
+                        (null_rows, "0.4", "random times, same cells (%d)" % len(null_rows))):
+        if len(a):
+            ax.plot(lags, np.nanmedian(a, axis=0), color=col, lw=1.2, label=lab)
+            ax.fill_between(lags, *np.nanpercentile(a, [25, 75], axis=0), color=col, alpha=0.15, lw=0)
+    ax.axvline(0.0, color="k", lw=0.5)
+    ax.set_xlabel("time from the earthquake's start")
+    ax.set_ylabel("k / k before (median, quartiles)")
+    if title:
+        ax.set_title(title, fontsize=8)
+    ax.legend(fontsize=6.5)
+    _save(fig, path)
+
+
 def fmd(magnitudes, path, fits=None, bin=0.1, title=None):
     """Frequency-magnitude distribution: log N(>=M) (dots) and the non-cumulative counts
     (bars), with the lines a - b M of `fits` (seismic.gr_fits) above their mc."""

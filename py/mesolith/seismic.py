@@ -764,3 +764,150 @@ def gr_quality(magnitudes, mc):
     k = np.arange(1, n + 1)
     D = max(np.max(k / n - F), np.max(F - (k - 1) / n))
     return {"b": float(beta * LOG10E), "n": int(n), "span": float(m[-1] - mc), "ks": float(np.sqrt(n) * D)}
+
+
+def local_stress_cells(local):
+    """The s1 columns of a local-stress grid (one of experiments.seismicity_run(local_cell_r0=...)'s
+    "local": record.VirialStress with cells_x, cells_y and a label) as an array (cells, records),
+    cell index iy * cells_x + ix; and the sample's stress of the same records."""
+    ser, nxc, nyc = local["series"], int(local["cells_x"]), int(local["cells_y"])
+    prefix = local["label"]
+    try:
+        S = np.array([ser["%s.cell_%d_%d.s1" % (prefix, ix, iy)] for iy in range(nyc) for ix in range(nxc)], float)
+    except KeyError as e:
+        raise _mesolith.ParameterError("local_stress_cells: the series has no column %s" % e) from None
+    return S.reshape(nxc * nyc, -1), np.asarray(ser["stress.axial"], float)
+
+
+def local_stress_ratio(local):
+    """k = s1 / sigma of every cell of a local-stress grid (cells, records): the cell's most
+    compressive stress over the sample's measured axial stress, NaN where sigma <= 0 or the cell
+    is empty; dividing by sigma removes the loading ramp. Returns (times, k)."""
+    S, g = local_stress_cells(local)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        K = np.where(g > 0, S / g, np.nan)
+    return np.asarray(local["series"]["time"], float), K
+
+
+def local_cell_of(local, x, y):
+    """The cell index (iy * cells_x + ix) of each point of a local-stress grid, -1 outside."""
+    xe, ye = np.asarray(local["x_edges"], float), np.asarray(local["y_edges"], float)
+    ix = np.searchsorted(xe, np.asarray(x, float), side="right") - 1
+    iy = np.searchsorted(ye, np.asarray(y, float), side="right") - 1
+    inside = (ix >= 0) & (ix < len(xe) - 1) & (iy >= 0) & (iy < len(ye) - 1)
+    return np.where(inside, iy * int(local["cells_x"]) + ix, -1)
+
+
+def local_stress_stack(catalog, local, select, lags, window=1.0, t_range=None, seed=0):
+    """Superposed epochs of the local stress: for each selected earthquake (boolean or index
+    array `select`), k of its centroid's cell at t_s + lags over its mean in [t_s - window, t_s);
+    and the same at one random time (uniform in t_range shortened by the lags, same cell) per
+    earthquake, the null. Earthquakes whose lags leave t_range, outside the grid or with k <= 0
+    before are left out. Returns (rows, null_rows), arrays (n, len(lags))."""
+    t, K = local_stress_ratio(local)
+    lags = np.asarray(lags, float)
+    lo, hi = (float(t[0]), float(t[-1])) if t_range is None else (float(t_range[0]), float(t_range[1]))
+    lo, hi = lo - min(lags.min(), 0.0) + window, hi - max(lags.max(), 0.0)
+    cell = local_cell_of(local, catalog["x"], catalog["y"])
+    ts = np.asarray(catalog["start_time"], float)
+    idx = np.arange(ts.size)[np.asarray(select)] if np.asarray(select).dtype == bool else np.asarray(select, int)
+    rng = np.random.default_rng(seed)
+    rows, null = [], []
+    for i in idx:
+        if cell[i] < 0 or not (lo <= ts[i] < hi):
+            continue
+        for t_ref, dest in ((ts[i], rows), (rng.uniform(lo, hi), null)):
+            before = (t >= t_ref - window) & (t < t_ref)
+            kb = np.nanmean(K[cell[i], before]) if before.any() else np.nan
+            if kb > 0:
+                dest.append(np.interp(t_ref + lags, t, K[cell[i]]) / kb)
+    return np.array(rows).reshape(-1, lags.size), np.array(null).reshape(-1, lags.size)
+
+
+def local_stress_drops(catalog, local, window=1.0, t_range=None, null_draws=20, null_span=5.0, seed=0):
+    """The local stress drop of each earthquake (the stress drops of Fig. 12, read locally).
+
+    For an earthquake from t_s to t_e with its centroid in cell c of the local-stress grid, the
+    stress of the cell relative to the sample's, k(t) = s1_c(t) / sigma(t) (sigma: the measured
+    axial stress of the whole sample; dividing by it removes the loading ramp), is averaged over
+    the records in [t_s - window, t_s) and (t_e, t_e + window]; the drop is
+    (k_before - k_after) / k_before (> 0: the cell unloaded). NaN where it cannot be measured:
+    the centroid outside the grid, t_s - window or t_e + window outside t_range (default: the
+    series), no record in a window, or k_before <= 0.
+    The null: for each earthquake, null_draws windows of the same duration in the same cell at
+    random start times within null_span of t_s (uniform; draws whose windows overlap the
+    earthquake's own, |offset| < duration + 2 window, are drawn again; seeded): the drops that
+    the stress's own fluctuation (vibration, other earthquakes) gives at that place and time.
+    Returns {"cell": (n,) int (-1 outside), "drop": (n,), "null": (n, null_draws)}."""
+    if not (window > 0 and math.isfinite(window)):
+        raise _mesolith.ParameterError("window = %r is out of range: allowed a finite window > 0" % (window,))
+    if not (null_span > 0 and math.isfinite(null_span)):
+        raise _mesolith.ParameterError("null_span = %r is out of range: allowed a finite null_span > 0" % (null_span,))
+    if isinstance(null_draws, bool) or int(null_draws) != null_draws or null_draws < 1:
+        raise _mesolith.ParameterError("null_draws = %r is out of range: allowed an int >= 1" % (null_draws,))
+    null_draws = int(null_draws)
+    t, K = local_stress_ratio(local)
+    if t.size == 0:
+        raise _mesolith.ParameterError("local_stress_drops: the local-stress series is empty")
+    if np.any(np.diff(t) <= 0):
+        raise _mesolith.ParameterError("local_stress_drops: the series' times must increase")
+    lo, hi = (float(t[0]), float(t[-1])) if t_range is None else (float(t_range[0]), float(t_range[1]))
+    # running sums for window means: sum over records [a, b) = C[:, b] - C[:, a]
+    Kz = np.nan_to_num(K)
+    C = np.concatenate([np.zeros((K.shape[0], 1)), np.cumsum(Kz, axis=1)], axis=1)
+    Cn = np.concatenate([np.zeros((K.shape[0], 1)), np.cumsum(np.isfinite(K), axis=1)], axis=1)
+    ts, te = np.asarray(catalog["start_time"], float), np.asarray(catalog["end_time"], float)
+    cell = local_cell_of(local, catalog["x"], catalog["y"])
+
+    def drops(c, a, b):  # vectorized over earthquakes (arrays of equal shape)
+        ok = (c >= 0) & (a - window >= lo) & (b + window <= hi)
+        cc = np.where(ok, c, 0)
+        i0, i1 = np.searchsorted(t, a - window, "left"), np.searchsorted(t, a, "left")
+        j0, j1 = np.searchsorted(t, b, "right"), np.searchsorted(t, b + window, "right")
+        nb, na = Cn[cc, i1] - Cn[cc, i0], Cn[cc, j1] - Cn[cc, j0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kb = (C[cc, i1] - C[cc, i0]) / nb
+            ka = (C[cc, j1] - C[cc, j0]) / na
+            d = (kb - ka) / kb
+        return np.where(ok & (nb > 0) & (na > 0) & (kb > 0), d, np.nan)
+
+    drop = drops(cell, ts, te)
+    rng = np.random.default_rng(seed)
+    dur = te - ts
+    off = np.empty((ts.size, null_draws))
+    need = np.ones(off.shape, bool)
+    guard = (dur + 2.0 * window)[:, None]
+    for _ in range(1000):  # redraw the offsets that overlap the earthquake's windows
+        if not need.any():
+            break
+        off[need] = rng.uniform(-null_span, null_span, int(need.sum()))
+        need = np.abs(off) < guard
+    if need.any():  # null_span too short for this earthquake: those draws stay unmeasured
+        off[need] = np.nan
+    a = ts[:, None] + off
+    null = drops(np.repeat(cell[:, None], null_draws, axis=1), a, a + dur[:, None])
+    null[np.isnan(off)] = np.nan
+    return {"cell": cell, "drop": drop, "null": null}
+
+
+def drop_significance(drop, null, quantile=90.0):
+    """How the drops of a selection of earthquakes compare with their null (local_stress_drops'
+    "drop" and "null" rows of the same earthquakes): n (measured drops), the medians of both,
+    the null's `quantile` percentile q, the fraction f of the drops above q, and the one-sided
+    binomial p-value of seeing at least that many above q if the drops were the null's
+    (expected fraction 1 - quantile / 100)."""
+    d = np.asarray(drop, float).ravel()
+    nu = np.asarray(null, float).ravel()
+    d, nu = d[np.isfinite(d)], nu[np.isfinite(nu)]
+    if d.size == 0 or nu.size == 0:
+        return {"n": int(d.size), "median": float("nan"), "null_median": float("nan"), "null_q": float("nan"),
+                "above": float("nan"), "p": float("nan")}
+    q = float(np.percentile(nu, quantile))
+    k, n, p0 = int((d > q).sum()), int(d.size), 1.0 - quantile / 100.0
+    # P[X >= k], X ~ Binomial(n, p0), summed in logs
+    lp = [math.lgamma(n + 1) - math.lgamma(j + 1) - math.lgamma(n - j + 1) + j * math.log(p0)
+          + (n - j) * math.log1p(-p0) for j in range(k, n + 1)]
+    m = max(lp)
+    p = math.exp(m) * sum(math.exp(v - m) for v in lp)
+    return {"n": n, "median": float(np.median(d)), "null_median": float(np.median(nu)), "null_q": q,
+            "above": k / n, "p": min(1.0, p)}
