@@ -204,6 +204,11 @@ def one(c, g, seed):
                                "%g r0 and %d (--radiation, --radiation-coda)" % (
                                    name, float(r.get("radiation_r0", 0.0)), int(r.get("radiation_coda", 30)),
                                    args.radiation, args.radiation_coda))
+        if (r.get("fault_strength"), r.get("fault_weibull", True)) != (args.fault_strength, not args.fault_uniform):
+            raise RuntimeError("%s: the run was made with fault strength %r (Weibull on the faults: %r), asked %r (%r)"
+                               " (--fault-strength, --fault-uniform)" % (name, r.get("fault_strength"),
+                                                                         r.get("fault_weibull", True),
+                                                                         args.fault_strength, not args.fault_uniform))
         made, asked = ex.friction_record(r), ex.seismic_options(args)["friction"]
         asked = ex.friction_options(asked)
         if made != asked:

@@ -99,6 +99,7 @@ void EventCatalog::prepare(Scene& s) {
     if (!vt_path.empty() && micro_path.empty())
         throw ParameterError(std::string(kName) + ".vt_path = '" + vt_path +
                              "' needs micro_path: its rows name micro-events by their row in that log");
+    dirty_ = true;  // the files exist (with their header) even if no micro-event ever comes
 }
 
 bool EventCatalog::joins(const Quake& q, const Micro& m) const {

@@ -128,15 +128,26 @@ def power_law_mean(gamma, lmin, lmax):
     return float(integral(1.0) / integral(0.0))
 
 
-def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0, angles=None, spread=0.0):
+def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0, angles=None, spread=0.0, strength=None):
     """Faults of random position (uniform over the sample) and orientation (uniform in
     [0, 180) degrees) whose lengths follow P(l) = c l^-gamma between lmin and lmax (the
     seismicity model of Fig. 9). `density` c is the number of faults per unit area, so the
     sample of area A gets round(c A) faults. angles: instead of uniform orientations, fault
     sets at these angles (degrees from the x axis), each fault in one of them (at random) plus
     a uniform scatter of +- spread degrees; the draws of positions and lengths are the same as
-    with uniform orientations (the set and scatter come from a separate stream). Returns a
+    with uniform orientations (the set and scatter come from a separate stream). strength: None
+    (default) cuts the bonds, which become locked frictional contacts (closed faults); a factor
+    0 < strength < 1 leaves them intact with their strengths Fr0, Fs0, M0 multiplied by it
+    (weak faults: planes of weakened rock that break before the rock around them). Returns a
     FaultSet."""
+    if strength is not None:
+        try:
+            strength = float(strength)
+        except (TypeError, ValueError):
+            raise _mesolith.ParameterError("strength must be a float or None (got %r)" % (strength,)) from None
+        if not 0.0 < strength < 1.0:
+            raise _mesolith.ParameterError("strength = %r is out of range: allowed 0 < strength < 1 (None: cut "
+                                           "faults)" % strength)
     for name, v in (("density", density), ("gamma", gamma), ("lmin", lmin), ("lmax", lmax)):
         try:
             float(v)
@@ -174,7 +185,13 @@ def random_faults(scene, sample, density, gamma, lmin, lmax, seed=0, angles=None
     owner = np.full(allcut.size, -1, np.int64)
     for f in np.argsort(lengths, kind="stable"):  # the longest fault that cuts a bond owns it
         owner[np.searchsorted(allcut, cut_ids[f])] = f
-    cut(scene, allcut)
+    if strength is None:
+        cut(scene, allcut)
+    else:  # weak faults: the bonds stay intact, weaker
+        L = scene.interactions
+        for col in ("Fr0", "Fs0", "M0"):
+            L.set(col, L.get(col, allcut) * strength, allcut)
+        scene._s.invalidate()
     return FaultSet(p0=p0, p1=p1, length=lengths, angle=angles, bonds=allcut, owner=owner)
 
 

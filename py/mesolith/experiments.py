@@ -644,6 +644,11 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
     parser.add_argument("--fault-angles", type=float, nargs="+", default=None,
                         help="fault sets at these angles from the x axis, degrees (default: uniform orientations)")
     parser.add_argument("--fault-spread", type=float, default=0.0, help="+- scatter of --fault-angles, degrees")
+    parser.add_argument("--fault-strength", type=float, default=None,
+                        help="weak faults: the fault bonds stay intact with their strengths times this (0-1); "
+                             "default: cut (locked contacts)")
+    parser.add_argument("--fault-uniform", action="store_true",
+                        help="with --fault-strength: the weak faults' bonds without the Weibull factors")
     parser.add_argument("--lam", type=float, default=SEISMIC["lam"], help="confinement sigma2 / sigma1 up to t = 10")
     parser.add_argument("--slip-energy", choices=("episode", "onset"), default=SEISMIC["slip_energy"],
                         help="a slip's seismic energy: 'episode' (onset spring energy + friction work until it re-locks "
@@ -713,7 +718,8 @@ def seismic_options(args):
     return dict(nx=args.nx, ny=args.ny, weibull=args.weibull or None, gap=args.gap,
                 distance=args.distance * PAPER["r0"], t_max=args.t_end, strain_rate=args.strain_rate, eta=args.eta,
                 fault_mu_s=args.fault_mu_s, fault_mu_d=args.fault_mu_d, fault_angles=args.fault_angles,
-                fault_spread=args.fault_spread, lam=args.lam, slip_energy=args.slip_energy, hold_vt=args.hold_vt,
+                fault_spread=args.fault_spread, fault_strength=getattr(args, "fault_strength", None),
+                fault_weibull=not getattr(args, "fault_uniform", False), lam=args.lam, slip_energy=args.slip_energy, hold_vt=args.hold_vt,
                 vt_log=getattr(args, "vt_log", False), radiation_r0=getattr(args, "radiation", 0.0),
                 radiation_coda=getattr(args, "radiation_coda", 30),
                 friction=dict(d_c=args.d_c * PAPER["r0"], relock_steps=args.relock_steps, relock_vt=args.relock_vt,
@@ -732,6 +738,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                    vtk_every=0, csv_every=10, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], max_strain=0.05,
                    gap=SEISMIC["gap"], distance=SEISMIC["distance_r0"] * PAPER["r0"], weibull=SEISMIC["weibull"],
                    rate=PAPER["rate"], strain_rate=None, eta=PAPER["eta"], fault_mu_s=None, fault_mu_d=None,
+                   fault_strength=None, fault_weibull=True,
                    fault_angles=None, fault_spread=0.0, slip_energy=SEISMIC["slip_energy"], friction=None,
                    hold_vt=0.0, vt_log=False, radiation_r0=0.0, radiation_coda=30, extra_engines=(),
                    local_cell_r0=0.0):
@@ -765,7 +772,10 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     eta: the pairwise viscosity (the paper's 0.6); fault_mu_s, fault_mu_d: the static and
     sliding friction of the fault contacts (None: the lattice's 0.6, 0.5); fault_angles,
     fault_spread: fault sets at these angles from the x axis +- spread degrees
-    (defects.random_faults; None: uniform orientations); friction: the friction options of
+    (defects.random_faults; None: uniform orientations); fault_strength: weak faults instead of
+    cut ones, the fault bonds intact with strengths times this factor (0-1; None: cut, locked
+    contacts); fault_weibull: whether the Weibull factors multiply the weak faults' strengths too
+    (False: every bond of a weak fault has fault_strength times the mean strength); friction: the friction options of
     compression_engines (slip weakening d_c, a length; relock_steps, relock_vt, anchor_on_lock, relock;
     None: the paper's rules), recorded in "run"; hold_vt: record.Catalog's hold_vt (a slip episode
     holds its earthquake only while its contact slides faster; 0: while it slides); vt_log: also write
@@ -805,9 +815,13 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                                    mu_d=DEFAULTS["mu_d"], rows=DEFAULTS["rows"])
     r0 = PAPER["r0"]
     faults = ml.defects.random_faults(scene, sample, density, gamma, lmin_r0 * r0, lmax_r0 * r0, seed=seed,
-                                      angles=fault_angles, spread=fault_spread)
+                                      angles=fault_angles, spread=fault_spread, strength=fault_strength)
     if weibull:  # heterogeneous strengths, an independent stream of the same seed
-        ml.defects.weibull(scene, sample.bonds, weibull, seed=WEIBULL_SEED_OFFSET + seed)
+        w = ml.defects.weibull(scene, sample.bonds, weibull, seed=WEIBULL_SEED_OFFSET + seed)
+        if fault_strength is not None and not fault_weibull:  # weak faults of one strength: undo their factors
+            k = np.searchsorted(np.asarray(sample.bonds), faults.bonds)
+            for col in ("Fr0", "Fs0", "M0"):
+                scene.interactions.set(col, scene.interactions.get(col, faults.bonds) / w[k], faults.bonds)
     fl = scene.interactions
     if fault_mu_s is not None:
         fl.set("mu_s", float(fault_mu_s), faults.bonds)
@@ -845,7 +859,8 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     cat = ml.seismic.read_catalog(cpath)
     E = cat["energy"]
     brk = (cat["tensile"] + cat["shear"]) > 0
-    e_ref = float(E[brk].min()) if brk.any() else float(E[E > 0].min())
+    # (no earthquake with a positive energy, e.g. a run stopped before any: no scale, e_ref = nan)
+    e_ref = float(E[brk].min()) if brk.any() else (float(E[E > 0].min()) if (E > 0).any() else float("nan"))
     with np.errstate(divide="ignore", invalid="ignore"):  # E <= 0 (a slip whose friction work is < 0): no M
         cat["M"] = 2.0 / 3.0 * np.log10(E / e_ref)
         if "radiated" in cat:  # (radiation_r0 > 0) the radiated energy's magnitudes, on the same scale
@@ -854,6 +869,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                earthquakes=int(len(E)), earthquakes_with_breaks=int(brk.sum()), e_ref=e_ref, seed=seed,
                density=density, gamma=gamma, nx=nx, ny=ny, weibull=weibull, strain_rate=strain_rate, eta=eta,
                fault_mu_s=fault_mu_s, fault_mu_d=fault_mu_d, fault_angles=fault_angles, fault_spread=fault_spread,
+               fault_strength=fault_strength, fault_weibull=bool(fault_weibull),
                slip_energy=slip_energy, hold_vt=float(hold_vt), vt_log=bool(vt_log), radiation_r0=float(radiation_r0),
                radiation_coda=int(radiation_coda), **fo)
     pub = scene.published()

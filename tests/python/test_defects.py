@@ -72,6 +72,46 @@ def test_random_faults_count_and_cuts():
         ml.defects.random_faults(scene, s, density=0.002, gamma=2.0, lmin=10.0, lmax=5.0)
 
 
+def test_weak_faults_keep_their_bonds_intact_and_weaker():
+    """random_faults(strength=s): the same faults (same draws), their bonds intact with Fr0,
+    Fs0, M0 times s, the other bonds untouched; s outside (0, 1) raises."""
+    scene, s = sample()
+    before = {k: getattr(scene.interactions, k).copy() for k in ("Fr0", "Fs0", "M0", "Kr")}
+    f = ml.defects.random_faults(scene, s, density=0.002, gamma=2.0, lmin=8.0, lmax=40.0, seed=5, strength=0.4)
+    scene2, s2 = sample()
+    g = ml.defects.random_faults(scene2, s2, density=0.002, gamma=2.0, lmin=8.0, lmax=40.0, seed=5)
+    assert np.array_equal(f.bonds, g.bonds) and np.array_equal(f.length, g.length)
+    assert np.all(scene.interactions.state == 0)  # nothing cut
+    other = np.setdiff1d(np.arange(len(before["Fr0"])), f.bonds)
+    for k in ("Fr0", "Fs0", "M0"):
+        now = getattr(scene.interactions, k)
+        assert np.allclose(now[f.bonds], 0.4 * before[k][f.bonds], rtol=1e-15, atol=0)
+        assert np.array_equal(now[other], before[k][other])
+    assert np.array_equal(scene.interactions.Kr, before["Kr"])  # as stiff as the rock
+    for bad in (0.0, 1.0, -0.5, "x"):
+        with pytest.raises(ml.ParameterError, match="strength"):
+            ml.defects.random_faults(scene, s, density=0.002, gamma=2.0, lmin=8.0, lmax=40.0, strength=bad)
+
+
+def test_seismicity_run_weak_uniform_faults_have_one_strength(tmp_path):
+    """seismicity_run(fault_strength=s, fault_weibull=False): every fault bond has s times the
+    mean strength Kr r0 eps_m, the rock keeps its Weibull factors (the same as without faults'
+    weakening); with fault_weibull=True the faults carry the factors too."""
+    import mesolith.experiments as ex
+    kw = dict(nx=12, ny=25, seed=3, t_max=8.0, vtk_every=0, weibull=2.0, lmin_r0=2.0, lmax_r0=8.0)
+    u = ex.seismicity_run(str(tmp_path / "u"), fault_strength=0.5, fault_weibull=False, **kw)
+    w = ex.seismicity_run(str(tmp_path / "w"), fault_strength=0.5, **kw)
+    fb = u["faults"].bonds
+    Fr0_mean = 1000.0 * 4.0 * 0.0075
+    assert len(fb) > 0
+    Lu, Lw = u["scene"].interactions, w["scene"].interactions
+    assert np.allclose(Lu.Fr0[fb], 0.5 * Fr0_mean, rtol=1e-12)
+    assert np.ptp(Lw.Fr0[fb]) > 0.1 * Fr0_mean  # scattered by the Weibull factors
+    rock = np.setdiff1d(np.asarray(u["sample"].bonds), fb)
+    assert np.array_equal(Lu.Fr0[rock], Lw.Fr0[rock])
+    assert u["run"]["fault_strength"] == 0.5 and u["run"]["fault_weibull"] is False
+
+
 def test_weibull_heterogeneity_keeps_the_mean():
     scene, s = sample()
     Fr0 = scene.interactions.Fr0.copy()

@@ -860,3 +860,16 @@ def test_seismicity_run_with_the_radiated_energy_closes_its_books_and_changes_no
     assert np.allclose(rj["radiated"], cat["radiated"], rtol=1e-12, atol=0)
     with pytest.raises(ml.ParameterError, match="radiation_r0"):
         ex.seismicity_run(str(tmp_path), "bad", radiation_r0=-1.0, **kw)
+
+
+def test_a_run_without_earthquakes_writes_empty_catalogs(tmp_path):
+    """A seismicity run stopped before its first micro-event (weak, intact faults and no slip
+    yet) gives the catalog and micro-event files with their headers and no rows, and a run
+    record without a magnitude scale (e_ref nan), not an error."""
+    import math
+    import mesolith.experiments as ex
+    r = ex.seismicity_run(str(tmp_path), nx=12, ny=25, seed=3, t_max=0.5, vtk_every=0, fault_strength=0.5)
+    assert r["run"]["earthquakes"] == 0 and math.isnan(r["run"]["e_ref"])
+    head = (tmp_path / "seismicity_catalog.csv").read_text().splitlines()
+    assert len(head) == 1 and head[0].startswith("id,start_time")
+    assert len((tmp_path / "seismicity_micro.csv").read_text().splitlines()) == 1
