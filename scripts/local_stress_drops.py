@@ -115,12 +115,7 @@ sh = shown
 cat, M, pre, cells = sh["cat"], sh["M"], sh["pre"], sh["drops"]["cell"]
 top = max(args.m_min)
 big = pre & (M >= top) & np.isfinite(sh["drops"]["drop"])
-show_cells = []
-for i in np.argsort(-np.where(big, M, -np.inf))[:int(big.sum())]:
-    if cells[i] not in show_cells:
-        show_cells.append(int(cells[i]))
-    if len(show_cells) == 3:
-        break
+show_cells = ml.seismic.cells_of_largest(cells, M, big)
 marks = {c: [(cat["start_time"][i], "tab:red" if M[i] >= top else "0.6")
              for i in np.where(pre & (cells == c) & (M >= top - 1.0))[0]] for c in show_cells}
 mplot.local_mt_chart(cat["start_time"], M, sh["series"], sh["grid"], show_cells, os.path.join(out, "local_mt.png"),

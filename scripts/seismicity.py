@@ -175,12 +175,7 @@ if args.local_cell > 0:  # Fig. 12 read locally (doc/seismicity.md, "Local stres
                       for m in (-1.0, -0.5, 0.0)},
         "magnitudes": "M = 2/3 log10(E / E_UNIT), E_UNIT = %g" % ex.E_UNIT}
     big_pre = pre & (Mu >= 0.0) & np.isfinite(dr["drop"])
-    cells = []
-    for i in np.argsort(-np.where(big_pre, Mu, -np.inf))[:int(big_pre.sum())]:
-        if dr["cell"][i] not in cells:
-            cells.append(int(dr["cell"][i]))
-        if len(cells) == 3:
-            break
+    cells = ml.seismic.cells_of_largest(dr["cell"], Mu, big_pre)
     marks = {c: [(t[i], "tab:red" if Mu[i] >= 0 else "0.6") for i in np.where(pre & (dr["cell"] == c) & (Mu >= -1))[0]]
              for c in cells}
     mplot.local_mt_chart(t, Mu, ser, grid, cells, os.path.join(out, "local_mt.png"), marks=marks,

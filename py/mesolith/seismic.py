@@ -798,6 +798,19 @@ def local_cell_of(local, x, y):
     return np.where(inside, iy * int(local["cells_x"]) + ix, -1)
 
 
+def cells_of_largest(cell, magnitudes, select, n=3):
+    """The cells (local_stress_drops' "cell") of the largest selected earthquakes, largest
+    first, each cell once, at most n: the cells a local M-t chart shows."""
+    m = np.where(np.asarray(select, bool) & (np.asarray(cell) >= 0), np.asarray(magnitudes, float), -np.inf)
+    out = []
+    for i in np.argsort(-m, kind="stable"):
+        if not np.isfinite(m[i]) or len(out) == n:
+            break
+        if int(cell[i]) not in out:
+            out.append(int(cell[i]))
+    return out
+
+
 def local_stress_stack(catalog, local, select, lags, window=1.0, t_range=None, seed=0):
     """Superposed epochs of the local stress: for each selected earthquake (boolean or index
     array `select`), k of its centroid's cell at t_s + lags over its mean in [t_s - window, t_s);
