@@ -100,16 +100,21 @@ void VirialStress::action(Scene& s) {
         const long i = L.i[k], j = L.j[k];
         const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
         const double mx = b.pos[2 * i] + 0.5 * dx, my = b.pos[2 * i + 1] + 0.5 * dy;
-        if (region && (mx < x0 || mx >= x1 || my < y0 || my >= y1)) continue;
+        const bool midIn = !region || (mx >= x0 && mx < x1 && my >= y0 && my < y1);  // the region's average
+        const bool toCells =
+            grid && (cellOf_[static_cast<std::size_t>(i)] >= 0 || cellOf_[static_cast<std::size_t>(j)] >= 0);
+        if (!midIn && !toCells) continue;
         const double r = std::sqrt(dx * dx + dy * dy);
         double fjx, fjy;
         linkForceOnJ(Fr, Fs, L.armI(k) + L.armJ(k), 1.0 / r, dx / r, dy / r, fjx, fjy);
         const double fx = -fjx, fy = -fjy;  // force on i
-        sxx += fx * dx;
-        syy += fy * dy;
-        sxy += fx * dy;
-        syx += fy * dx;
-        if (grid)  // half of the link's virial to the cell of each end (none outside the grid)
+        if (midIn) {
+            sxx += fx * dx;
+            syy += fy * dy;
+            sxy += fx * dy;
+            syx += fy * dx;
+        }
+        if (toCells)  // half of the link's virial to the cell of each end (none outside the grid)
             for (const long e : {i, j})
                 if (const long c = cellOf_[static_cast<std::size_t>(e)]; c >= 0) {
                     double* v = &cellSums_[5 * static_cast<std::size_t>(c)];

@@ -788,7 +788,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     after the catalog (for example a record.CSV of other columns).
     local_cell_r0: a side (in r0) or a list of sides: for each, the local stresses, a
     record.VirialStress labelled "local_<side>" over a grid of cells of about that side over the
-    sample's initial bounding box (every 10 steps), written with the sample's stress to
+    sample's initial bounding box widened by r0 (every 10 steps), written with the sample's stress to
     <out>/<name>_local_<side>.csv (time, step, stress.axial, and each cell's s1, the most
     compressive principal stress) and the grid to <out>/<name>_local_<side>.json (read both
     back with read_local_stress); the result then has "local": a list of {"label", "side_r0",
@@ -841,7 +841,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
                                  radiation_radius=float(radiation_r0) * r0, radiation_coda=int(radiation_coda)))
     local = []
     for side in sides:
-        g = local_stress_grid(scene.bodies.pos, side * r0)
+        g = local_stress_grid(scene.bodies.pos, side * r0, pad=r0)  # one r0 of room for the bulging sides
         g.update(label="local_%g" % side, side_r0=side)
         vs = ml.record.VirialStress(label=g["label"], x_range=tuple(g["x_edges"][[0, -1]]),
                                     y_range=tuple(g["y_edges"][[0, -1]]), cells_x=g["cells_x"],
@@ -905,17 +905,21 @@ def read_local_stress(out, name, side_r0):
     return g
 
 
-def local_stress_grid(pos, side):
+def local_stress_grid(pos, side, pad=0.0):
     """The cells of the local stresses: the bounding box of the bodies' centres (pos, the initial
-    positions) cut into cells_x x cells_y equal rectangles of sides close to `side` (a length; at
-    least one cell each way). Returns {"x_edges", "y_edges", "cells_x", "cells_y"}."""
+    positions), widened by `pad` (a length) on every side so that bodies that move out a little
+    (the sides bulge under compression) stay in the edge cells, cut into cells_x x cells_y equal
+    rectangles of sides close to `side` (a length; at least one cell each way). Returns
+    {"x_edges", "y_edges", "cells_x", "cells_y"}."""
     if not (side > 0 and math.isfinite(side)):
         raise _ml().ParameterError("side = %r is out of range: allowed a finite side > 0" % (side,))
+    if not (pad >= 0 and math.isfinite(pad)):
+        raise _ml().ParameterError("pad = %r is out of range: allowed a finite pad >= 0" % (pad,))
     p = np.asarray(pos, dtype=float)
     x0, x1 = float(p[:, 0].min()), float(p[:, 0].max())
     y0, y1 = float(p[:, 1].min()), float(p[:, 1].max())
     # the edges just outside the outermost centres: every link midpoint of the sample lies inside
-    pad = 1e-9 * max(x1 - x0, y1 - y0)
+    pad = float(pad) + 1e-9 * max(x1 - x0, y1 - y0)
     x0, x1, y0, y1 = x0 - pad, x1 + pad, y0 - pad, y1 + pad
     nx_, ny_ = max(1, int(round((x1 - x0) / side))), max(1, int(round((y1 - y0) / side)))
     return {"x_edges": np.linspace(x0, x1, nx_ + 1), "y_edges": np.linspace(y0, y1, ny_ + 1), "cells_x": nx_,

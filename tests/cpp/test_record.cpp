@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/Errors.hpp"
+#include "core/LinkGeometry.hpp"
 #include "core/Scene.hpp"
 #include "engines/record/CsvRecorder.hpp"
 #include "test_util.hpp"
@@ -153,4 +154,74 @@ TEST(RecordSampleStrain, AxialAndLateralStrain) {
     EXPECT_THROW(bad->prepare(s), ParameterError);  // left without right
     auto flat = mtest::make("record.SampleStrain", "top", IdList{0}, "bottom", IdList{1});
     EXPECT_THROW(flat->prepare(s), ParameterError);  // same height
+}
+
+// record.VirialStress over a grid: the cells' (stress x bodies' area) add up to the virial of
+// the links whose both ends lie in the grid; bodies outside the region (and one exactly on its
+// upper edge, which lies outside: the region is [x0, x1)) count in no cell. Run under ASan too.
+TEST(RecordVirialStress, GridCellsAddUpAndSkipBodiesOutside) {
+    Scene s;
+    IdList bottom, top;
+    mtest::triangularLattice(s, 8, 9, bottom, top, [](long, long) {
+        BondParams p;
+        p.Kr = 1000;
+        p.Ks = 300;
+        p.Km = 10;
+        return p;
+    });
+    for (std::size_t i = 0; i < s.bodies.size(); ++i) {  // a deterministic, non-uniform strain
+        s.bodies.pos[2 * i] *= 1.0 + 1e-3 * std::sin(double(i));
+        s.bodies.pos[2 * i + 1] *= 1.0 - 2e-3 * std::cos(0.7 * double(i));
+    }
+    s.engines.push_back(mtest::make("integrate.Verlet"));
+    s.engines.push_back(mtest::make("bond.Linear"));
+    const double x1 = s.bodies.pos[2 * 5];  // body 5 sits on the upper x edge: outside
+    auto g = mtest::make("record.VirialStress", "label", std::string("g"), "x_range", Vec2{-0.5, x1}, "y_range",
+                         Vec2{-0.5, 4.0}, "cells_x", 3L, "cells_y", 4L);
+    s.engines.push_back(g);
+    s.setDt(1e-9);
+    s.advance(1);
+    // the reference: half of each link's virial per end inside [x0, x1) x [y0, y1)
+    const auto& b = s.bodies;
+    const auto& L = s.interactions;
+    auto inside = [&](long i) {
+        const double x = b.pos[2 * i], y = b.pos[2 * i + 1];
+        return x >= -0.5 && x < x1 && y >= -0.5 && y < 4.0;
+    };
+    double ref = 0.0, area = 0.0;
+    for (std::size_t i = 0; i < b.size(); ++i)
+        if (inside(long(i))) area += 2.0 * std::sqrt(3.0) * b.radius[i] * b.radius[i];
+    ASSERT_FALSE(inside(5));
+    for (std::size_t k = 0; k < L.size(); ++k) {
+        const long i = L.i[k], j = L.j[k];
+        const double dx = b.pos[2 * j] - b.pos[2 * i], dy = b.pos[2 * j + 1] - b.pos[2 * i + 1];
+        const double r = std::hypot(dx, dy);
+        double fjx, fjy;
+        linkForceOnJ(L.force[3 * k], L.force[3 * k + 1], L.armI(k) + L.armJ(k), 1.0 / r, dx / r, dy / r, fjx, fjy);
+        const double v = -fjx * dx;  // xx virial of the force on i
+        ref += 0.5 * v * (double(inside(i)) + double(inside(j)));
+    }
+    double sum = 0.0, cellArea = 0.0;
+    for (int iy = 0; iy < 4; ++iy)
+        for (int ix = 0; ix < 3; ++ix) {
+            const std::string c = "g.cell_" + std::to_string(ix) + "_" + std::to_string(iy);
+            double a = 0.0;  // the cell's bodies' area, from the grid's own rule
+            for (std::size_t i = 0; i < b.size(); ++i) {
+                if (!inside(long(i))) continue;
+                const long cx = std::min(2L, long((b.pos[2 * i] + 0.5) / ((x1 + 0.5) / 3)));
+                const long cy = std::min(3L, long((b.pos[2 * i + 1] + 0.5) / (4.5 / 4)));
+                if (cx == ix && cy == iy) a += 2.0 * std::sqrt(3.0) * b.radius[i] * b.radius[i];
+            }
+            const double xx = s.published.at(c + ".xx");
+            if (a == 0.0) {
+                EXPECT_TRUE(std::isnan(xx)) << c;
+                continue;
+            }
+            sum += xx * a;
+            cellArea += a;
+        }
+    EXPECT_NEAR(cellArea, area, 1e-12 * area);
+    EXPECT_NEAR(sum, ref, 1e-9 * std::abs(ref) + 1e-12);
+    auto bad = mtest::make("record.VirialStress", "cells_x", 2L, "cells_y", 2L);  // a grid without a region
+    EXPECT_THROW(bad->prepare(s), ParameterError);
 }
