@@ -10,7 +10,8 @@ For each earthquake before the stress peak (after t = 10, the end of the confine
 ml.seismic.local_stress_drops measures the drop of k = s1 / sigma (its centroid's cell, sigma
 the sample's measured stress) from the --window before its start to the --window after its
 end, and the same at random times within --null-span of it in the same cell (the null: the
-vibration and the other earthquakes). ml.seismic.drop_significance compares them: the median
+vibration and the other earthquakes; and, second, the same windows in random other cells: what
+the whole sample does then). ml.seismic.drop_significance compares them: the median
 drops and the fraction of the earthquakes above the null's 90th percentile (10 % if the
 earthquakes changed nothing), with its binomial p-value; per earthquake size (M on the shared
 scale M = 2/3 log10(E / E_UNIT), E_UNIT the energy of a mean bond at its tensile limit: M >= 0
@@ -88,9 +89,10 @@ for seed in args.seeds:
             for m in args.m_min:
                 sel = pre & (M >= m)
                 key = (g["side_r0"], w, m)
-                d = pooled.setdefault(key, {"drop": [], "null": []})
+                d = pooled.setdefault(key, {"drop": [], "null": [], "null_cells": []})
                 d["drop"].append(r["drop"][sel])
                 d["null"].append(r["null"][sel])
+                d["null_cells"].append(r["null_cells"][sel])
                 per_seed.setdefault(key, []).append(ml.seismic.drop_significance(r["drop"][sel], r["null"][sel]))
             if seed == args.seeds[0] and g["side_r0"] == args.show_side and w == args.show_window:
                 shown = dict(grid=g, drops=r, cat=cat, M=M, pre=pre, t_peak=t_peak, series=ser)
@@ -100,13 +102,15 @@ for seed in args.seeds:
 table = []
 for (side, w, m), d in sorted(pooled.items()):
     q = ml.seismic.drop_significance(np.concatenate(d["drop"]), np.concatenate(d["null"]))
+    qc = ml.seismic.drop_significance(np.concatenate(d["drop"]), np.concatenate(d["null_cells"]))
     ps = per_seed[(side, w, m)]
     table.append(dict(side_r0=side, window=w, m_min=m, **q, above_per_seed=[s["above"] for s in ps],
-                      median_per_seed=[s["median"] for s in ps], n_per_seed=[s["n"] for s in ps]))
+                      median_per_seed=[s["median"] for s in ps], n_per_seed=[s["n"] for s in ps],
+                      other_cells={k: qc[k] for k in ("null_median", "null_q", "above", "p")}))
     print("side %4.1f r0, window %.1f, M >= %4.1f: n %4d, drop median %+.4f (null %+.4f), null p90 %.4f, "
-          "above it %.2f (p = %.1e); per seed %s" % (side, w, m, q["n"], q["median"], q["null_median"], q["null_q"],
-                                                     q["above"], q["p"],
-                                                     " ".join("%.2f" % s["above"] for s in ps)))
+          "above it %.2f (p = %.1e); per seed %s; other cells: p90 %.4f, above %.2f" % (
+              side, w, m, q["n"], q["median"], q["null_median"], q["null_q"], q["above"], q["p"],
+              " ".join("%.2f" % s["above"] for s in ps), qc["null_q"], qc["above"]))
 
 
 # Figures of the first seed at --show-side, --show-window: M-t with the local stress of the

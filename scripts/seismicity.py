@@ -173,6 +173,9 @@ if args.local_cell > 0:  # Fig. 12 read locally (doc/seismicity.md, "Local stres
         "cell_r0": args.local_cell, "window": 1.0, "t_range": [10.0, t_peak],
         "M_unit_ge": {"%g" % m: ml.seismic.drop_significance(dr["drop"][pre & (Mu >= m)], dr["null"][pre & (Mu >= m)])
                       for m in (-1.0, -0.5, 0.0)},
+        "M_unit_ge_vs_other_cells": {"%g" % m: ml.seismic.drop_significance(dr["drop"][pre & (Mu >= m)],
+                                                                            dr["null_cells"][pre & (Mu >= m)])
+                                     for m in (-1.0, -0.5, 0.0)},
         "magnitudes": "M = 2/3 log10(E / E_UNIT), E_UNIT = %g" % ex.E_UNIT}
     big_pre = pre & (Mu >= 0.0) & np.isfinite(dr["drop"])
     cells = ml.seismic.cells_of_largest(dr["cell"], Mu, big_pre)

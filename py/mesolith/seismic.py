@@ -851,7 +851,10 @@ def local_stress_drops(catalog, local, window=1.0, t_range=None, null_draws=20, 
     random start times within null_span of t_s (uniform; draws whose windows overlap the
     earthquake's own, |offset| < duration + 2 window, are drawn again; seeded): the drops that
     the stress's own fluctuation (vibration, other earthquakes) gives at that place and time.
-    Returns {"cell": (n,) int (-1 outside), "drop": (n,), "null": (n, null_draws)}."""
+    A second null, "null_cells": the earthquake's own windows in null_draws other cells drawn
+    at random (uniform over the grid's other cells): what the whole sample does at that time.
+    Returns {"cell": (n,) int (-1 outside), "drop": (n,), "null": (n, null_draws),
+    "null_cells": (n, null_draws)}."""
     if not (window > 0 and math.isfinite(window)):
         raise _mesolith.ParameterError("window = %r is out of range: allowed a finite window > 0" % (window,))
     if not (null_span > 0 and math.isfinite(null_span)):
@@ -900,7 +903,14 @@ def local_stress_drops(catalog, local, window=1.0, t_range=None, null_draws=20, 
     a = ts[:, None] + off
     null = drops(np.repeat(cell[:, None], null_draws, axis=1), a, a + dur[:, None])
     null[np.isnan(off)] = np.nan
-    return {"cell": cell, "drop": drop, "null": null}
+    # the other null: the earthquake's own windows in random other cells (drawn after the first
+    # null, so that one does not depend on it)
+    n_cells = K.shape[0]
+    other = rng.integers(0, max(n_cells - 1, 1), size=(ts.size, null_draws))
+    other = np.where(other >= cell[:, None], other + 1, other) if n_cells > 1 else np.full(other.shape, -1)
+    other = np.where(cell[:, None] >= 0, other, -1)
+    null_cells = drops(other, np.repeat(ts[:, None], null_draws, axis=1), np.repeat(te[:, None], null_draws, axis=1))
+    return {"cell": cell, "drop": drop, "null": null, "null_cells": null_cells}
 
 
 def drop_significance(drop, null, quantile=90.0):

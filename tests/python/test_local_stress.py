@@ -142,6 +142,10 @@ def test_local_stress_drops_recover_a_known_drop_and_the_null_does_not():
     q = ml.seismic.drop_significance(r["drop"], r["null"])
     assert q["n"] == times.size and q["above"] == 1.0 and q["p"] < 1e-9
     assert abs(q["null_median"]) < 0.005
+    # the other cells never drop: all of cell 1's drops lie above their 90th percentile too
+    assert np.all(np.abs(r["null_cells"]) < 0.005)
+    qc = ml.seismic.drop_significance(r["drop"], r["null_cells"])
+    assert qc["above"] == 1.0 and abs(qc["null_median"]) < 0.005
     other = dict(cat, x=np.full(times.size, 2.5))
     r2 = ml.seismic.local_stress_drops(other, local, window=1.0, t_range=(10.0, 95.0), seed=1)
     assert np.all(r2["cell"] == 2) and np.all(np.abs(r2["drop"]) < 0.005)
