@@ -47,6 +47,8 @@ p.add_argument("--null-span", type=float, default=5.0, help="null windows start 
 p.add_argument("--t-min", type=float, default=10.0, help="earthquakes from this time on (the confinement ramp ends at 10)")
 p.add_argument("--show-side", type=float, default=5.0, help="cell side of the figures (one of --sides)")
 p.add_argument("--show-window", type=float, default=1.0, help="window of the figures (one of --windows)")
+p.add_argument("--lmin", type=float, default=ex.SEISMIC["lmin_r0"], help="shortest fault, r0")
+p.add_argument("--lmax", type=float, default=ex.SEISMIC["lmax_r0"], help="longest fault, r0")
 ex.add_seismic_arguments(p, nx=50, ny=101)
 args = p.parse_args()
 for name, vals in (("--sides", args.sides), ("--windows", args.windows)):
@@ -69,6 +71,7 @@ for seed in args.seeds:
     ts0 = time.time()
     res = ex.seismicity_run(os.path.join(out, "runs", "seed_%d" % seed), "seismicity", density=args.density,
                             gamma=args.gamma, seed=seed, vtk_every=0, local_cell_r0=args.sides,
+                            lmin_r0=args.lmin, lmax_r0=args.lmax,
                             **ex.seismic_options(args))
     cat, ser = res["catalog"], res["series"]
     tser, sig = ser["time"], ser["stress.axial"]
