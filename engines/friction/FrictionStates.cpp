@@ -57,7 +57,13 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "inside it the contact sticks (after relock_steps such checks in a row). With 'sliding_force' and Vt "
              "in the direction of the slide: |Vt| <= (mu_s - mu) N / (Kt dt); with 'zero': |Vt| <= mu_s N / "
              "(Kt dt); a reversal of Vt is inside the cone unless Kt |Vt| dt > (mu_s + mu) N. The vanishing of "
-             "Vt of (c) is not needed (relock_vt must be 0).");
+             "Vt of (c) is not needed (relock_vt must be 0). "
+             "rupture = 'fault' (not the paper's rule; a fault as one frictional unit, the whole-fault rupture "
+             "of doc/seismicity.md): the links already broken at the first step form faults, the connected sets "
+             "of them (two are connected when they share a body); when a contact of a fault slips by (d), every "
+             "other locked and touching contact of that fault slips in the same check, each releasing its static "
+             "spring's energy as its own slip onset. Links broken later belong to no fault. 'contact' (default): "
+             "each contact by its own rule (d).");
     d.param("relock_steps", &FrictionStates::relock_steps, 1L, "",
             "consecutive quiet checks (Vt vanished, or |Vt| <= relock_vt) after which a sliding contact "
             "re-locks (1: rule (c), at the first vanishing of Vt)")
@@ -75,6 +81,10 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
             "<= relock_vt: rule (c)) or 'cone' (the force needed to stick this step, F0 + Kt Vt dt, inside the "
             "static cone mu_s N; F0 the anchor force of anchor_on_lock)")
         .oneOf({"vt", "cone"});
+    d.param("rupture", &FrictionStates::rupture, std::string("contact"), "",
+            "'contact' (rule (d) per contact, the paper) or 'fault' (a slip onset on a fault of links broken "
+            "at the start makes all its locked contacts slip)")
+        .oneOf({"contact", "fault"});
     d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
             "|Vt| at or below which the tangential velocity counts as vanished")
         .nonNegative();
@@ -82,7 +92,7 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
             "log every transition in scene.events() (default: slip onsets only; breaks come from fracture)");
 }
 
-void FrictionStates::prepare(Scene&) {
+void FrictionStates::prepare(Scene& s) {
     // (anchor_on_lock and relock take only their declared values: oneOf. prepare() runs again
     // after any parameter is set, before the next step.)
     anchorSliding_ = anchor_on_lock == "sliding_force";
@@ -90,6 +100,33 @@ void FrictionStates::prepare(Scene&) {
         throw ParameterError(std::string(kName) + ".relock_vt = " + std::to_string(relock_vt) +
                              " is out of range with relock = 'cone': allowed 0 (the cone replaces the quiet test)");
     cone_ = relock == "cone";
+    faultRupture_ = rupture == "fault";
+    if (faultRupture_ && !groupsBuilt_) buildGroups(s);
+}
+
+void FrictionStates::buildGroups(Scene& s) {
+    const InteractionStore& L = s.interactions;
+    std::vector<int32_t> parent(s.bodies.size());  // union-find over bodies
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = int32_t(i);
+    auto find = [&](int32_t a) {
+        while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
+        return a;
+    };
+    std::vector<std::size_t> broken;
+    for (std::size_t k = 0; k < L.size(); ++k)
+        if (L.state[k] != uint8_t(LinkState::Intact)) {
+            broken.push_back(k);
+            const int32_t a = find(L.i[k]), c = find(L.j[k]);
+            if (a != c) parent[std::size_t(std::max(a, c))] = std::min(a, c);
+        }
+    std::unordered_map<int32_t, int32_t> label;  // root body -> group, numbered in link order
+    groupOf_.clear();
+    for (std::size_t k : broken) {
+        const int32_t r = find(L.i[k]);
+        const auto it = label.emplace(r, int32_t(label.size())).first;
+        groupOf_[L.idOf(k)] = it->second;
+    }
+    groupsBuilt_ = true;
 }
 
 void FrictionStates::action(Scene& s) {
@@ -105,6 +142,41 @@ void FrictionStates::action(Scene& s) {
     bool changed = false;
     long episodes = 0;
     double openWork = 0.0;
+    std::vector<int32_t> ruptured;  // rupture = 'fault': the groups with a slip onset in this check
+    // A transition of link k from state st to `to` (event ev, the spring energy it frees): counts,
+    // the energy books, the event log and the slip episode.
+    auto commit = [&](std::size_t k, uint8_t st, uint8_t to, EventKind ev, double energy, bool episode) {
+        L.state[k] = to;
+        L.quiet[k] = 0;
+        changed = true;
+        switch (ev) {
+            case EventKind::SlipOnset: ++slips; break;
+            case EventKind::Lock: ++locks; break;
+            case EventKind::Depart: ++departs; break;
+            default: ++touches; break;
+        }
+        // The energy of a released static spring leaves the stored strain energy here: at a slip
+        // onset it is strain energy released (a seismic micro-event, as a break's), on
+        // separation it is lost to friction.
+        if (energy > 0.0) {
+            if (ev == EventKind::SlipOnset) s.energy.released += energy;
+            else s.slot(s.energy.dissipated, "friction", dissipated_) += energy;
+        }
+        if (ev == EventKind::SlipOnset || log_all) s.addEvent(k, ev, st, to, energy);
+        if (ev == EventKind::SlipOnset) {  // a slip episode starts: its work from the next evaluation on
+            L.slipValid[k] = InteractionStore::kSlipEpisode;
+            L.slipW[k] = 0.0;
+            L.slipD[k] = 0.0;
+            ++episodes;
+        } else if (episode) {  // re-locked or departed: the episode ends with the work it did
+            s.addEvent(k, EventKind::SlipEnd, st, to, L.slipW[k]);
+            ++episodesEnded;
+            endedSlip += L.slipD[k];
+            L.slipValid[k] = 0;
+            L.slipW[k] = 0.0;
+            L.slipD[k] = 0.0;
+        }
+    };
     // The links that are not intact, in increasing order (Scene::nonIntactLinks): the rules
     // move links among B, C and D only, so the list does not change while it is walked.
     for (const int32_t kk : s.nonIntactLinks()) {
@@ -229,35 +301,25 @@ void FrictionStates::action(Scene& s) {
             }
             continue;
         }
-        L.state[k] = to;
-        L.quiet[k] = 0;
-        changed = true;
-        switch (ev) {
-            case EventKind::SlipOnset: ++slips; break;
-            case EventKind::Lock: ++locks; break;
-            case EventKind::Depart: ++departs; break;
-            default: ++touches; break;
-        }
-        // The energy of a released static spring leaves the stored strain energy here: at a slip
-        // onset it is strain energy released (a seismic micro-event, as a break's), on
-        // separation it is lost to friction.
-        if (energy > 0.0) {
-            if (ev == EventKind::SlipOnset) s.energy.released += energy;
-            else s.slot(s.energy.dissipated, "friction", dissipated_) += energy;
-        }
-        if (ev == EventKind::SlipOnset || log_all) s.addEvent(k, ev, st, to, energy);
-        if (ev == EventKind::SlipOnset) {  // a slip episode starts: its work from the next evaluation on
-            L.slipValid[k] = InteractionStore::kSlipEpisode;
-            L.slipW[k] = 0.0;
-            L.slipD[k] = 0.0;
-            ++episodes;
-        } else if (episode) {  // re-locked or departed: the episode ends with the work it did
-            s.addEvent(k, EventKind::SlipEnd, st, to, L.slipW[k]);
-            ++episodesEnded;
-            endedSlip += L.slipD[k];
-            L.slipValid[k] = 0;
-            L.slipW[k] = 0.0;
-            L.slipD[k] = 0.0;
+        commit(k, st, to, ev, energy, episode);
+        if (faultRupture_ && ev == EventKind::SlipOnset)
+            if (const auto it = groupOf_.find(L.idOf(k)); it != groupOf_.end()) ruptured.push_back(it->second);
+    }
+    // rupture = 'fault': the faults with an onset slip as a whole, every other locked and touching
+    // contact of theirs now (no further cascade is needed: all of the fault slips).
+    if (!ruptured.empty()) {
+        std::sort(ruptured.begin(), ruptured.end());
+        ruptured.erase(std::unique(ruptured.begin(), ruptured.end()), ruptured.end());
+        for (const int32_t kk : s.nonIntactLinks()) {
+            const std::size_t k = std::size_t(kk);
+            if (L.state[k] != uint8_t(LinkState::Locked)) continue;
+            const auto it = groupOf_.find(L.idOf(k));
+            if (it == groupOf_.end() || !std::binary_search(ruptured.begin(), ruptured.end(), it->second)) continue;
+            const LinkFrame f = linkFrame(b, L, k);
+            if (!(f.r < L.L0[k])) continue;
+            const double ds = L.us0[k] + L.armI(k) * f.psiI + L.armJ(k) * f.psiJ;
+            commit(k, uint8_t(LinkState::Locked), uint8_t(LinkState::Sliding), EventKind::SlipOnset,
+                   0.5 * L.mat(k).Kt * ds * ds, false);
         }
     }
     s.slot(s.published, "friction.slips", pub_[0]) = double(slips);
@@ -283,6 +345,15 @@ void FrictionStates::saveState(Scene&, CheckpointWriter& w, const std::string& p
     w.integer(pre + "episodes_ended", episodesEnded);
     w.real(pre + "ended_slip", endedSlip);
     w.real(pre + "lock_energy", lockEnergy);
+    if (groupsBuilt_) {  // the faults of rupture = 'fault', by stable link id (sorted)
+        std::vector<int64_t> ids, groups;
+        for (const auto& [id, g] : groupOf_) ids.push_back(id);
+        std::sort(ids.begin(), ids.end());
+        for (const int64_t id : ids) groups.push_back(groupOf_.at(id));
+        w.integer(pre + "groups_built", 1);
+        w.copy(pre + "group_link", ids);
+        w.copy(pre + "group_of", groups);
+    }
 }
 
 void FrictionStates::loadState(Scene&, const Checkpoint& c, const std::string& pre) {
@@ -295,6 +366,13 @@ void FrictionStates::loadState(Scene&, const Checkpoint& c, const std::string& p
     episodesEnded = c.has(pre + "episodes_ended") ? long(c.integer(pre + "episodes_ended")) : 0;
     endedSlip = c.has(pre + "ended_slip") ? c.real(pre + "ended_slip") : 0.0;
     lockEnergy = c.has(pre + "lock_energy") ? c.real(pre + "lock_energy") : 0.0;
+    groupOf_.clear();
+    groupsBuilt_ = c.has(pre + "groups_built") && c.integer(pre + "groups_built") != 0;
+    if (groupsBuilt_) {
+        const auto ids = c.get<int64_t>(pre + "group_link");
+        const auto groups = c.get<int64_t>(pre + "group_of", ids.size());
+        for (std::size_t n = 0; n < ids.size(); ++n) groupOf_[ids[n]] = int32_t(groups[n]);
+    }
 }
 
 MESOLITH_REGISTER_ENGINE(FrictionStates);

@@ -1,5 +1,7 @@
 // The state transitions of broken links, rules (c)-(h) of Wang et al. (2000).
 #pragma once
+#include <unordered_map>
+
 #include "core/Engine.hpp"
 #include "core/Scene.hpp"
 
@@ -20,6 +22,7 @@ class FrictionStates : public EngineT<FrictionStates> {
     double relock_vt = 0.0;
     std::string anchor_on_lock = "zero";
     std::string relock = "vt";  // what makes a check of a sliding contact quiet: "vt" or "cone"
+    std::string rupture = "contact";  // "fault": an onset makes every locked contact of its fault slip
     long episodesEnded = 0;  // slip episodes ended so far, and the sum of their slip distances
     double endedSlip = 0.0;
     double lockEnergy = 0.0;  // spring energy of anchors at the sliding force so far
@@ -30,6 +33,12 @@ class FrictionStates : public EngineT<FrictionStates> {
     Scene::SlotCache pub_[10], dissipated_;
     bool anchorSliding_ = false;
     bool cone_ = false;
+    bool faultRupture_ = false;
+    // rupture = "fault": the fault of each link broken when the groups were made (stable link id
+    // -> group: the connected sets of those links, two links connected when they share a body).
+    bool groupsBuilt_ = false;
+    std::unordered_map<int64_t, int32_t> groupOf_;
+    void buildGroups(Scene& s);
 };
 
 }  // namespace mesolith

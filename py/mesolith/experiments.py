@@ -71,7 +71,7 @@ def paper_sample(scene, eps_m=DEFAULTS["eps_m"], C=DEFAULTS["C"], rows=DEFAULTS[
 # paper's rules: friction.Coulomb d_c = 0 (instant mu_s -> mu_d), friction.States relock_steps = 1
 # and relock_vt = 0 (rule (c): re-lock at the first vanishing of Vt), anchor_on_lock = "zero",
 # relock = "vt" (the quiet test of rule (c); "cone": the static-cone re-lock).
-FRICTION_DEFAULTS = dict(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero", relock="vt")
+FRICTION_DEFAULTS = dict(d_c=0.0, relock_steps=1, relock_vt=0.0, anchor_on_lock="zero", relock="vt", rupture="contact")
 
 
 def friction_options(friction=None):
@@ -85,7 +85,7 @@ def friction_options(friction=None):
             fo[k] = v
     fo["d_c"], fo["relock_vt"] = float(fo["d_c"]), float(fo["relock_vt"])
     fo["relock_steps"], fo["anchor_on_lock"] = int(fo["relock_steps"]), str(fo["anchor_on_lock"])
-    fo["relock"] = str(fo["relock"])
+    fo["relock"], fo["rupture"] = str(fo["relock"]), str(fo["rupture"])
     return fo
 
 
@@ -110,7 +110,7 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     hold_after) and the perturbation is not used.
     friction: options of the friction engines (FRICTION_DEFAULTS' keys; None or missing: the
     paper's rules): d_c (friction.Coulomb slip-weakening distance, a length), relock_steps,
-    relock_vt, anchor_on_lock, relock (friction.States)."""
+    relock_vt, anchor_on_lock, relock, rupture (friction.States)."""
     fo = friction_options(friction)
     if platens not in ("rough", "free"):
         raise _mesolith.ParameterError("platens = %r is out of range: allowed 'rough' or 'free'" % (platens,))
@@ -144,7 +144,7 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     if fracture:
         e += [ml.fracture.Combined(), ml.contact.Grid(),
               ml.friction.States(relock_steps=fo["relock_steps"], relock_vt=fo["relock_vt"],
-                                 anchor_on_lock=fo["anchor_on_lock"], relock=fo["relock"])]
+                                 anchor_on_lock=fo["anchor_on_lock"], relock=fo["relock"], rupture=fo["rupture"])]
     e += [ml.record.SampleStrain(top=sample.top, bottom=sample.bottom, left=sample.left, right=sample.right),
           ml.record.VirialStress(every=int(stress_every or math.gcd(int(csv_every), 10)))]
     if out is not None:
@@ -679,6 +679,9 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
     parser.add_argument("--radiation-coda", type=int, default=30,
                         help="record.Catalog radiation_coda: steps after its end that a micro-event still takes "
                              "radiated energy")
+    parser.add_argument("--rupture", choices=("contact", "fault"), default="contact",
+                        help="friction.States rupture: 'fault' makes a slip onset on a fault slip all of its locked "
+                             "contacts (whole-fault rupture; not the paper's rule)")
     parser.add_argument("--anchor-on-lock", choices=("zero", "sliding_force"), default="zero",
                         help="friction.States: anchor the static spring at zero force (the paper) or at the sliding "
                              "force when a contact re-locks")
@@ -723,7 +726,8 @@ def seismic_options(args):
                 vt_log=getattr(args, "vt_log", False), radiation_r0=getattr(args, "radiation", 0.0),
                 radiation_coda=getattr(args, "radiation_coda", 30),
                 friction=dict(d_c=args.d_c * PAPER["r0"], relock_steps=args.relock_steps, relock_vt=args.relock_vt,
-                              anchor_on_lock=args.anchor_on_lock, relock=args.relock))
+                              anchor_on_lock=args.anchor_on_lock, relock=args.relock,
+                              rupture=getattr(args, "rupture", "contact")))
 
 
 def friction_record(run):
@@ -776,7 +780,7 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
     cut ones, the fault bonds intact with strengths times this factor (0-1; None: cut, locked
     contacts); fault_weibull: whether the Weibull factors multiply the weak faults' strengths too
     (False: every bond of a weak fault has fault_strength times the mean strength); friction: the friction options of
-    compression_engines (slip weakening d_c, a length; relock_steps, relock_vt, anchor_on_lock, relock;
+    compression_engines (slip weakening d_c, a length; relock_steps, relock_vt, anchor_on_lock, relock, rupture;
     None: the paper's rules), recorded in "run"; hold_vt: record.Catalog's hold_vt (a slip episode
     holds its earthquake only while its contact slides faster; 0: while it slides); vt_log: also write
     the catalog's checks of the sliding contacts, <name>_vt.csv (record.Catalog vt_path), with which

@@ -556,3 +556,58 @@ def test_catalog_hold_vt_does_not_depend_on_activity_elsewhere(tmp_path, elsewhe
 def test_catalog_hold_vt_is_validated():
     with pytest.raises(ml.ParameterError, match=r"record\.Catalog\.hold_vt = -1 is out of range"):
         ml.record.Catalog(path="x.csv", hold_vt=-1.0)
+
+
+# ---- rupture = 'fault': a fault slips as a whole ------------------------------------------------
+
+def _two_faults(rupture):
+    """Two faults of locked contacts pressed together (spacing 3.9 for L0 = 4): A = the chain
+    0-1-2-3 (its links share bodies), B = the chain 4-5-6, apart. Body 0 is moved sideways so
+    that contact 0-1 alone passes its static limit."""
+    s = ml.Scene(dt=1e-4)
+    for k in range(4):
+        s.bodies.add(pos=(4.0 * k, 0.0), mass=1.0, radius=2.0)
+    for k in range(3):
+        s.bodies.add(pos=(100.0 + 4.0 * k, 0.0), mass=1.0, radius=2.0)
+    links = [s.interactions.bond(a, a + 1, Kr=1000.0, Ks=300.0, Km=10.0, mu_s=0.6, mu_d=0.5)
+             for a in (0, 1, 2, 4, 5)]
+    ml.defects.cut(s, links)
+    pos = s.bodies.pos
+    pos[:4, 0] = 3.9 * np.arange(4)
+    pos[4:, 0] = 100.0 + 3.9 * np.arange(3)
+    s.engines = [ml.integrate.Verlet(), ml.bond.Linear(), ml.friction.Coulomb(), ml.friction.States(rupture=rupture)]
+    s.run(steps=1)  # the groups are made at the first step, all locked and touching
+    pos[0, 1] += 0.5
+    s.run(steps=1)
+    return s, links
+
+
+def test_rupture_fault_slips_the_whole_fault_and_only_it():
+    """With rupture = 'fault' the onset of contact 0-1 makes the other contacts of fault A
+    (1-2, 2-3: locked, touching, under no shear) slip in the same check, each a slip onset of its
+    own (spring energy ~0); fault B stays locked. With 'contact' (the paper) only 0-1 slips."""
+    C, B = int(ml.LinkState.LOCKED), int(ml.LinkState.SLIDING)
+    s, links = _two_faults("contact")
+    st = s.interactions.state[links].tolist()
+    assert st == [B, C, C, C, C]
+    f, _ = _two_faults("fault")
+    st = f.interactions.state[links].tolist()
+    assert st == [B, B, B, C, C]
+    ev = f.events()
+    onsets = [int(k) for k, kind in zip(ev["link"], ev["kind"]) if ml.Scene.EVENT_KINDS[int(kind)] == "slip_onset"]
+    assert sorted(onsets) == sorted(int(f.interactions.id[k]) for k in links[:3])
+    assert f.published()["friction.slips"] == 3
+
+
+def test_rupture_fault_groups_survive_a_restart(tmp_path):
+    """The faults are the links broken at the first step; a restarted run keeps them (not the
+    links broken since), and goes on to the same bits as the run never stopped."""
+    s, links = _two_faults("fault")
+    s.save(str(tmp_path / "s.npz"))
+    s.run(steps=50)
+    r = ml.Scene.load(str(tmp_path / "s.npz"))
+    r.run(steps=50)
+    assert s.bodies.pos.tobytes() == r.bodies.pos.tobytes()
+    assert s.interactions.state.tobytes() == r.interactions.state.tobytes()
+    with pytest.raises(ml.ParameterError, match="rupture"):
+        ml.friction.States(rupture="whole")
