@@ -62,8 +62,9 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
              "of doc/seismicity.md): the links already broken at the first step form faults, the connected sets "
              "of them (two are connected when they share a body); when a contact of a fault slips by (d), every "
              "other locked and touching contact of that fault slips in the same check, each releasing its static "
-             "spring's energy as its own slip onset. Links broken later belong to no fault. 'contact' (default): "
-             "each contact by its own rule (d).");
+             "spring's energy as its own slip onset. Links broken later belong to no fault. With fault_links and "
+             "fault_of given (stable link ids and the fault of each), those are the faults instead, so that "
+             "crossing faults stay apart. 'contact' (default): each contact by its own rule (d).");
     d.param("relock_steps", &FrictionStates::relock_steps, 1L, "",
             "consecutive quiet checks (Vt vanished, or |Vt| <= relock_vt) after which a sliding contact "
             "re-locks (1: rule (c), at the first vanishing of Vt)")
@@ -85,6 +86,11 @@ void FrictionStates::declare(Declaration<FrictionStates>& d) {
             "'contact' (rule (d) per contact, the paper) or 'fault' (a slip onset on a fault of links broken "
             "at the start makes all its locked contacts slip)")
         .oneOf({"contact", "fault"});
+    d.param("fault_links", &FrictionStates::fault_links, IdList{}, "",
+            "rupture = 'fault': the stable link ids of the faults' links (empty: the connected sets of the links "
+            "broken at the first step)");
+    d.param("fault_of", &FrictionStates::fault_of, IdList{}, "",
+            "rupture = 'fault': the fault (an index >= 0) of each link of fault_links");
     d.param("vt_tol", &FrictionStates::vt_tol, 1e-9, "length/time",
             "|Vt| at or below which the tangential velocity counts as vanished")
         .nonNegative();
@@ -101,7 +107,18 @@ void FrictionStates::prepare(Scene& s) {
                              " is out of range with relock = 'cone': allowed 0 (the cone replaces the quiet test)");
     cone_ = relock == "cone";
     faultRupture_ = rupture == "fault";
-    if (faultRupture_ && !groupsBuilt_) buildGroups(s);
+    if (fault_links.size() != fault_of.size())
+        throw ParameterError(std::string(kName) + ".fault_of has " + std::to_string(fault_of.size()) +
+                             " entries, fault_links " + std::to_string(fault_links.size()) + ": allowed one per link");
+    for (const long g : fault_of)
+        if (g < 0) throw ParameterError(std::string(kName) + ".fault_of = " + std::to_string(g) + " is out of range: allowed >= 0");
+    if (!fault_links.empty()) {  // the faults given (set again whenever a parameter is set)
+        groupOf_.clear();
+        for (std::size_t n = 0; n < fault_links.size(); ++n) groupOf_[fault_links[n]] = int32_t(fault_of[n]);
+        groupsBuilt_ = true;
+    } else if (faultRupture_ && !groupsBuilt_) {
+        buildGroups(s);
+    }
 }
 
 void FrictionStates::buildGroups(Scene& s) {

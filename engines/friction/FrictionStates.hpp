@@ -23,6 +23,9 @@ class FrictionStates : public EngineT<FrictionStates> {
     std::string anchor_on_lock = "zero";
     std::string relock = "vt";  // what makes a check of a sliding contact quiet: "vt" or "cone"
     std::string rupture = "contact";  // "fault": an onset makes every locked contact of its fault slip
+    IdList fault_links, fault_of;     // rupture = "fault": the faults given (stable link ids, fault index)
+    // The lists hold stable link ids, not rows: nothing to map when bodies or links move.
+    void remap(Scene&, const std::vector<int64_t>&, const std::vector<int64_t>&) override {}
     long episodesEnded = 0;  // slip episodes ended so far, and the sum of their slip distances
     double endedSlip = 0.0;
     double lockEnergy = 0.0;  // spring energy of anchors at the sliding force so far

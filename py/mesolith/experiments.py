@@ -86,6 +86,9 @@ def friction_options(friction=None):
     fo["d_c"], fo["relock_vt"] = float(fo["d_c"]), float(fo["relock_vt"])
     fo["relock_steps"], fo["anchor_on_lock"] = int(fo["relock_steps"]), str(fo["anchor_on_lock"])
     fo["relock"], fo["rupture"] = str(fo["relock"]), str(fo["rupture"])
+    if fo["rupture"] not in ("contact", "fault", "fault_each"):
+        raise _mesolith.ParameterError("rupture = %r is out of range: allowed 'contact', 'fault', 'fault_each'"
+                                       % (fo["rupture"],))
     return fo
 
 
@@ -110,7 +113,9 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     hold_after) and the perturbation is not used.
     friction: options of the friction engines (FRICTION_DEFAULTS' keys; None or missing: the
     paper's rules): d_c (friction.Coulomb slip-weakening distance, a length), relock_steps,
-    relock_vt, anchor_on_lock, relock, rupture (friction.States)."""
+    relock_vt, anchor_on_lock, relock, rupture (friction.States: 'contact', 'fault' = the connected
+    sets of the links broken at the start, 'fault_each' = each fault of seismicity_run apart, the
+    faults' links given to friction.States by seismicity_run))."""
     fo = friction_options(friction)
     if platens not in ("rough", "free"):
         raise _mesolith.ParameterError("platens = %r is out of range: allowed 'rough' or 'free'" % (platens,))
@@ -144,7 +149,8 @@ def compression_engines(sample, out=None, name="run", rate=0.2, lam=0.0, hold_af
     if fracture:
         e += [ml.fracture.Combined(), ml.contact.Grid(),
               ml.friction.States(relock_steps=fo["relock_steps"], relock_vt=fo["relock_vt"],
-                                 anchor_on_lock=fo["anchor_on_lock"], relock=fo["relock"], rupture=fo["rupture"])]
+                                 anchor_on_lock=fo["anchor_on_lock"], relock=fo["relock"],
+                                 rupture="contact" if fo["rupture"] == "contact" else "fault")]
     e += [ml.record.SampleStrain(top=sample.top, bottom=sample.bottom, left=sample.left, right=sample.right),
           ml.record.VirialStress(every=int(stress_every or math.gcd(int(csv_every), 10)))]
     if out is not None:
@@ -679,9 +685,10 @@ def add_seismic_arguments(parser, nx=PAPER["nx"], ny=PAPER["ny"]):
     parser.add_argument("--radiation-coda", type=int, default=30,
                         help="record.Catalog radiation_coda: steps after its end that a micro-event still takes "
                              "radiated energy")
-    parser.add_argument("--rupture", choices=("contact", "fault"), default="contact",
+    parser.add_argument("--rupture", choices=("contact", "fault", "fault_each"), default="contact",
                         help="friction.States rupture: 'fault' makes a slip onset on a fault slip all of its locked "
-                             "contacts (whole-fault rupture; not the paper's rule)")
+                             "contacts (whole-fault rupture; not the paper's rule; faults = connected sets of cut "
+                             "links), 'fault_each': the same with each fault apart")
     parser.add_argument("--anchor-on-lock", choices=("zero", "sliding_force"), default="zero",
                         help="friction.States: anchor the static spring at zero force (the paper) or at the sliding "
                              "force when a contact re-locks")
@@ -857,6 +864,10 @@ def seismicity_run(out, name="seismicity", nx=PAPER["nx"], ny=PAPER["ny"], densi
             json.dump({k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in g.items() if k != "path"}, f)
         eng += [vs, ml.record.CSV(path=g["path"], every=10, columns=cols)]
         local.append(g)
+    if fo["rupture"] == "fault_each":  # each fault its own unit: its links (stable ids) and index
+        st = [e for e in eng if getattr(e, "_type", "") == "friction.States"][0]
+        st.fault_links = scene.interactions.id[faults.bonds]
+        st.fault_of = faults.owner
     scene.engines = eng + list(extra_engines)
     run = run_to_failure(scene, t_max=t_max, max_strain=max_strain, min_peak=10.0 * abs(amplitude))
     snaps = run.pop("snapshots")

@@ -560,7 +560,7 @@ def test_catalog_hold_vt_is_validated():
 
 # ---- rupture = 'fault': a fault slips as a whole ------------------------------------------------
 
-def _two_faults(rupture):
+def _two_faults(rupture, faults=None):
     """Two faults of locked contacts pressed together (spacing 3.9 for L0 = 4): A = the chain
     0-1-2-3 (its links share bodies), B = the chain 4-5-6, apart. Body 0 is moved sideways so
     that contact 0-1 alone passes its static limit."""
@@ -575,7 +575,11 @@ def _two_faults(rupture):
     pos = s.bodies.pos
     pos[:4, 0] = 3.9 * np.arange(4)
     pos[4:, 0] = 100.0 + 3.9 * np.arange(3)
-    s.engines = [ml.integrate.Verlet(), ml.bond.Linear(), ml.friction.Coulomb(), ml.friction.States(rupture=rupture)]
+    st = ml.friction.States(rupture=rupture)
+    if faults is not None:  # (link index -> fault) given, as seismicity_run's 'fault_each'
+        st.fault_links = s.interactions.id[[links[k] for k in faults]]
+        st.fault_of = list(faults.values())
+    s.engines = [ml.integrate.Verlet(), ml.bond.Linear(), ml.friction.Coulomb(), st]
     s.run(steps=1)  # the groups are made at the first step, all locked and touching
     pos[0, 1] += 0.5
     s.run(steps=1)
@@ -597,6 +601,23 @@ def test_rupture_fault_slips_the_whole_fault_and_only_it():
     onsets = [int(k) for k, kind in zip(ev["link"], ev["kind"]) if ml.Scene.EVENT_KINDS[int(kind)] == "slip_onset"]
     assert sorted(onsets) == sorted(int(f.interactions.id[k]) for k in links[:3])
     assert f.published()["friction.slips"] == 3
+
+
+def test_rupture_fault_with_the_faults_given_keeps_crossing_faults_apart():
+    """fault_links / fault_of: chain A split into fault 0 (link 0-1) and fault 1 (1-2, 2-3), which
+    share body 1: the onset of 0-1 slips fault 0 only. Lists of unequal length, or a negative
+    fault, raise ParameterError."""
+    C, B = int(ml.LinkState.LOCKED), int(ml.LinkState.SLIDING)
+    f, links = _two_faults("fault", faults={0: 0, 1: 1, 2: 1, 3: 2, 4: 2})
+    assert f.interactions.state[links].tolist() == [B, C, C, C, C]
+    g, _ = _two_faults("fault", faults={0: 0, 1: 0, 2: 1, 3: 2, 4: 2})
+    assert g.interactions.state[links].tolist() == [B, B, C, C, C]
+    for kw in (dict(fault_links=[0, 1], fault_of=[0]), dict(fault_links=[0], fault_of=[-1])):
+        s = ml.Scene(dt=1e-4)
+        s.bodies.add(pos=(0.0, 0.0), mass=1.0, radius=2.0)
+        s.engines = [ml.integrate.Verlet(), ml.friction.States(rupture="fault", **kw)]
+        with pytest.raises(ml.ParameterError, match="fault_of"):
+            s.run(steps=1)
 
 
 def test_rupture_fault_groups_survive_a_restart(tmp_path):
