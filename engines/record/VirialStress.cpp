@@ -49,8 +49,14 @@ void VirialStress::declare(Declaration<VirialStress>& d) {
 }
 
 void VirialStress::prepare(Scene&) {
-    prefix_ = label.empty() ? std::string("stress") : label;
+    const std::string prefix = label.empty() ? std::string("stress") : label;
+    const char* total[4] = {".xx", ".yy", ".xy", ".axial"};
+    for (int n = 0; n < 4; ++n) {
+        keys_[n] = prefix + total[n];
+        slots_[n] = Scene::SlotCache{};  // the names may have changed with the label
+    }
     cellKeys_.clear();
+    cellSlots_.clear();
     cellSums_.clear();
     if (cells_x == 0 && cells_y == 0) return;
     const std::string me = label.empty() ? std::string(kName) : label;
@@ -66,7 +72,8 @@ void VirialStress::prepare(Scene&) {
     for (long iy = 0; iy < cells_y; ++iy)
         for (long ix = 0; ix < cells_x; ++ix)
             for (const char* c : comp)
-                cellKeys_.push_back(prefix_ + ".cell_" + std::to_string(ix) + "_" + std::to_string(iy) + c);
+                cellKeys_.push_back(prefix + ".cell_" + std::to_string(ix) + "_" + std::to_string(iy) + c);
+    cellSlots_.assign(cellKeys_.size(), Scene::SlotCache{});
     cellSums_.assign(5 * static_cast<std::size_t>(cells_x * cells_y), 0.0);
 }
 
@@ -124,20 +131,20 @@ void VirialStress::action(Scene& s) {
                     v[3] += 0.5 * fy * dx;
                 }
     }
-    s.published[prefix_ + ".xx"] = sxx / A;
-    s.published[prefix_ + ".yy"] = syy / A;
-    s.published[prefix_ + ".xy"] = 0.5 * (sxy + syx) / A;
-    s.published[prefix_ + ".axial"] = -syy / A;
+    // (published through slot caches: one map lookup per name and epoch, not per call)
+    auto pub = [&](const std::string& key, Scene::SlotCache& c, double v) { s.slot(s.published, key.c_str(), c) = v; };
+    pub(keys_[0], slots_[0], sxx / A);
+    pub(keys_[1], slots_[1], syy / A);
+    pub(keys_[2], slots_[2], 0.5 * (sxy + syx) / A);
+    pub(keys_[3], slots_[3], -syy / A);
     if (!grid) return;
     for (std::size_t c = 0; c < cellSums_.size() / 5; ++c) {
         const double* v = &cellSums_[5 * c];
         const double Ac = v[4] > 0.0 ? v[4] : std::numeric_limits<double>::quiet_NaN();  // no bodies: NaN
         const double xx = v[0] / Ac, yy = v[1] / Ac, xy = 0.5 * (v[2] + v[3]) / Ac;
         const double mean = 0.5 * (xx + yy), half = 0.5 * (xx - yy);
-        s.published[cellKeys_[4 * c]] = xx;
-        s.published[cellKeys_[4 * c + 1]] = yy;
-        s.published[cellKeys_[4 * c + 2]] = xy;
-        s.published[cellKeys_[4 * c + 3]] = -(mean - std::sqrt(half * half + xy * xy));
+        const double vals[4] = {xx, yy, xy, -(mean - std::sqrt(half * half + xy * xy))};
+        for (std::size_t n = 0; n < 4; ++n) pub(cellKeys_[4 * c + n], cellSlots_[4 * c + n], vals[n]);
     }
 }
 

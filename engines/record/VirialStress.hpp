@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/Engine.hpp"
+#include "core/Scene.hpp"
 
 namespace mesolith {
 
@@ -20,8 +21,10 @@ class VirialStress : public EngineT<VirialStress> {
     long cells_x = 0, cells_y = 0;
 
   private:
-    std::string prefix_;                 // published names start with it: the label, or "stress"
+    std::string keys_[4];                // <prefix>.xx, .yy, .xy, .axial (prefix: the label, or "stress")
+    Scene::SlotCache slots_[4];
     std::vector<std::string> cellKeys_;  // 4 names per cell: xx, yy, xy, s1
+    std::vector<Scene::SlotCache> cellSlots_;
     std::vector<double> cellSums_;       // 5 sums per cell: xx, yy, xy, yx virials and the bodies' area
     std::vector<long> cellOf_;           // the cell of each body, -1 outside the grid
 };
