@@ -621,14 +621,34 @@ def test_rupture_fault_with_the_faults_given_keeps_crossing_faults_apart():
 
 
 def test_rupture_fault_groups_survive_a_restart(tmp_path):
-    """The faults are the links broken at the first step; a restarted run keeps them (not the
-    links broken since), and goes on to the same bits as the run never stopped."""
-    s, links = _two_faults("fault")
+    """The faults are the links broken at the first step. A link cut later (2-3, at the end of
+    the fault 0-1-2) belongs to no fault, and a restarted run keeps it so: when contact 0-1
+    slips, 1-2 slips with it and 2-3 stays locked, in the run that never stopped and in the
+    restarted one, to the same bits (a restart that made the faults again from the links broken
+    then would put 2-3 in the fault and slip it)."""
+    C, B = int(ml.LinkState.LOCKED), int(ml.LinkState.SLIDING)
+
+    def scene():
+        s = ml.Scene(dt=1e-4)
+        for k in range(4):
+            s.bodies.add(pos=(4.0 * k, 0.0), mass=1.0, radius=2.0)
+        links = [s.interactions.bond(a, a + 1, Kr=1000.0, Ks=300.0, Km=10.0, mu_s=0.6, mu_d=0.5) for a in range(3)]
+        ml.defects.cut(s, links[:2])  # the fault: 0-1, 1-2; 2-3 still intact
+        s.bodies.pos[:, 0] = 3.9 * np.arange(4)  # pressed together (L0 = 4)
+        s.engines = [ml.integrate.Verlet(), ml.bond.Linear(), ml.friction.Coulomb(),
+                     ml.friction.States(rupture="fault")]
+        s.run(steps=1)  # the faults are made here
+        ml.defects.cut(s, [links[2]])
+        return s, links
+
+    s, links = scene()
     s.save(str(tmp_path / "s.npz"))
-    s.run(steps=50)
     r = ml.Scene.load(str(tmp_path / "s.npz"))
-    r.run(steps=50)
-    assert s.bodies.pos.tobytes() == r.bodies.pos.tobytes()
+    for sc in (s, r):
+        sc.bodies.pos[0, 1] += 0.5
+        sc.run(steps=1)
+    assert s.interactions.state[links].tolist() == [B, B, C]
     assert s.interactions.state.tobytes() == r.interactions.state.tobytes()
+    assert s.bodies.pos.tobytes() == r.bodies.pos.tobytes()
     with pytest.raises(ml.ParameterError, match="rupture"):
         ml.friction.States(rupture="whole")
