@@ -20,8 +20,9 @@ is an earthquake of at least one bond's worth), pooled over the seeds and per se
 Writes summary.json (every side x window x M threshold, pooled and per seed), local_mt.png (the
 first seed: M-t with the local stress of the cells of the largest earthquakes before the peak,
 Fig. 12's pair of charts read locally), stack.png (k around the earthquakes of M >= 0 before
-the peak, median over them and over the null windows, relative to k before). About 8 s per
-run of 50 x 101 on one core.
+the peak, median over them and over the null windows, relative to k before). About 12 s per
+run of 50 x 101 on one core with the four default grids (87 s for seeds 2-8), 7 s with one
+(--sides 5 --windows 1: 48 s for seeds 2-8).
 
     ./dev run scripts/local_stress_drops.py --out out/local_stress_drops [--seeds 1 2 3 4]
         [--sides 2.5 5 10 20] [--windows 0.3 1 2] [--m-min -1 -0.5 0] [--strain-rate 2e-4]
